@@ -1,0 +1,101 @@
+#include "batch_envs/batch_env.h"
+
+#include "kernels/error.h"
+
+namespace shoal {
+
+BatchEnv::BatchEnv(EnvSpec spec, int64_t num_envs, AutoresetMode mode)
+    : spec_(std::move(spec)), num_envs_(num_envs), mode_(mode), columns_(num_envs) {
+  if (num_envs <= 0)
+    throw InvalidArgument(spec_.id + ": num_envs = " + std::to_string(num_envs) +
+                          ", expected at least 1");
+  if (mode_ == AutoresetMode::SameStep)
+    final_obs_ = AlignedBuffer<std::byte>(static_cast<std::size_t>(num_envs) *
+                                          spec_.observation.row_bytes());
+}
+
+void BatchEnv::set_parallel(const ParallelConfig& config) {
+  if (config.threads < 1)
+    throw InvalidArgument("threads = " + std::to_string(config.threads) + ", expected >= 1");
+  if (config.chunk < 0)
+    throw InvalidArgument("chunk = " + std::to_string(config.chunk) + ", expected >= 0");
+  parallel_ = config;
+}
+
+void BatchEnv::check_length(const char* what, std::size_t got) const {
+  if (static_cast<int64_t>(got) != num_envs_)
+    throw InvalidArgument(spec_.id + ": " + what + " has length " + std::to_string(got) +
+                          ", expected num_envs = " + std::to_string(num_envs_));
+}
+
+void BatchEnv::run_reset(const uint8_t* mask) {
+  parallel_for(num_envs_, parallel_,
+               [&](int64_t begin, int64_t end) { reset_range(begin, end, mask); });
+  was_reset_ = true;
+}
+
+void BatchEnv::reset(uint64_t seed) {
+  for (int64_t i = 0; i < num_envs_; ++i) {
+    columns_.seed[i] = seed + static_cast<uint64_t>(i);
+    columns_.episode[i] = 0;
+  }
+  run_reset(nullptr);
+}
+
+void BatchEnv::reset(std::span<const uint64_t> seeds) {
+  check_length("seeds", seeds.size());
+  for (int64_t i = 0; i < num_envs_; ++i) {
+    columns_.seed[i] = seeds[i];
+    columns_.episode[i] = 0;
+  }
+  run_reset(nullptr);
+}
+
+void BatchEnv::reset_masked(std::span<const uint8_t> mask) {
+  check_length("reset mask", mask.size());
+  if (!was_reset_)
+    throw InvalidArgument(spec_.id + ": reset_masked before the first reset(seed)");
+  // A masked env begins a new episode: a fresh counter gives it fresh randomness.
+  for (int64_t i = 0; i < num_envs_; ++i)
+    if (mask[i]) ++columns_.episode[i];
+  run_reset(mask.data());
+}
+
+void BatchEnv::step(std::span<const int32_t> actions) {
+  // Validate the whole call before touching any env.
+  check_length("actions", actions.size());
+  if (!was_reset_) throw InvalidArgument(spec_.id + ": step before the first reset(seed)");
+  const auto n = static_cast<uint32_t>(spec_.num_actions);
+  bool bad = false;
+  for (int64_t i = 0; i < num_envs_; ++i) bad |= static_cast<uint32_t>(actions[i]) >= n;
+  if (bad) {
+    for (int64_t i = 0; i < num_envs_; ++i)
+      if (static_cast<uint32_t>(actions[i]) >= n)
+        throw InvalidArgument(spec_.id + ": action " + std::to_string(actions[i]) + " of env " +
+                              std::to_string(i) + " is out of range [0, " +
+                              std::to_string(n - 1) + "]");
+  }
+  if (mode_ == AutoresetMode::Disabled) {
+    for (int64_t i = 0; i < num_envs_; ++i)
+      if (columns_.pending[i] == kFinished)
+        throw InvalidArgument(spec_.id + ": env " + std::to_string(i) +
+                              " has finished its episode and autoreset is Disabled; "
+                              "reset it with reset_masked before stepping");
+  }
+  parallel_for(num_envs_, parallel_,
+               [&](int64_t begin, int64_t end) { step_range(begin, end, actions.data()); });
+}
+
+std::span<const std::byte> BatchEnv::observation_bytes() const {
+  return {observation_data(), static_cast<std::size_t>(num_envs_) * spec_.observation.row_bytes()};
+}
+
+std::span<const int32_t> BatchEnv::info(const std::string& key) const {
+  for (std::size_t k = 0; k < spec_.info_keys.size(); ++k)
+    if (spec_.info_keys[k] == key) return {info_data(k), static_cast<std::size_t>(num_envs_)};
+  std::string keys;
+  for (const auto& k : spec_.info_keys) keys += (keys.empty() ? "" : ", ") + k;
+  throw InvalidArgument(spec_.id + ": no info key '" + key + "'; valid keys: " + keys);
+}
+
+}  // namespace shoal

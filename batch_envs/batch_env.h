@@ -1,0 +1,115 @@
+#pragma once
+// The vector-env interface: a batch of N envs of one type stepped together.
+//
+// This class owns the contract that is the same for every env type (SPEC §1): seeding, the
+// autoreset modes, time limits, episode statistics and the validation of every call. Env types
+// plug in through VectorEnv<Env> (vector_env.h), which fuses their per-env kernels into one loop.
+//
+// Thread-safety: one BatchEnv is driven by one caller thread; it parallelises internally.
+// Output spans stay valid for the env's lifetime and are overwritten by the next call.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "batch_envs/autoreset.h"
+#include "batch_envs/env_spec.h"
+#include "kernels/aligned_buffer.h"
+#include "kernels/parallel_for.h"
+
+namespace shoal {
+
+// Per-env bookkeeping of the runner, one column each.
+enum PendingState : uint8_t {
+  kRunning = 0,     // the env is mid-episode
+  kAutoreset = 1,   // NextStep: the last step ended an episode; the next step resets it
+  kClearStats = 2,  // SameStep: already reset; the next step starts new episode statistics
+  kFinished = 3,    // Disabled: ended; only reset() may touch it
+};
+
+struct EpisodeColumns {
+  explicit EpisodeColumns(int64_t n)
+      : seed(n), episode(n), pending(n), reward(n), terminated(n), truncated(n),
+        episode_return(n), episode_length(n), final_mask(n) {}
+  AlignedBuffer<uint64_t> seed;           // (N) the env's own seed
+  AlignedBuffer<uint32_t> episode;        // (N) episodes begun since reset(seed); RNG counter
+  AlignedBuffer<uint8_t> pending;         // (N) PendingState
+  AlignedBuffer<float> reward;            // (N) reward of the last step
+  AlignedBuffer<uint8_t> terminated;      // (N) natural end on the last step
+  AlignedBuffer<uint8_t> truncated;       // (N) time limit reached on the last step
+  AlignedBuffer<float> episode_return;    // (N) sum of rewards of the current/just-ended episode
+  AlignedBuffer<int32_t> episode_length;  // (N) steps of the current/just-ended episode
+  AlignedBuffer<uint8_t> final_mask;      // (N) SameStep: final_observation row is valid
+};
+
+class BatchEnv {
+ public:
+  BatchEnv(EnvSpec spec, int64_t num_envs, AutoresetMode mode);
+  virtual ~BatchEnv() = default;
+  BatchEnv(const BatchEnv&) = delete;
+  BatchEnv& operator=(const BatchEnv&) = delete;
+
+  const EnvSpec& spec() const { return spec_; }
+  int64_t num_envs() const { return num_envs_; }
+  AutoresetMode autoreset_mode() const { return mode_; }
+
+  // Threads and chunk size of every later call. Results do not depend on them.
+  void set_parallel(const ParallelConfig& config);
+  const ParallelConfig& parallel() const { return parallel_; }
+
+  // Resets every env; env i gets seed + i (or seeds[i]) and starts its episode counter at 0.
+  void reset(uint64_t seed);
+  void reset(std::span<const uint64_t> seeds);
+  // Resets the envs whose mask byte is non-zero; they start their next episode. The others keep
+  // their state (one that has just ended still autoresets on its next step).
+  void reset_masked(std::span<const uint8_t> mask);
+  // Steps every env with actions[i] in [0, num_actions). Throws InvalidArgument, stepping
+  // nothing, on a wrong length, an action out of range, or (Disabled) a finished env.
+  void step(std::span<const int32_t> actions);
+
+  // Batch outputs of the last call (see EpisodeColumns for their meaning).
+  std::span<const std::byte> observation_bytes() const;
+  template <class T>
+  std::span<const T> observation() const {
+    const auto bytes = observation_bytes();
+    return {reinterpret_cast<const T*>(bytes.data()), bytes.size() / sizeof(T)};
+  }
+  std::span<const float> reward() const { return columns_.reward.span(); }
+  std::span<const uint8_t> terminated() const { return columns_.terminated.span(); }
+  std::span<const uint8_t> truncated() const { return columns_.truncated.span(); }
+  std::span<const float> episode_return() const { return columns_.episode_return.span(); }
+  std::span<const int32_t> episode_length() const { return columns_.episode_length.span(); }
+  // SameStep only (empty otherwise): terminal observations, valid where final_mask is set.
+  std::span<const std::byte> final_observation_bytes() const { return final_obs_.span(); }
+  std::span<const uint8_t> final_mask() const { return columns_.final_mask.span(); }
+  // Env-specific int32 episode statistics named in spec().info_keys (e.g. "errors").
+  std::span<const int32_t> info(const std::string& key) const;
+
+ protected:
+  // Env-specific kernels, run by the base class over chunks of the batch.
+  // reset_range: start a new episode (dynamics and statistics) for envs in [begin, end) whose
+  // mask byte is set (all when mask is null). step_range: one step of [begin, end).
+  virtual void reset_range(int64_t begin, int64_t end, const uint8_t* mask) = 0;
+  virtual void step_range(int64_t begin, int64_t end, const int32_t* actions) = 0;
+  virtual const std::byte* observation_data() const = 0;
+  virtual const int32_t* info_data(std::size_t key_index) const = 0;
+
+  EpisodeColumns& columns() { return columns_; }
+  std::byte* final_observation_data() { return final_obs_.data(); }
+
+ private:
+  void check_length(const char* what, std::size_t got) const;
+  void run_reset(const uint8_t* mask);
+
+  EnvSpec spec_;
+  int64_t num_envs_;
+  AutoresetMode mode_;
+  ParallelConfig parallel_;
+  bool was_reset_ = false;
+  EpisodeColumns columns_;
+  AlignedBuffer<std::byte> final_obs_;  // (N x obs row) SameStep only
+};
+
+}  // namespace shoal

@@ -1,0 +1,40 @@
+#pragma once
+// What an env type is, declared as data: its id, its config (defaults merged with the user's
+// values) and the shapes of its observation and action arrays. Computed once per batch.
+
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace shoal {
+
+enum class DType : uint8_t { UInt8, Int32, Float32 };
+
+std::size_t dtype_size(DType dtype);
+const char* dtype_name(DType dtype);
+
+// One env's slice of a batch array: the batch array has shape [N, shape...].
+struct ArraySpec {
+  std::string name;
+  DType dtype = DType::Int32;
+  std::vector<int64_t> shape;  // per env; empty for a scalar
+  double low = 0, high = 0;    // inclusive value range
+
+  int64_t row_elems() const;
+  std::size_t row_bytes() const { return static_cast<std::size_t>(row_elems()) * dtype_size(dtype); }
+};
+
+struct EnvSpec {
+  std::string id;
+  nlohmann::json config;          // every key with its effective value
+  ArraySpec observation;
+  ArraySpec action;               // scalar int32 in [0, num_actions)
+  int32_t num_actions = 0;
+  int32_t max_episode_steps = 0;  // episodes end with `truncated` when their length reaches it
+  std::vector<std::string> info_keys;  // int32 per-env episode statistics beyond return/length
+  double bytes_per_step = 0;      // bytes one env step reads and writes in batch memory (bench)
+};
+
+}  // namespace shoal

@@ -1,0 +1,9 @@
+# The throughput harness (used by `shoal bench`) and the Google Benchmark micro-benchmarks.
+add_library(shoal_bench_harness throughput.cpp)
+target_link_libraries(shoal_bench_harness PUBLIC shoal_envs PRIVATE shoal_options)
+
+if(SHOAL_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(shoal_micro_bench micro_kernels.cpp)
+  target_link_libraries(shoal_micro_bench PRIVATE shoal_envs benchmark::benchmark shoal_options)
+endif()

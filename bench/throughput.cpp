@@ -1,0 +1,138 @@
+#include "bench/throughput.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <vector>
+
+#include "batch_envs/registry.h"
+#include "kernels/aligned_buffer.h"
+#include "kernels/parallel_for.h"
+
+namespace shoal {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The benchmark's policy: uniform random actions from a xorshift generator per chunk, four
+// actions per 64-bit draw. Cheap enough (about a cycle per action) to leave the env dominant.
+void random_actions(int32_t* out, int64_t begin, int64_t end, uint64_t tick, uint32_t n) {
+  uint64_t x = (tick * 0x9E3779B97F4A7C15ull) ^ (static_cast<uint64_t>(begin) + 1) * 0xBF58476D1CE4E5B9ull;
+  int64_t i = begin;
+  while (i < end) {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    for (int k = 0; k < 4 && i < end; ++k, ++i)
+      out[i] = static_cast<int32_t>(((x >> (16 * k)) & 0xFFFF) * n >> 16);
+  }
+}
+
+}  // namespace
+
+nlohmann::json BenchResult::to_json() const {
+  return {{"env", env},
+          {"num_envs", num_envs},
+          {"threads", threads},
+          {"steps_per_s", steps_per_s},
+          {"bytes_per_step", bytes_per_step},
+          {"membw_gbs", membw_gbs},
+          {"bw_fraction", bw_fraction},
+          {"episodes_per_s", episodes_per_s}};
+}
+
+double measure_copy_bandwidth_gbs(int threads, std::size_t bytes, int repetitions) {
+  const std::size_t n = bytes / sizeof(double);
+  AlignedBuffer<double> src(n), dst(n);
+  const ParallelConfig config{threads, 0};
+  auto copy = [&] {
+    parallel_for(static_cast<int64_t>(n), config, [&](int64_t b, int64_t e) {
+      std::memcpy(dst.data() + b, src.data() + b, (e - b) * sizeof(double));
+    });
+  };
+  // First touch from the same threads that copy later, then timed copies.
+  parallel_for(static_cast<int64_t>(n), config, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) src[i] = dst[i] = 1.0;
+  });
+  copy();
+  std::vector<double> gbs;
+  for (int r = 0; r < repetitions; ++r) {
+    const auto t0 = Clock::now();
+    copy();
+    gbs.push_back(2.0 * static_cast<double>(n * sizeof(double)) / seconds_since(t0) / 1e9);
+  }
+  return median(gbs);
+}
+
+BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
+  MakeOptions make;
+  make.num_envs = options.num_envs;
+  make.config = options.config;
+  make.parallel = {options.threads, 0};
+  auto env = make_env(options.env, make);
+  env->reset(uint64_t{12345});
+  const auto n = static_cast<uint32_t>(env->spec().num_actions);
+  AlignedBuffer<int32_t> actions(options.num_envs);
+  uint64_t tick = 0;
+
+  // One iteration = the policy writes a batch of actions, then the batch steps.
+  auto iterate = [&] {
+    ++tick;
+    parallel_for(options.num_envs, make.parallel, [&](int64_t b, int64_t e) {
+      random_actions(actions.data(), b, e, tick, n);
+    });
+    env->step(actions.span());
+  };
+  auto count_ended = [&] {
+    int64_t ended = 0;
+    for (int64_t i = 0; i < options.num_envs; ++i)
+      ended += env->terminated()[i] | env->truncated()[i];
+    return ended;
+  };
+
+  // Warm up, then size a repetition to about options.seconds.
+  int64_t iters = 1;
+  for (;;) {
+    const auto t0 = Clock::now();
+    for (int64_t k = 0; k < iters; ++k) iterate();
+    const double dt = seconds_since(t0);
+    if (dt > 0.05) {
+      iters = std::max<int64_t>(1, static_cast<int64_t>(iters * options.seconds / dt));
+      break;
+    }
+    iters *= 2;
+  }
+  std::vector<double> rates;
+  int64_t ended = 0, stepped = 0;
+  for (int r = 0; r < options.repetitions; ++r) {
+    const auto t0 = Clock::now();
+    for (int64_t k = 0; k < iters; ++k) iterate();
+    rates.push_back(static_cast<double>(iters * options.num_envs) / seconds_since(t0));
+    // Ended episodes are counted outside the timed loop, on the last step of each repetition.
+    ended += count_ended();
+    stepped += options.num_envs;
+  }
+
+  BenchResult result;
+  result.env = options.env;
+  result.num_envs = options.num_envs;
+  result.threads = options.threads;
+  result.steps_per_s = median(rates);
+  result.bytes_per_step = env->spec().bytes_per_step;
+  result.membw_gbs = membw_gbs;
+  result.bw_fraction = result.steps_per_s * result.bytes_per_step / (membw_gbs * 1e9);
+  result.episodes_per_s = result.steps_per_s * static_cast<double>(ended) / static_cast<double>(stepped);
+  return result;
+}
+
+}  // namespace shoal

@@ -1,0 +1,10 @@
+# shoal::io — file formats at the edges: maps, later IDX, config, checkpoints, CSV/JSONL, images.
+add_library(shoal_io maze_map.cpp text_file.cpp)
+add_library(shoal::io ALIAS shoal_io)
+set_target_properties(shoal_io PROPERTIES EXPORT_NAME io)
+target_link_libraries(shoal_io PUBLIC shoal_kernels PRIVATE shoal_options)
+target_compile_definitions(shoal_io PRIVATE
+  SHOAL_SOURCE_MAPS_DIR="${SHOAL_SOURCE_MAPS_DIR}"
+  SHOAL_INSTALL_MAPS_DIR="${SHOAL_INSTALL_MAPS_DIR}")
+install(TARGETS shoal_io EXPORT shoalTargets)
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/io FILES_MATCHING PATTERN "*.h")
