@@ -5,6 +5,7 @@ project(shoal VERSION 0.1.0 LANGUAGES CXX)
 option(SHOAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SHOAL_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(SHOAL_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(SHOAL_LLVM_OPENMP "Use LLVM's OpenMP runtime (libomp) instead of libgomp when found" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -17,7 +18,26 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+set(THREADS_PREFER_PTHREAD_FLAG ON)
+find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# The OpenMP runtime. gcc emits calls to the GOMP ABI, which LLVM's libomp also implements; on
+# the 2-core machines shoal targets, libomp's fork/join measured 0.6 us against libgomp's
+# 2.7 us, and a batch step is only tens of microseconds. So: compile with -fopenmp, link libomp.
+add_library(shoal_openmp INTERFACE)
+if(SHOAL_LLVM_OPENMP)
+  find_library(SHOAL_LIBOMP NAMES omp PATHS /usr/lib/llvm-16/lib /usr/lib/llvm-15/lib
+    /usr/lib/llvm-14/lib NO_DEFAULT_PATH)
+endif()
+if(SHOAL_LIBOMP)
+  message(STATUS "shoal: OpenMP runtime ${SHOAL_LIBOMP}")
+  target_compile_options(shoal_openmp INTERFACE ${OpenMP_CXX_FLAGS})
+  target_link_libraries(shoal_openmp INTERFACE ${SHOAL_LIBOMP} Threads::Threads)
+else()
+  message(STATUS "shoal: OpenMP runtime libgomp")
+  target_link_libraries(shoal_openmp INTERFACE OpenMP::OpenMP_CXX)
+endif()
+install(TARGETS shoal_openmp EXPORT shoalTargets)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 

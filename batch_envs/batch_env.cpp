@@ -1,5 +1,7 @@
 #include "batch_envs/batch_env.h"
 
+#include <algorithm>
+
 #include "kernels/error.h"
 
 namespace shoal {
@@ -62,28 +64,38 @@ void BatchEnv::reset_masked(std::span<const uint8_t> mask) {
 }
 
 void BatchEnv::step(std::span<const int32_t> actions) {
-  // Validate the whole call before touching any env.
   check_length("actions", actions.size());
   if (!was_reset_) throw InvalidArgument(spec_.id + ": step before the first reset(seed)");
+
+  // Validate every chunk, then step, in one parallel region; a bad call steps nothing.
+  // The checks are branch-free reductions (an unsigned max and an or) so they vectorise.
   const auto n = static_cast<uint32_t>(spec_.num_actions);
-  bool bad = false;
-  for (int64_t i = 0; i < num_envs_; ++i) bad |= static_cast<uint32_t>(actions[i]) >= n;
-  if (bad) {
-    for (int64_t i = 0; i < num_envs_; ++i)
-      if (static_cast<uint32_t>(actions[i]) >= n)
-        throw InvalidArgument(spec_.id + ": action " + std::to_string(actions[i]) + " of env " +
-                              std::to_string(i) + " is out of range [0, " +
-                              std::to_string(n - 1) + "]");
+  const bool disabled = mode_ == AutoresetMode::Disabled;
+  const int32_t* a = actions.data();
+  const uint8_t* pending = columns_.pending.data();
+  auto check = [&](int64_t begin, int64_t end) {
+    uint32_t max_action = 0;
+    for (int64_t i = begin; i < end; ++i) max_action = std::max(max_action, static_cast<uint32_t>(a[i]));
+    uint8_t finished = 0;
+    if (disabled)
+      for (int64_t i = begin; i < end; ++i) finished |= pending[i] == kFinished;
+    return max_action < n && finished == 0;
+  };
+  if (parallel_check_then_for(num_envs_, parallel_, check,
+                              [&](int64_t begin, int64_t end) { step_range(begin, end, a); }))
+    return;
+
+  // Rejected: find the first offending env for the message.
+  for (int64_t i = 0; i < num_envs_; ++i) {
+    if (static_cast<uint32_t>(a[i]) >= n)
+      throw InvalidArgument(spec_.id + ": action " + std::to_string(a[i]) + " of env " +
+                            std::to_string(i) + " is out of range [0, " + std::to_string(n - 1) +
+                            "]");
+    if (disabled && pending[i] == kFinished)
+      throw InvalidArgument(spec_.id + ": env " + std::to_string(i) +
+                            " has finished its episode and autoreset is Disabled; "
+                            "reset it with reset_masked before stepping");
   }
-  if (mode_ == AutoresetMode::Disabled) {
-    for (int64_t i = 0; i < num_envs_; ++i)
-      if (columns_.pending[i] == kFinished)
-        throw InvalidArgument(spec_.id + ": env " + std::to_string(i) +
-                              " has finished its episode and autoreset is Disabled; "
-                              "reset it with reset_masked before stepping");
-  }
-  parallel_for(num_envs_, parallel_,
-               [&](int64_t begin, int64_t end) { step_range(begin, end, actions.data()); });
 }
 
 std::span<const std::byte> BatchEnv::observation_bytes() const {

@@ -3,6 +3,7 @@
 #include "batch_envs/config.h"
 #include "batch_envs/vector_env.h"
 #include "io/text_file.h"
+#include "kernels/error.h"
 
 namespace shoal {
 namespace {
@@ -37,26 +38,28 @@ EnvSpec fish_maze_spec(const nlohmann::json& user_config) {
 }
 
 FishMazeModel build_fish_maze_model(const MazeMap& map, float step_reward, float goal_reward) {
+  const int32_t cells = map.num_cells();
+  if (static_cast<uint32_t>(cells) > kFishCellMask)
+    throw FileError(map.source + ": " + std::to_string(cells) + " cells, at most " +
+                    std::to_string(kFishCellMask) + " supported");
   FishMazeModel model;
   model.rows = map.rows;
   model.cols = map.cols;
-  const int32_t cells = map.num_cells();
-  model.next_cell = AlignedBuffer<int32_t>(cells * kFishNumActions);
-  model.reward = AlignedBuffer<float>(cells * kFishNumActions);
-  model.error = AlignedBuffer<int32_t>(cells * kFishNumActions);
-  model.is_goal = AlignedBuffer<uint8_t>(cells);
+  model.step_reward = step_reward;
+  model.goal_reward = goal_reward;
+  model.transition = AlignedBuffer<uint32_t>(cells * kFishNumActions);
 
   // An error is a move from the main path into a dead-end entrance (SPEC §2.1: crossing from
   // a T-junction into its dead-end arm). Walking back out of an arm is not one.
   const auto main_path = maze_main_path(map);
   for (int32_t c = 0; c < cells; ++c) {
-    model.is_goal[c] = map.cells[c] == MazeCell::Goal;
     for (int a = 0; a < kFishNumActions; ++a) {
       const int32_t next = map.neighbour(c, a);
-      const int32_t k = c * kFishNumActions + a;
-      model.next_cell[k] = next;
-      model.reward[k] = map.cells[next] == MazeCell::Goal ? goal_reward : step_reward;
-      model.error[k] = main_path[c] && next != c && map.cells[next] == MazeCell::DeadEnd;
+      const bool error = main_path[c] && next != c && map.cells[next] == MazeCell::DeadEnd;
+      const bool goal = map.cells[next] == MazeCell::Goal;
+      model.transition[c * kFishNumActions + a] = static_cast<uint32_t>(next) |
+                                                  uint32_t{error} << kFishErrorBit |
+                                                  uint32_t{goal} << kFishGoalBit;
     }
   }
   model.start_cells = map.cells_of(MazeCell::Start);

@@ -23,9 +23,11 @@ struct FishMazeEnv {
     fish_maze_reset(m, s, i, rng);
   }
   static void clear_stats(State& s, int64_t i) { fish_maze_clear_stats(s, i); }
-  static StepResult step(const Model& m, State& s, int64_t i, int32_t a, CounterRng&) {
-    return fish_maze_step(m, s, i, a);
-  }
+  struct Stepper {
+    Stepper(const Model& m, State& s) : kernel(m, s) {}
+    StepResult step(int64_t i, int32_t a, CounterRng&) const { return kernel.step(i, a); }
+    FishMazeStepper kernel;
+  };
   static const std::byte* observation(const State& s) {
     return reinterpret_cast<const std::byte*>(s.cell.data());
   }

@@ -6,12 +6,18 @@
 //   using State = ...;   SoA columns of the batch
 //   static void reset(const Model&, State&, int64_t i, CounterRng&);    new episode dynamics
 //   static void clear_stats(State&, int64_t i);                         zero episode statistics
-//   static StepResult step(const Model&, State&, int64_t i, int32_t a, CounterRng&);
+//   struct Stepper {                                                   a chunk's step
+//     Stepper(const Model&, State&);
+//     StepResult step(int64_t i, int32_t a, CounterRng&);   touches row i of State only
+//   };
+// A Stepper that keeps raw column pointers and has a branch-free step lets the block loop
+// below vectorise.
 //   static const std::byte* observation(const State&);                  (N x obs row) bytes
 //   static const int32_t* info(const State&, std::size_t key_index);
 // The autoreset bookkeeping below is written once, here, and inlined around those kernels, so a
 // step of the whole batch is one loop per chunk with no virtual call per env.
 
+#include <algorithm>
 #include <cstring>
 #include <utility>
 
@@ -69,57 +75,117 @@ class VectorEnv final : public BatchEnv {
     ep.pending[i] = kRunning;
   }
 
+  // The runner's columns as raw pointers for the block loop (see Env::Stepper).
+  struct RawColumns {
+    explicit RawColumns(EpisodeColumns& ep)
+        : seed(ep.seed.data()), episode(ep.episode.data()), pending(ep.pending.data()),
+          reward(ep.reward.data()), terminated(ep.terminated.data()),
+          truncated(ep.truncated.data()), episode_return(ep.episode_return.data()),
+          episode_length(ep.episode_length.data()), final_mask(ep.final_mask.data()) {}
+    const uint64_t* seed;
+    const uint32_t* episode;
+    uint8_t* pending;
+    float* reward;
+    uint8_t* terminated;
+    uint8_t* truncated;
+    float* episode_return;
+    int32_t* episode_length;
+    uint8_t* final_mask;
+  };
+
+  // The state an env is left in by the step that ends its episode.
+  template <AutoresetMode Mode>
+  static constexpr uint8_t kEnded = Mode == AutoresetMode::NextStep   ? kAutoreset
+                                    : Mode == AutoresetMode::SameStep ? kClearStats
+                                                                      : kFinished;
+
+  // One step of envs [begin, end), in blocks. Every env of a block takes the same branch-free
+  // step loop, which the compiler vectorises; the rare envs whose episode ended on the previous
+  // step are handled around it, one by one:
+  //   SameStep: their statistics restart before the loop (they were reset already);
+  //   NextStep: the loop steps them like the others, then they are reset, which overwrites
+  //             everything that step wrote; so their action is ignored, as the contract says.
+  // Env::reset must therefore set the whole dynamic state, and Env::step must be safe (not
+  // meaningful) on a terminal state.
   template <AutoresetMode Mode>
   void step_kernel(int64_t begin, int64_t end, const int32_t* actions) {
+    constexpr int64_t kBlock = 64;
     EpisodeColumns& ep = columns();
+    const typename Env::Stepper stepper(model_, state_);
+    const RawColumns c(ep);
     const int32_t max_steps = spec().max_episode_steps;
-    const std::size_t row = spec().observation.row_bytes();
-    for (int64_t i = begin; i < end; ++i) {
-      // Leftovers of an episode that ended on the previous step.
-      if (ep.pending[i] != kRunning) [[unlikely]] {
-        if constexpr (Mode == AutoresetMode::NextStep) {
-          ++ep.episode[i];
-          begin_episode(ep, i);
-          ep.reward[i] = 0.0f;
-          ep.terminated[i] = 0;
-          ep.truncated[i] = 0;
-          continue;  // the action is ignored
+    uint8_t was_pending[kBlock];
+    for (int64_t b = begin; b < end; b += kBlock) {
+      const int64_t e = std::min(end, b + kBlock);
+      uint8_t any_pending = 0;
+      for (int64_t i = b; i < e; ++i) any_pending |= c.pending[i];
+      if (any_pending != 0) {
+        if constexpr (Mode == AutoresetMode::SameStep) {
+          for (int64_t i = b; i < e; ++i)
+            if (c.pending[i] != kRunning) restart_stats(ep, i);
         } else {
-          Env::clear_stats(state_, i);
-          ep.episode_return[i] = 0.0f;
-          ep.episode_length[i] = 0;
-          ep.pending[i] = kRunning;
+          for (int64_t i = b; i < e; ++i) was_pending[i - b] = c.pending[i];
         }
       }
 
-      // The env's own transition, then the runner's statistics and time limit.
-      const int32_t length = ep.episode_length[i] + 1;
-      CounterRng rng(ep.seed[i], ep.episode[i], static_cast<uint32_t>(length));
-      const StepResult r = Env::step(model_, state_, i, actions[i], rng);
-      ep.episode_length[i] = length;
-      ep.episode_return[i] += r.reward;
-      ep.reward[i] = r.reward;
-      const bool truncated = length >= max_steps;
-      ep.terminated[i] = r.terminated;
-      ep.truncated[i] = truncated;
-      if constexpr (Mode == AutoresetMode::SameStep) ep.final_mask[i] = 0;
+      // The env's own transition, then the runner's statistics and time limit. Env::step
+      // touches row i only, so iterations are independent.
+      uint8_t any_done = 0;
+#pragma GCC ivdep
+      for (int64_t i = b; i < e; ++i) {
+        const int32_t length = c.episode_length[i] + 1;
+        CounterRng rng(c.seed[i], c.episode[i], static_cast<uint32_t>(length));
+        const StepResult r = stepper.step(i, actions[i], rng);
+        const bool truncated = length >= max_steps;
+        const bool done = r.terminated | truncated;
+        c.episode_length[i] = length;
+        c.episode_return[i] += r.reward;
+        c.reward[i] = r.reward;
+        c.terminated[i] = r.terminated;
+        c.truncated[i] = truncated;
+        c.pending[i] = done ? kEnded<Mode> : uint8_t{kRunning};
+        if constexpr (Mode == AutoresetMode::SameStep) c.final_mask[i] = done;
+        any_done |= done;
+      }
 
-      // An episode ended: mark it, or (SameStep) reset now and keep the terminal obs.
-      if (r.terminated || truncated) [[unlikely]] {
-        if constexpr (Mode == AutoresetMode::NextStep) {
-          ep.pending[i] = kAutoreset;
-        } else if constexpr (Mode == AutoresetMode::SameStep) {
-          std::memcpy(final_observation_data() + i * row, Env::observation(state_) + i * row, row);
-          ep.final_mask[i] = 1;
-          ++ep.episode[i];
-          CounterRng reset_rng(ep.seed[i], ep.episode[i], 0);
-          Env::reset(model_, state_, i, reset_rng);
-          ep.pending[i] = kClearStats;
-        } else {
-          ep.pending[i] = kFinished;
-        }
+      if constexpr (Mode == AutoresetMode::NextStep) {
+        if (any_pending != 0)
+          for (int64_t i = b; i < e; ++i)
+            if (was_pending[i - b] != kRunning) autoreset(ep, i);
+      }
+      if constexpr (Mode == AutoresetMode::SameStep) {
+        if (any_done != 0)
+          for (int64_t i = b; i < e; ++i)
+            if (c.final_mask[i]) end_same_step(ep, i);
       }
     }
+  }
+
+  // NextStep: the step after an episode's end resets the env and reports nothing else.
+  void autoreset(EpisodeColumns& ep, int64_t i) {
+    ++ep.episode[i];
+    begin_episode(ep, i);
+    ep.reward[i] = 0.0f;
+    ep.terminated[i] = 0;
+    ep.truncated[i] = 0;
+  }
+
+  // SameStep: the first step of an episode that began inside the previous step.
+  void restart_stats(EpisodeColumns& ep, int64_t i) {
+    Env::clear_stats(state_, i);
+    ep.episode_return[i] = 0.0f;
+    ep.episode_length[i] = 0;
+    ep.pending[i] = kRunning;
+  }
+
+  // SameStep end of episode: keep the terminal obs, then reset the dynamics at once. The
+  // statistics of the ended episode stay visible until the next step.
+  void end_same_step(EpisodeColumns& ep, int64_t i) {
+    const std::size_t row = spec().observation.row_bytes();
+    std::memcpy(final_observation_data() + i * row, Env::observation(state_) + i * row, row);
+    ++ep.episode[i];
+    CounterRng rng(ep.seed[i], ep.episode[i], 0);
+    Env::reset(model_, state_, i, rng);
   }
 
   Model model_;

@@ -24,17 +24,18 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// The benchmark's policy: uniform random actions from a xorshift generator per chunk, four
-// actions per 64-bit draw. Cheap enough (about a cycle per action) to leave the env dominant.
-void random_actions(int32_t* out, int64_t begin, int64_t end, uint64_t tick, uint32_t n) {
-  uint64_t x = (tick * 0x9E3779B97F4A7C15ull) ^ (static_cast<uint64_t>(begin) + 1) * 0xBF58476D1CE4E5B9ull;
-  int64_t i = begin;
-  while (i < end) {
-    x ^= x << 13;
-    x ^= x >> 7;
-    x ^= x << 17;
-    for (int k = 0; k < 4 && i < end; ++k, ++i)
-      out[i] = static_cast<int32_t>(((x >> (16 * k)) & 0xFFFF) * n >> 16);
+// The benchmark's policy: uniform random actions, each a hash of (tick, env index). The
+// hash is branch-free 32-bit arithmetic, so the loop vectorises and costs well under a
+// nanosecond per action, leaving the env step dominant.
+void random_actions(int32_t* out, int64_t begin, int64_t end, uint32_t tick, uint32_t n) {
+  for (int64_t i = begin; i < end; ++i) {
+    uint32_t x = static_cast<uint32_t>(i) * 0x9E3779B9u ^ tick * 0x85EBCA6Bu;
+    x ^= x >> 16;
+    x *= 0x7FEB352Du;
+    x ^= x >> 15;
+    x *= 0x846CA68Bu;
+    x ^= x >> 16;
+    out[i] = static_cast<int32_t>(((x >> 16) * n) >> 16);
   }
 }
 
@@ -83,7 +84,7 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   env->reset(uint64_t{12345});
   const auto n = static_cast<uint32_t>(env->spec().num_actions);
   AlignedBuffer<int32_t> actions(options.num_envs);
-  uint64_t tick = 0;
+  uint32_t tick = 0;
 
   // One iteration = the policy writes a batch of actions, then the batch steps.
   auto iterate = [&] {

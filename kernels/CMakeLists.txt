@@ -7,6 +7,6 @@ target_include_directories(shoal_kernels PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shoal>
   $<BUILD_INTERFACE:${RANDOM123_INCLUDE_DIR}>)
-target_link_libraries(shoal_kernels PUBLIC OpenMP::OpenMP_CXX PRIVATE shoal_options)
+target_link_libraries(shoal_kernels PUBLIC shoal_openmp PRIVATE shoal_options)
 install(TARGETS shoal_kernels EXPORT shoalTargets)
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/kernels FILES_MATCHING PATTERN "*.h")

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <type_traits>
 
 namespace shoal {
 
@@ -22,6 +23,23 @@ namespace detail {
 // Runs task(c) for c in [0, num_chunks) on `threads` OpenMP threads, static schedule.
 void run_chunks(std::int64_t num_chunks, int threads, void (*task)(void*, std::int64_t),
                 void* context);
+bool run_checked_chunks(std::int64_t num_chunks, int threads,
+                        bool (*check)(void*, std::int64_t), void (*task)(void*, std::int64_t),
+                        void* context);
+
+struct ChunkPlan {
+  std::int64_t n, chunk, num_chunks;
+  int threads;
+  std::int64_t begin(std::int64_t c) const { return c * chunk; }
+  std::int64_t end(std::int64_t c) const { return std::min(n, (c + 1) * chunk); }
+};
+
+inline ChunkPlan plan_chunks(std::int64_t n, const ParallelConfig& config) {
+  const int threads = std::max(1, config.threads);
+  std::int64_t chunk = config.chunk > 0 ? config.chunk : (n + threads - 1) / threads;
+  chunk = std::max<std::int64_t>(1, chunk);
+  return {n, chunk, (n + chunk - 1) / chunk, threads};
+}
 }  // namespace detail
 
 // Calls body(begin, end) over disjoint chunks covering [0, n). body must not throw: an
@@ -29,23 +47,54 @@ void run_chunks(std::int64_t num_chunks, int threads, void (*task)(void*, std::i
 template <class Body>
 void parallel_for(std::int64_t n, const ParallelConfig& config, Body&& body) {
   if (n <= 0) return;
-  const int threads = std::max(1, config.threads);
-  std::int64_t chunk = config.chunk > 0 ? config.chunk : (n + threads - 1) / threads;
-  chunk = std::max<std::int64_t>(1, chunk);
-  const std::int64_t num_chunks = (n + chunk - 1) / chunk;
-  if (threads == 1 || num_chunks == 1) {
-    for (std::int64_t c = 0; c < num_chunks; ++c) body(c * chunk, std::min(n, (c + 1) * chunk));
+  const auto plan = detail::plan_chunks(n, config);
+  if (plan.threads == 1 || plan.num_chunks == 1) {
+    for (std::int64_t c = 0; c < plan.num_chunks; ++c) body(plan.begin(c), plan.end(c));
     return;
   }
   struct Context {
-    Body* body;
-    std::int64_t n, chunk;
-  } context{&body, n, chunk};
+    std::remove_reference_t<Body>* body;
+    detail::ChunkPlan plan;
+  } context{&body, plan};
   detail::run_chunks(
-      num_chunks, threads,
+      plan.num_chunks, plan.threads,
       [](void* p, std::int64_t c) {
         auto* ctx = static_cast<Context*>(p);
-        (*ctx->body)(c * ctx->chunk, std::min(ctx->n, (c + 1) * ctx->chunk));
+        (*ctx->body)(ctx->plan.begin(c), ctx->plan.end(c));
+      },
+      &context);
+}
+
+// Two passes over the same chunks in one parallel region: check(begin, end) -> bool on every
+// chunk, then, only if every check passed, body(begin, end). Each chunk meets the same thread
+// in both passes, so what the check read is still in that core's cache. Returns whether body
+// ran. This is how a call is validated in parallel without stepping anything when it is bad.
+template <class Check, class Body>
+bool parallel_check_then_for(std::int64_t n, const ParallelConfig& config, Check&& check,
+                             Body&& body) {
+  if (n <= 0) return true;
+  const auto plan = detail::plan_chunks(n, config);
+  if (plan.threads == 1 || plan.num_chunks == 1) {
+    bool ok = true;
+    for (std::int64_t c = 0; c < plan.num_chunks; ++c) ok &= check(plan.begin(c), plan.end(c));
+    if (!ok) return false;
+    for (std::int64_t c = 0; c < plan.num_chunks; ++c) body(plan.begin(c), plan.end(c));
+    return true;
+  }
+  struct Context {
+    std::remove_reference_t<Check>* check;
+    std::remove_reference_t<Body>* body;
+    detail::ChunkPlan plan;
+  } context{&check, &body, plan};
+  return detail::run_checked_chunks(
+      plan.num_chunks, plan.threads,
+      [](void* p, std::int64_t c) {
+        auto* ctx = static_cast<Context*>(p);
+        return static_cast<bool>((*ctx->check)(ctx->plan.begin(c), ctx->plan.end(c)));
+      },
+      [](void* p, std::int64_t c) {
+        auto* ctx = static_cast<Context*>(p);
+        (*ctx->body)(ctx->plan.begin(c), ctx->plan.end(c));
       },
       &context);
 }

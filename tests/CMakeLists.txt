@@ -13,3 +13,10 @@ add_executable(shoal_tests
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
+
+# find_package(shoal) from an outside project, against this build installed to a scratch prefix.
+add_test(NAME find_package_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer_test
+    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+set_tests_properties(find_package_consumer PROPERTIES TIMEOUT 300)

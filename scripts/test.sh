@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The whole test suite: installs what is missing, then builds and runs ctest under the release
+# preset and under AddressSanitizer + UBSan (the asan preset).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+scripts/install_deps.sh
+jobs=$(nproc)
+for preset in release asan; do
+  echo "=== ${preset} ==="
+  cmake --preset "${preset}" > /dev/null
+  cmake --build --preset "${preset}" -j "${jobs}"
+  ctest --preset "${preset}" -j "${jobs}"
+done
