@@ -48,8 +48,7 @@ nlohmann::json BenchResult::to_json() const {
           {"steps_per_s", steps_per_s},
           {"bytes_per_step", bytes_per_step},
           {"membw_gbs", membw_gbs},
-          {"bw_fraction", bw_fraction},
-          {"episodes_per_s", episodes_per_s}};
+          {"bw_fraction", bw_fraction}};
 }
 
 double measure_copy_bandwidth_gbs(int threads, std::size_t bytes, int repetitions) {
@@ -94,12 +93,6 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
     });
     env->step(actions.span());
   };
-  auto count_ended = [&] {
-    int64_t ended = 0;
-    for (int64_t i = 0; i < options.num_envs; ++i)
-      ended += env->terminated()[i] | env->truncated()[i];
-    return ended;
-  };
 
   // Warm up, then size a repetition to about options.seconds.
   int64_t iters = 1;
@@ -114,14 +107,10 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
     iters *= 2;
   }
   std::vector<double> rates;
-  int64_t ended = 0, stepped = 0;
   for (int r = 0; r < options.repetitions; ++r) {
     const auto t0 = Clock::now();
     for (int64_t k = 0; k < iters; ++k) iterate();
     rates.push_back(static_cast<double>(iters * options.num_envs) / seconds_since(t0));
-    // Ended episodes are counted outside the timed loop, on the last step of each repetition.
-    ended += count_ended();
-    stepped += options.num_envs;
   }
 
   BenchResult result;
@@ -132,7 +121,6 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   result.bytes_per_step = env->spec().bytes_per_step;
   result.membw_gbs = membw_gbs;
   result.bw_fraction = result.steps_per_s * result.bytes_per_step / (membw_gbs * 1e9);
-  result.episodes_per_s = result.steps_per_s * static_cast<double>(ended) / static_cast<double>(stepped);
   return result;
 }
 

@@ -25,7 +25,6 @@ struct BenchResult {
   double bytes_per_step = 0;  // batch memory one env step touches (from the env spec)
   double membw_gbs = 0;       // copy bandwidth with the same threads, measured just before
   double bw_fraction = 0;     // steps_per_s * bytes_per_step / membw
-  double episodes_per_s = 0;  // episodes ended per second (sanity: the policy really plays)
 
   nlohmann::json to_json() const;
 };

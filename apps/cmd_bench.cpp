@@ -1,0 +1,74 @@
+// `shoal bench`: env throughput with a random policy, one copy-bandwidth figure per thread count.
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "apps/commands.h"
+#include "batch_envs/registry.h"
+#include "bench/throughput.h"
+
+namespace shoal::cli {
+namespace {
+
+struct BenchArgs {
+  std::vector<std::string> envs;
+  std::vector<int64_t> num_envs{16384, 65536};
+  std::vector<int> threads{1, 2};
+  double seconds = 0.5;
+  int repetitions = 5;
+  bool json = false;
+};
+
+void run_bench(BenchArgs args) {
+  if (args.envs.empty()) args.envs = registered_envs();
+  std::map<int, double> membw;
+  for (int t : args.threads) membw[t] = measure_copy_bandwidth_gbs(t);
+  if (!args.json)
+    std::printf("%-16s %9s %7s %14s %10s %10s %9s\n", "env", "num_envs", "threads", "steps/s",
+                "bytes/step", "membw GB/s", "bw frac");
+  for (const auto& env : args.envs) {
+    for (int64_t n : args.num_envs) {
+      for (int t : args.threads) {
+        BenchOptions options;
+        options.env = env;
+        options.num_envs = n;
+        options.threads = t;
+        options.seconds = args.seconds;
+        options.repetitions = args.repetitions;
+        const auto r = bench_env(options, membw[t]);
+        if (args.json) {
+          std::cout << r.to_json().dump() << std::endl;
+        } else {
+          std::printf("%-16s %9lld %7d %14.4g %10.1f %10.1f %9.3f\n", env.c_str(),
+                      static_cast<long long>(n), t, r.steps_per_s, r.bytes_per_step, r.membw_gbs,
+                      r.bw_fraction);
+          std::fflush(stdout);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  auto* cmd = app.add_subcommand("bench", "Env throughput with a random policy (steps/s)");
+  cmd->add_option("--env", args->envs, "Env id(s); default: every registered env");
+  cmd->add_option("--num-envs", args->num_envs, "Batch size(s)")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Thread count(s)")->capture_default_str();
+  cmd->add_option("--seconds", args->seconds, "Seconds per repetition")->capture_default_str();
+  cmd->add_option("--repetitions", args->repetitions, "Repetitions (the median is reported)")
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "One JSON object per line instead of a table");
+  cmd->callback([args] { run_bench(*args); });
+}
+
+void add_envs_command(CLI::App& app) {
+  app.add_subcommand("envs", "List the registered env ids")->callback([] {
+    for (const auto& id : registered_envs()) std::cout << id << "\n";
+  });
+}
+
+}  // namespace shoal::cli
