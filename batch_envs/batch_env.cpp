@@ -55,8 +55,7 @@ void BatchEnv::reset(std::span<const uint64_t> seeds) {
 
 void BatchEnv::reset_masked(std::span<const uint8_t> mask) {
   check_length("reset mask", mask.size());
-  if (!was_reset_)
-    throw InvalidArgument(spec_.id + ": reset_masked before the first reset(seed)");
+  if (!was_reset_) throw InvalidArgument(spec_.id + ": reset_masked before the first reset(seed)");
   // A masked env begins a new episode: a fresh counter gives it fresh randomness.
   for (int64_t i = 0; i < num_envs_; ++i)
     if (mask[i]) ++columns_.episode[i];
@@ -75,7 +74,8 @@ void BatchEnv::step(std::span<const int32_t> actions) {
   const uint8_t* pending = columns_.pending.data();
   auto check = [&](int64_t begin, int64_t end) {
     uint32_t max_action = 0;
-    for (int64_t i = begin; i < end; ++i) max_action = std::max(max_action, static_cast<uint32_t>(a[i]));
+    for (int64_t i = begin; i < end; ++i)
+      max_action = std::max(max_action, static_cast<uint32_t>(a[i]));
     uint8_t finished = 0;
     if (disabled)
       for (int64_t i = begin; i < end; ++i) finished |= pending[i] == kFinished;

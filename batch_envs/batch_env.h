@@ -31,8 +31,15 @@ enum PendingState : uint8_t {
 
 struct EpisodeColumns {
   explicit EpisodeColumns(int64_t n)
-      : seed(n), episode(n), pending(n), reward(n), terminated(n), truncated(n),
-        episode_return(n), episode_length(n), final_mask(n) {}
+      : seed(n),
+        episode(n),
+        pending(n),
+        reward(n),
+        terminated(n),
+        truncated(n),
+        episode_return(n),
+        episode_length(n),
+        final_mask(n) {}
   AlignedBuffer<uint64_t> seed;           // (N) the env's own seed
   AlignedBuffer<uint32_t> episode;        // (N) episodes begun since reset(seed); RNG counter
   AlignedBuffer<uint8_t> pending;         // (N) PendingState

@@ -4,18 +4,24 @@ namespace shoal {
 
 std::size_t dtype_size(DType dtype) {
   switch (dtype) {
-    case DType::UInt8: return 1;
-    case DType::Int32: return 4;
-    case DType::Float32: return 4;
+    case DType::UInt8:
+      return 1;
+    case DType::Int32:
+      return 4;
+    case DType::Float32:
+      return 4;
   }
   return 0;
 }
 
 const char* dtype_name(DType dtype) {
   switch (dtype) {
-    case DType::UInt8: return "uint8";
-    case DType::Int32: return "int32";
-    case DType::Float32: return "float32";
+    case DType::UInt8:
+      return "uint8";
+    case DType::Int32:
+      return "int32";
+    case DType::Float32:
+      return "float32";
   }
   return "?";
 }

@@ -23,18 +23,20 @@ struct ArraySpec {
   double low = 0, high = 0;    // inclusive value range
 
   int64_t row_elems() const;
-  std::size_t row_bytes() const { return static_cast<std::size_t>(row_elems()) * dtype_size(dtype); }
+  std::size_t row_bytes() const {
+    return static_cast<std::size_t>(row_elems()) * dtype_size(dtype);
+  }
 };
 
 struct EnvSpec {
   std::string id;
-  nlohmann::json config;          // every key with its effective value
+  nlohmann::json config;  // every key with its effective value
   ArraySpec observation;
-  ArraySpec action;               // scalar int32 in [0, num_actions)
+  ArraySpec action;  // scalar int32 in [0, num_actions)
   int32_t num_actions = 0;
-  int32_t max_episode_steps = 0;  // episodes end with `truncated` when their length reaches it
+  int32_t max_episode_steps = 0;       // episodes end with `truncated` when their length reaches it
   std::vector<std::string> info_keys;  // int32 per-env episode statistics beyond return/length
-  double bytes_per_step = 0;      // bytes one env step reads and writes in batch memory (bench)
+  double bytes_per_step = 0;  // bytes one env step reads and writes in batch memory (bench)
 };
 
 }  // namespace shoal

@@ -53,9 +53,15 @@ class VectorEnv final : public BatchEnv {
 
   void step_range(int64_t begin, int64_t end, const int32_t* actions) override {
     switch (autoreset_mode()) {
-      case AutoresetMode::NextStep: step_kernel<AutoresetMode::NextStep>(begin, end, actions); break;
-      case AutoresetMode::SameStep: step_kernel<AutoresetMode::SameStep>(begin, end, actions); break;
-      case AutoresetMode::Disabled: step_kernel<AutoresetMode::Disabled>(begin, end, actions); break;
+      case AutoresetMode::NextStep:
+        step_kernel<AutoresetMode::NextStep>(begin, end, actions);
+        break;
+      case AutoresetMode::SameStep:
+        step_kernel<AutoresetMode::SameStep>(begin, end, actions);
+        break;
+      case AutoresetMode::Disabled:
+        step_kernel<AutoresetMode::Disabled>(begin, end, actions);
+        break;
     }
   }
 
@@ -78,10 +84,15 @@ class VectorEnv final : public BatchEnv {
   // The runner's columns as raw pointers for the block loop (see Env::Stepper).
   struct RawColumns {
     explicit RawColumns(EpisodeColumns& ep)
-        : seed(ep.seed.data()), episode(ep.episode.data()), pending(ep.pending.data()),
-          reward(ep.reward.data()), terminated(ep.terminated.data()),
-          truncated(ep.truncated.data()), episode_return(ep.episode_return.data()),
-          episode_length(ep.episode_length.data()), final_mask(ep.final_mask.data()) {}
+        : seed(ep.seed.data()),
+          episode(ep.episode.data()),
+          pending(ep.pending.data()),
+          reward(ep.reward.data()),
+          terminated(ep.terminated.data()),
+          truncated(ep.truncated.data()),
+          episode_return(ep.episode_return.data()),
+          episode_length(ep.episode_length.data()),
+          final_mask(ep.final_mask.data()) {}
     const uint64_t* seed;
     const uint32_t* episode;
     uint8_t* pending;

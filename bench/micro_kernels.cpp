@@ -20,8 +20,8 @@ void BM_FishMazeStep(benchmark::State& state) {
   for (int64_t i = 0; i < options.num_envs; ++i) actions[i] = static_cast<int32_t>((i * 7) % 4);
   for (auto _ : state) env->step(actions.span());
   state.SetItemsProcessed(state.iterations() * options.num_envs);
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * options.num_envs *
-                                               env->spec().bytes_per_step));
+  state.SetBytesProcessed(
+      static_cast<int64_t>(state.iterations() * options.num_envs * env->spec().bytes_per_step));
 }
 BENCHMARK(BM_FishMazeStep)->Args({16384, 1})->Args({16384, 2})->Args({65536, 1})->Args({65536, 2});
 

@@ -88,9 +88,8 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   // One iteration = the policy writes a batch of actions, then the batch steps.
   auto iterate = [&] {
     ++tick;
-    parallel_for(options.num_envs, make.parallel, [&](int64_t b, int64_t e) {
-      random_actions(actions.data(), b, e, tick, n);
-    });
+    parallel_for(options.num_envs, make.parallel,
+                 [&](int64_t b, int64_t e) { random_actions(actions.data(), b, e, tick, n); });
     env->step(actions.span());
   };
 

@@ -1,8 +1,9 @@
-# shoal::io — file formats at the edges: maps, later IDX, config, checkpoints, CSV/JSONL, images.
-add_library(shoal_io maze_map.cpp text_file.cpp)
+# shoal::io — file formats at the edges: maps, IDX, config, checkpoints, CSV/JSONL, images.
+find_package(PNG REQUIRED)
+add_library(shoal_io maze_map.cpp png.cpp text_file.cpp)
 add_library(shoal::io ALIAS shoal_io)
 set_target_properties(shoal_io PROPERTIES EXPORT_NAME io)
-target_link_libraries(shoal_io PUBLIC shoal_kernels PRIVATE shoal_options)
+target_link_libraries(shoal_io PUBLIC shoal_kernels PRIVATE PNG::PNG shoal_options)
 target_compile_definitions(shoal_io PRIVATE
   SHOAL_SOURCE_MAPS_DIR="${SHOAL_SOURCE_MAPS_DIR}"
   SHOAL_INSTALL_MAPS_DIR="${SHOAL_INSTALL_MAPS_DIR}")

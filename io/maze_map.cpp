@@ -20,12 +20,19 @@ std::string where(const std::string& source, int32_t line, int32_t col) {
 MazeCell cell_of(char ch, bool& ok) {
   ok = true;
   switch (ch) {
-    case '#': return MazeCell::Wall;
-    case '.': return MazeCell::Open;
-    case 'S': return MazeCell::Start;
-    case 'G': return MazeCell::Goal;
-    case 'D': return MazeCell::DeadEnd;
-    default: ok = false; return MazeCell::Wall;
+    case '#':
+      return MazeCell::Wall;
+    case '.':
+      return MazeCell::Open;
+    case 'S':
+      return MazeCell::Start;
+    case 'G':
+      return MazeCell::Goal;
+    case 'D':
+      return MazeCell::DeadEnd;
+    default:
+      ok = false;
+      return MazeCell::Wall;
   }
 }
 
@@ -90,7 +97,9 @@ MazeMap parse_maze_map(std::string_view text, const std::string& source) {
   return map;
 }
 
-MazeMap load_maze_map(const std::string& path) { return parse_maze_map(read_text_file(path), path); }
+MazeMap load_maze_map(const std::string& path) {
+  return parse_maze_map(read_text_file(path), path);
+}
 
 std::vector<int32_t> maze_distances(const MazeMap& map, const std::vector<int32_t>& sources) {
   std::vector<int32_t> dist(map.num_cells(), -1);

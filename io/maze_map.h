@@ -16,7 +16,7 @@ namespace shoal {
 enum class MazeCell : uint8_t { Wall, Open, Start, Goal, DeadEnd };
 
 struct MazeMap {
-  std::string source;           // file name (or a label) for error messages
+  std::string source;  // file name (or a label) for error messages
   int32_t rows = 0, cols = 0;
   std::vector<MazeCell> cells;  // (rows x cols), row-major
   std::vector<int32_t> line;    // (rows) line number of each row in the source

@@ -14,9 +14,8 @@ void run_chunks(std::int64_t num_chunks, int threads, void (*task)(void*, std::i
   for (std::int64_t c = 0; c < num_chunks; ++c) task(context, c);
 }
 
-bool run_checked_chunks(std::int64_t num_chunks, int threads,
-                        bool (*check)(void*, std::int64_t), void (*task)(void*, std::int64_t),
-                        void* context) {
+bool run_checked_chunks(std::int64_t num_chunks, int threads, bool (*check)(void*, std::int64_t),
+                        void (*task)(void*, std::int64_t), void* context) {
   // One explicit barrier between the passes and none inside them: on two cores of this kind of
   // machine each synchronisation costs microseconds, as much as stepping thousands of envs.
   // Chunks are dealt in contiguous blocks per thread, identically in both passes.

@@ -23,9 +23,8 @@ namespace detail {
 // Runs task(c) for c in [0, num_chunks) on `threads` OpenMP threads, static schedule.
 void run_chunks(std::int64_t num_chunks, int threads, void (*task)(void*, std::int64_t),
                 void* context);
-bool run_checked_chunks(std::int64_t num_chunks, int threads,
-                        bool (*check)(void*, std::int64_t), void (*task)(void*, std::int64_t),
-                        void* context);
+bool run_checked_chunks(std::int64_t num_chunks, int threads, bool (*check)(void*, std::int64_t),
+                        void (*task)(void*, std::int64_t), void* context);
 
 struct ChunkPlan {
   std::int64_t n, chunk, num_chunks;

@@ -5,6 +5,7 @@ add_executable(shoal_tests
   kernels/parallel_for_test.cpp
   kernels/rng_test.cpp
   io/maze_map_test.cpp
+  io/png_test.cpp
   batch_envs/fish_maze_reference.cpp
   batch_envs/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp

@@ -51,15 +51,21 @@ class BadInput : public ::testing::Test {
 };
 
 TEST_F(BadInput, ActionOutOfRange) {
-  EXPECT_THAT(error_message<InvalidArgument>([&] { env_->step(std::vector<int32_t>{0, 1, 4, 0}); }),
+  EXPECT_THAT(error_message<InvalidArgument>([&] {
+                env_->step(std::vector<int32_t>{0, 1, 4, 0});
+              }),
               HasSubstr("action 4 of env 2 is out of range [0, 3]"));
-  EXPECT_THAT(error_message<InvalidArgument>([&] { env_->step(std::vector<int32_t>{-1, 1, 2, 0}); }),
+  EXPECT_THAT(error_message<InvalidArgument>([&] {
+                env_->step(std::vector<int32_t>{-1, 1, 2, 0});
+              }),
               HasSubstr("action -1 of env 0 is out of range [0, 3]"));
   expect_unchanged();
 }
 
 TEST_F(BadInput, WrongBatchLength) {
-  EXPECT_THAT(error_message<InvalidArgument>([&] { env_->step(std::vector<int32_t>{0, 1}); }),
+  EXPECT_THAT(error_message<InvalidArgument>([&] {
+                env_->step(std::vector<int32_t>{0, 1});
+              }),
               HasSubstr("actions has length 2, expected num_envs = 4"));
   EXPECT_THAT(error_message<InvalidArgument>([&] { env_->reset(std::vector<uint64_t>(5)); }),
               HasSubstr("seeds has length 5, expected num_envs = 4"));
@@ -67,15 +73,18 @@ TEST_F(BadInput, WrongBatchLength) {
 }
 
 TEST_F(BadInput, WrongMaskLength) {
-  EXPECT_THAT(
-      error_message<InvalidArgument>([&] { env_->reset_masked(std::vector<uint8_t>{1, 0, 1}); }),
-      HasSubstr("reset mask has length 3, expected num_envs = 4"));
+  EXPECT_THAT(error_message<InvalidArgument>([&] {
+                env_->reset_masked(std::vector<uint8_t>{1, 0, 1});
+              }),
+              HasSubstr("reset mask has length 3, expected num_envs = 4"));
   expect_unchanged();
 }
 
 TEST(BadCalls, StepBeforeReset) {
   auto env = make_fish(2, AutoresetMode::NextStep);
-  EXPECT_THAT(error_message<InvalidArgument>([&] { env->step(std::vector<int32_t>{0, 0}); }),
+  EXPECT_THAT(error_message<InvalidArgument>([&] {
+                env->step(std::vector<int32_t>{0, 0});
+              }),
               HasSubstr("step before the first reset"));
 }
 
@@ -83,7 +92,9 @@ TEST(BadCalls, ThreadsAndBatchSize) {
   EXPECT_THAT(error_message<InvalidArgument>([] { make_fish(0, AutoresetMode::NextStep); }),
               HasSubstr("num_envs = 0, expected at least 1"));
   auto env = make_fish(2, AutoresetMode::NextStep);
-  EXPECT_THAT(error_message<InvalidArgument>([&] { env->set_parallel({0, 0}); }),
+  EXPECT_THAT(error_message<InvalidArgument>([&] {
+                env->set_parallel({0, 0});
+              }),
               HasSubstr("threads = 0, expected >= 1"));
 }
 

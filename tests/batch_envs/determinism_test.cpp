@@ -22,8 +22,8 @@ struct Trace {
 
 // Runs envs [0, n) of a batch with `seed`, recording envs [begin, end) of the outputs. Actions
 // depend on the env's global index (offset + i) so split batches see the same actions.
-Trace run(int64_t n, uint64_t seed, ParallelConfig parallel, AutoresetMode mode,
-          int64_t offset = 0, int steps = 400) {
+Trace run(int64_t n, uint64_t seed, ParallelConfig parallel, AutoresetMode mode, int64_t offset = 0,
+          int steps = 400) {
   auto env = make_fish(n, mode, {{"max_episode_steps", 50}}, parallel);
   const MazeMap map = load_maze_map(find_map_file("fish_maze.txt"));
   const NoisyGoalPolicy policy(map);

@@ -15,7 +15,8 @@
 
 namespace shoal::testing {
 
-inline std::unique_ptr<BatchEnv> make_fish(int64_t n, AutoresetMode mode, nlohmann::json config = {},
+inline std::unique_ptr<BatchEnv> make_fish(int64_t n, AutoresetMode mode,
+                                           nlohmann::json config = {},
                                            ParallelConfig parallel = {}) {
   MakeOptions options;
   options.num_envs = n;
@@ -70,8 +71,8 @@ inline bool same(const FishOutput& a, const FishOutput& b) {
 inline std::string describe(const FishOutput& o) {
   return "obs " + std::to_string(o.obs) + " r " + std::to_string(o.reward) + " term " +
          std::to_string(o.terminated) + " trunc " + std::to_string(o.truncated) + " ret " +
-         std::to_string(o.episode_return) + " len " + std::to_string(o.episode_length) +
-         " err " + std::to_string(o.errors) + " final " + std::to_string(o.has_final_obs) + "/" +
+         std::to_string(o.episode_return) + " len " + std::to_string(o.episode_length) + " err " +
+         std::to_string(o.errors) + " final " + std::to_string(o.has_final_obs) + "/" +
          std::to_string(o.final_obs);
 }
 

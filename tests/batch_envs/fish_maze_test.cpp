@@ -9,7 +9,8 @@ namespace {
 using namespace shoal::testing;
 
 // Thousands of envs, thousands of steps, every output of every env compared each step. Short
-// episodes (time limit 22, a few steps over the shortest path) exercise truncation; the goal-seeking policy reaches the goal often.
+// episodes (time limit 22, a few steps over the shortest path) exercise truncation; the
+// goal-seeking policy reaches the goal often.
 void compare_with_reference(AutoresetMode mode, ParallelConfig parallel) {
   constexpr int64_t kEnvs = 2048;
   constexpr int kSteps = 1500;
@@ -61,9 +62,15 @@ void compare_with_reference(AutoresetMode mode, ParallelConfig parallel) {
   EXPECT_GT(errors, 1000);
 }
 
-TEST(FishMaze, MatchesReferenceNextStep) { compare_with_reference(AutoresetMode::NextStep, {1, 0}); }
-TEST(FishMaze, MatchesReferenceSameStep) { compare_with_reference(AutoresetMode::SameStep, {2, 0}); }
-TEST(FishMaze, MatchesReferenceDisabled) { compare_with_reference(AutoresetMode::Disabled, {2, 300}); }
+TEST(FishMaze, MatchesReferenceNextStep) {
+  compare_with_reference(AutoresetMode::NextStep, {1, 0});
+}
+TEST(FishMaze, MatchesReferenceSameStep) {
+  compare_with_reference(AutoresetMode::SameStep, {2, 0});
+}
+TEST(FishMaze, MatchesReferenceDisabled) {
+  compare_with_reference(AutoresetMode::Disabled, {2, 300});
+}
 
 // Spec facts derived from the map.
 TEST(FishMaze, SpecDescribesArrays) {

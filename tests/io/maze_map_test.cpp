@@ -10,8 +10,8 @@
 namespace shoal {
 namespace {
 
-using ::testing::HasSubstr;
 using shoal::testing::error_message;
+using ::testing::HasSubstr;
 
 std::string parse_error(const std::string& text) {
   return error_message<FileError>([&] { parse_maze_map(text, "m.txt"); });
