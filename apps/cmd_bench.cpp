@@ -7,6 +7,7 @@
 #include "apps/commands.h"
 #include "batch_envs/registry.h"
 #include "bench/throughput.h"
+#include "kernels/error.h"
 
 namespace shoal::cli {
 namespace {
@@ -18,6 +19,7 @@ struct BenchArgs {
   double seconds = 0.5;
   int repetitions = 5;
   bool json = false;
+  std::string config;
 };
 
 void run_bench(BenchArgs args) {
@@ -36,6 +38,7 @@ void run_bench(BenchArgs args) {
         options.threads = t;
         options.seconds = args.seconds;
         options.repetitions = args.repetitions;
+        if (!args.config.empty()) options.config = parse_json_option("--config", args.config);
         const auto r = bench_env(options, membw[t]);
         if (args.json) {
           std::cout << r.to_json().dump() << std::endl;
@@ -62,7 +65,17 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--repetitions", args->repetitions, "Repetitions (the median is reported)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "One JSON object per line instead of a table");
+  cmd->add_option("--config", args->config,
+                  "Env config overrides as a JSON object, e.g. '{\"obs\": \"pixels\"}'");
   cmd->callback([args] { run_bench(*args); });
+}
+
+nlohmann::json parse_json_option(const std::string& option, const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InvalidArgument(option + " '" + text + "' is not valid JSON: " + e.what());
+  }
 }
 
 void add_envs_command(CLI::App& app) {
