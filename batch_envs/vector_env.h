@@ -3,19 +3,18 @@
 //
 // An env type is a struct with
 //   using Model = ...;   immutable tables built once from the spec
-//   using State = ...;   SoA columns of the batch
+//   using State = ...;   SoA columns of the batch, constructed as State(num_envs)
 //   static void reset(const Model&, State&, int64_t i, CounterRng&);    new episode dynamics
 //   static void clear_stats(State&, int64_t i);                         zero episode statistics
-//   struct Stepper {                                                   a chunk's step
+//   struct Stepper {                                                    a chunk's step
 //     Stepper(const Model&, State&);
-//     StepResult step(int64_t i, int32_t a, CounterRng&);   touches row i of State only
+//     StepResult step(int64_t i, int32_t a, CounterRng&);               touches row i only
 //   };
-// A Stepper that keeps raw column pointers and has a branch-free step lets the block loop
-// below vectorise.
 //   static const std::byte* observation(const State&);                  (N x obs row) bytes
-//   static const int32_t* info(const State&, std::size_t key_index);
-// The autoreset bookkeeping below is written once, here, and inlined around those kernels, so a
-// step of the whole batch is one loop per chunk with no virtual call per env.
+//   static const int32_t* info(const State&, std::size_t key_index);    (N) int32 statistics
+// A Stepper that keeps raw column pointers and has a branch-free step lets the block loop
+// below vectorise. The autoreset bookkeeping is written once, here, and inlined around those
+// kernels, so a step of the whole batch is one loop per chunk with no virtual call per env.
 
 #include <algorithm>
 #include <cstring>
