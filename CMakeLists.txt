@@ -43,7 +43,8 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 # One place for warnings and CPU flags, applied to every shoal target.
 add_library(shoal_options INTERFACE)
-target_compile_options(shoal_options INTERFACE -Wall -Wextra -Wpedantic)
+# Aggregates such as ArraySpec are initialised with their leading fields only.
+target_compile_options(shoal_options INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 if(SHOAL_NATIVE)
   target_compile_options(shoal_options INTERFACE $<BUILD_INTERFACE:-march=native>)
 endif()

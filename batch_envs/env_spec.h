@@ -20,7 +20,8 @@ struct ArraySpec {
   std::string name;
   DType dtype = DType::Int32;
   std::vector<int64_t> shape;  // per env; empty for a scalar
-  double low = 0, high = 0;    // inclusive value range
+  double low = 0, high = 0;    // inclusive value range, the same for every element
+  std::vector<double> low_elems, high_elems;  // per-element bounds where they differ, else empty
 
   int64_t row_elems() const;
   std::size_t row_bytes() const {

@@ -3,6 +3,7 @@
 #include <map>
 #include <mutex>
 
+#include "batch_envs/cartpole_env.h"
 #include "batch_envs/fish_maze_env.h"
 #include "kernels/error.h"
 
@@ -14,7 +15,10 @@ namespace {
 struct Registry {
   std::mutex mutex;
   std::map<std::string, EnvFactory> factories;
-  Registry() { factories["FishMaze-v0"] = make_fish_maze; }
+  Registry() {
+    factories["CartPole-v1"] = make_cartpole;
+    factories["FishMaze-v0"] = make_fish_maze;
+  }
 };
 
 Registry& registry() {

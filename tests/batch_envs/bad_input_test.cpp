@@ -11,6 +11,7 @@ namespace shoal {
 namespace {
 
 using namespace shoal::testing;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 struct Snapshot {
@@ -100,7 +101,8 @@ TEST(BadCalls, ThreadsAndBatchSize) {
 
 TEST(BadConfig, UnknownIdKeyTypeAndRange) {
   EXPECT_THAT(error_message<InvalidArgument>([] { make_env("NoSuchEnv-v0"); }),
-              HasSubstr("unknown env id 'NoSuchEnv-v0'; registered: FishMaze-v0"));
+              AllOf(HasSubstr("unknown env id 'NoSuchEnv-v0'; registered: "),
+                    HasSubstr("FishMaze-v0")));
   EXPECT_THAT(error_message<ConfigError>([] {
                 make_fish(1, AutoresetMode::NextStep, {{"max_steps", 5}});
               }),
