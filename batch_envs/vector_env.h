@@ -3,7 +3,7 @@
 //
 // An env type is a struct with
 //   using Model = ...;   immutable tables built once from the spec
-//   using State = ...;   SoA columns of the batch
+//   using State = ...;   SoA columns of the batch; State(n) or State(n, model)
 //   static void reset(const Model&, State&, int64_t i, CounterRng&);    new episode dynamics
 //   static void clear_stats(State&, int64_t i);                         zero episode statistics
 //   struct Stepper {                                                   a chunk's step
@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 #include <utility>
 
 #include "batch_envs/batch_env.h"
@@ -33,7 +34,9 @@ class VectorEnv final : public BatchEnv {
   using State = typename Env::State;
 
   VectorEnv(EnvSpec spec, int64_t num_envs, AutoresetMode mode, Model model)
-      : BatchEnv(std::move(spec), num_envs, mode), model_(std::move(model)), state_(num_envs) {}
+      : BatchEnv(std::move(spec), num_envs, mode),
+        model_(std::move(model)),
+        state_(make_state(num_envs, model_)) {}
 
   const Model& model() const { return model_; }
   const State& state() const { return state_; }
@@ -197,6 +200,14 @@ class VectorEnv final : public BatchEnv {
     ++ep.episode[i];
     CounterRng rng(ep.seed[i], ep.episode[i], 0);
     Env::reset(model_, state_, i, rng);
+  }
+
+  // A State may size its columns from the model (e.g. an observation row set by the config).
+  static State make_state(int64_t n, const Model& m) {
+    if constexpr (std::is_constructible_v<State, int64_t, const Model&>)
+      return State(n, m);
+    else
+      return State(n);
   }
 
   Model model_;

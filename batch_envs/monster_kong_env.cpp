@@ -1,0 +1,263 @@
+#include "batch_envs/monster_kong_env.h"
+
+#include <cmath>
+
+#include "batch_envs/config.h"
+#include "batch_envs/vector_env.h"
+#include "io/text_file.h"
+#include "kernels/error.h"
+
+namespace shoal {
+namespace {
+
+constexpr const char* kId = "MonsterKong-v0";
+
+// Defaults of a preset. "reference" is the Dubey et al. game the SPEC's frame semantics come
+// from; "ple" changes the constants PLE's MonsterKong uses (its fireballs, coins and lives are
+// not part of this env).
+nlohmann::json defaults(const std::string& preset) {
+  nlohmann::json d = {{"preset", "reference"},
+                      {"maps", nlohmann::json::array({"monster_kong/target.csv"})},
+                      {"map_weights", nlohmann::json::array()},
+                      {"obs", "pixels"},
+                      {"obs_size", 42},
+                      {"frame_stack", 4},
+                      {"action_repeat", 4},
+                      {"max_episode_steps", 2000},
+                      {"win_reward", 1.0},
+                      {"death_reward", 0.0},
+                      {"rpp", false},
+                      {"spr", false},
+                      {"fm", false},
+                      {"move_speed", 7.0},
+                      {"jump_speed", 7.0},
+                      {"gravity", 1.0},
+                      {"max_fall_speed", 8.0},
+                      {"climb_speed", 3.5},
+                      {"ladder_push", 3.0},
+                      {"land_offset", 16.0},
+                      {"stomp_margin", 7.0},
+                      {"probe_px", 2},
+                      {"player_width", 15},
+                      {"player_height", 15},
+                      {"princess_width", 18},
+                      {"princess_height", 23}};
+  if (preset == "ple") {
+    d["preset"] = "ple";
+    d["move_speed"] = 5.0;
+    d["gravity"] = 0.85;
+    d["climb_speed"] = 2.5;
+  }
+  return d;
+}
+
+KongObs obs_kind(const std::string& name) {
+  if (name == "grid") return KongObs::Grid;
+  if (name == "pixels") return KongObs::Pixels;
+  if (name == "rgb") return KongObs::Rgb;
+  throw ConfigError(std::string(kId) + ": config key 'obs' = \"" + name +
+                    "\" must be one of \"pixels\", \"grid\", \"rgb\"");
+}
+
+float positive(const nlohmann::json& config, const char* key) {
+  const double v = config_double(kId, config, key);
+  if (!(v > 0) || !std::isfinite(v))
+    throw ConfigError(std::string(kId) + ": config key '" + key + "' = " + std::to_string(v) +
+                      " must be a positive number");
+  return static_cast<float>(v);
+}
+
+}  // namespace
+
+EnvSpec monster_kong_spec(const nlohmann::json& user_config) {
+  std::string preset = "reference";
+  if (user_config.is_object() && user_config.contains("preset")) {
+    if (!user_config["preset"].is_string() ||
+        (user_config["preset"] != "reference" && user_config["preset"] != "ple"))
+      throw ConfigError(std::string(kId) + ": config key 'preset' = " +
+                        user_config["preset"].dump() + " must be \"reference\" or \"ple\"");
+    preset = user_config["preset"].get<std::string>();
+  }
+  EnvSpec spec;
+  spec.id = kId;
+  spec.config = merge_config(kId, defaults(preset), user_config);
+  spec.max_episode_steps =
+      static_cast<int32_t>(config_int(kId, spec.config, "max_episode_steps", 1, 1 << 30));
+  spec.num_actions = kKongNumActions;
+  spec.action = {"action", DType::Int32, {}, 0, kKongNumActions - 1};
+  spec.info_keys = {"map", "cause"};
+  // The observation's shape needs the maps; make_monster_kong fills it in.
+  return spec;
+}
+
+KongParams kong_params_from_config(const nlohmann::json& c) {
+  KongParams p;
+  p.move_speed = positive(c, "move_speed");
+  p.jump_speed = positive(c, "jump_speed");
+  p.gravity = positive(c, "gravity");
+  p.max_fall_speed = positive(c, "max_fall_speed");
+  p.climb_speed = positive(c, "climb_speed");
+  p.ladder_push = static_cast<float>(config_double(kId, c, "ladder_push"));
+  p.land_offset = positive(c, "land_offset");
+  p.stomp_margin = static_cast<float>(config_double(kId, c, "stomp_margin"));
+  p.probe_px = static_cast<int32_t>(config_int(kId, c, "probe_px", 1, kKongCell));
+  // Boxes up to one cell, so that a box never spans more than 2 x 2 cells.
+  p.player_w = static_cast<int32_t>(config_int(kId, c, "player_width", 1, kKongCell));
+  p.player_h = static_cast<int32_t>(config_int(kId, c, "player_height", 1, kKongCell));
+  p.princess_w = static_cast<int32_t>(config_int(kId, c, "princess_width", 1, 4 * kKongCell));
+  p.princess_h = static_cast<int32_t>(config_int(kId, c, "princess_height", 1, 4 * kKongCell));
+  p.win_reward = static_cast<float>(config_double(kId, c, "win_reward"));
+  p.death_reward = static_cast<float>(config_double(kId, c, "death_reward"));
+  p.action_repeat = static_cast<int32_t>(config_int(kId, c, "action_repeat", 1, 64));
+  return p;
+}
+
+KongLayout build_kong_layout(const KongMap& map, bool mirror) {
+  KongLayout l;
+  l.rows = map.rows;
+  l.cols = map.cols;
+  l.codes.resize(static_cast<std::size_t>(map.rows) * map.cols);
+  for (int32_t r = 0; r < map.rows; ++r)
+    for (int32_t c = 0; c < map.cols; ++c)
+      l.codes[r * map.cols + c] = map.at(r, mirror ? map.cols - 1 - c : c);
+
+  // Flag grid with one empty cell of padding all round; monsters numbered in row-major order.
+  const int32_t stride = map.cols + 2;
+  l.flags.assign(static_cast<std::size_t>(map.rows + 2) * stride, 0);
+  l.monster_index.assign(l.flags.size(), -1);
+  for (int32_t r = 0; r < map.rows; ++r)
+    for (int32_t c = 0; c < map.cols; ++c) {
+      const int32_t cell = r * map.cols + c;
+      const uint8_t code = l.codes[cell];
+      uint8_t f = 0;
+      if (kong_is_wall_code(code)) f = kKongWallBit;
+      if (code == kKongLadder) f = kKongLadderBit;
+      if (code == kKongFire) f = kKongFireBit;
+      if (code == kKongMonster) {
+        f = kKongMonsterBit;
+        if (l.monster_cells.size() == 32)
+          throw FileError(map.source + ": more than 32 monsters; at most 32 are supported");
+        l.monster_index[(r + 1) * stride + c + 1] = static_cast<int8_t>(l.monster_cells.size());
+        l.monster_cells.push_back(cell);
+      }
+      if (code == kKongPlayer) l.player_cell = cell;
+      if (code == kKongPrincess) l.princess_cell = cell;
+      l.flags[(r + 1) * stride + c + 1] = f;
+    }
+
+  // RPP candidates: the start and every free cell of its row standing on a wall.
+  const int32_t row = l.player_cell / l.cols;
+  for (int32_t c = 0; c < l.cols; ++c) {
+    const int32_t cell = row * l.cols + c;
+    const bool free = l.codes[cell] == kKongEmpty || l.codes[cell] == kKongPlayer;
+    const bool floor = row + 1 < l.rows && kong_is_wall_code(l.codes[cell + l.cols]);
+    if (cell == l.player_cell || (free && floor)) l.start_cells.push_back(cell);
+  }
+  return l;
+}
+
+MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
+  const auto& c = spec.config;
+  MonsterKongModel m;
+  m.params = kong_params_from_config(c);
+  m.obs = obs_kind(config_string(kId, c, "obs"));
+  m.frame_stack = static_cast<int32_t>(config_int(kId, c, "frame_stack", 1, 16));
+  m.rpp = c.at("rpp").get<bool>();
+  m.spr = c.at("spr").get<bool>();
+  m.fm = c.at("fm").get<bool>();
+
+  // The map set: all maps of one size, each mirrored too.
+  const auto& names = c.at("maps");
+  if (names.empty()) throw ConfigError(std::string(kId) + ": config key 'maps' is empty");
+  const KongMapCheck check{m.params.player_w, m.params.player_h};
+  for (const auto& name : names) {
+    if (!name.is_string())
+      throw ConfigError(std::string(kId) + ": config key 'maps' holds " + name.dump() +
+                        "; expected map file names");
+    const KongMap map = load_kong_map(find_map_file(name.get<std::string>()), check);
+    if (m.layouts.empty()) {
+      m.rows = map.rows;
+      m.cols = map.cols;
+    } else if (map.rows != m.rows || map.cols != m.cols) {
+      throw ConfigError(std::string(kId) + ": map " + map.source + " is " +
+                        std::to_string(map.rows) + "x" + std::to_string(map.cols) +
+                        " but the first map of the set is " + std::to_string(m.rows) + "x" +
+                        std::to_string(m.cols) + "; a set needs one size");
+    }
+    if (map.rows > 255 || map.cols > 255)
+      throw ConfigError(std::string(kId) + ": map " + map.source + " is " +
+                        std::to_string(map.rows) + "x" + std::to_string(map.cols) +
+                        "; at most 255 x 255 is supported");
+    m.layouts.push_back(build_kong_layout(map, false));
+    m.layouts.push_back(build_kong_layout(map, true));
+  }
+
+  // Map draw thresholds from the weights (uniform when none are given).
+  const auto& weights = c.at("map_weights");
+  const std::size_t n = names.size();
+  if (!weights.empty() && weights.size() != n)
+    throw ConfigError(std::string(kId) + ": config key 'map_weights' has " +
+                      std::to_string(weights.size()) + " entries for " + std::to_string(n) +
+                      " maps");
+  std::vector<double> w(n, 1.0);
+  double total = 0;
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    if (!weights[k].is_number() || !(weights[k].get<double>() >= 0))
+      throw ConfigError(std::string(kId) + ": config key 'map_weights' entry " +
+                        std::to_string(k) + " = " + weights[k].dump() +
+                        " must be a non-negative number");
+    w[k] = weights[k].get<double>();
+  }
+  for (double v : w) total += v;
+  if (!(total > 0))
+    throw ConfigError(std::string(kId) + ": config key 'map_weights' sums to 0; at least one "
+                                         "map needs a positive weight");
+  double acc = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    acc += w[k];
+    m.map_cdf.push_back(k + 1 == n ? uint64_t{1} << 32
+                                   : static_cast<uint64_t>(std::llround(acc / total * 4294967296.0)));
+  }
+
+  // Pixel observations: the sampler and one static background per layout.
+  if (m.obs == KongObs::Pixels) {
+    const auto size = static_cast<int32_t>(config_int(kId, c, "obs_size", 8, 256));
+    m.sampler = KongSampler(size, kong_screen_width(m.cols), kong_screen_height(m.rows));
+    for (const auto& l : m.layouts) m.backgrounds.push_back(kong_background(l, m.sampler));
+  }
+  return m;
+}
+
+std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, int64_t num_envs,
+                                            AutoresetMode mode) {
+  EnvSpec spec = monster_kong_spec(user_config);
+  auto model = build_monster_kong_model(spec);
+
+  // Observation shape and the bytes one agent step moves (runner 27 B; state 26 B read and
+  // written + layout 4 B; the observation bytes touched).
+  double obs_bytes = 0;
+  switch (model.obs) {
+    case KongObs::Grid:
+      spec.observation = {"grid", DType::UInt8, {model.rows * model.cols + 2}, 0,
+                          static_cast<double>(std::max({21, model.rows - 1, model.cols - 1}))};
+      obs_bytes = 2;
+      break;
+    case KongObs::Pixels: {
+      const int64_t s = model.sampler.size;
+      spec.observation = {"pixels", DType::UInt8, {model.frame_stack, s, s}, 0, 255};
+      obs_bytes = static_cast<double>(s * s) * (2.0 * (model.frame_stack - 1) + 2.0);
+      break;
+    }
+    case KongObs::Rgb: {
+      const int64_t w = kong_screen_width(model.cols), h = kong_screen_height(model.rows);
+      spec.observation = {"rgb", DType::UInt8, {h, w, 3}, 0, 255};
+      obs_bytes = static_cast<double>(w * h * 3);
+      break;
+    }
+  }
+  spec.bytes_per_step = 27 + 52 + 4 + obs_bytes;
+  return std::make_unique<VectorEnv<MonsterKongEnv>>(std::move(spec), num_envs, mode,
+                                                     std::move(model));
+}
+
+}  // namespace shoal

@@ -1,0 +1,59 @@
+#pragma once
+// "MonsterKong-v0": the map-based Monster Kong of SPEC §2.3 as a batch env.
+//
+// Actions: 0 left, 1 right, 2 jump, 3 up, 4 down, 5 stay; each is held for `action_repeat`
+// frames and the rewards of those frames are summed. Reward: `win_reward` when the player
+// touches the princess, `death_reward` when fire or a monster kills it; both end the episode (one
+// life). A batch holds a set of maps; each episode draws its map (uniformly, or by
+// `map_weights`), and with the switches on a random start on the bottom level (RPP), a swap of
+// player and princess (SPR) and a mirror image (FM). Info "map": the map index of the episode;
+// "cause": how it ended (KongCause: 0 running / time limit, 1 win, 2 fire, 3 monster).
+
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "batch_envs/batch_env.h"
+#include "io/kong_map.h"
+#include "kernels/monster_kong_batch.h"
+
+namespace shoal {
+
+struct MonsterKongEnv {
+  using Model = MonsterKongModel;
+  using State = MonsterKongState;
+
+  static void reset(const Model& m, State& s, int64_t i, CounterRng& rng) {
+    monster_kong_reset(m, s, i, rng);
+  }
+  static void clear_stats(State&, int64_t) {}
+  struct Stepper {
+    Stepper(const Model& m, State& s) : kernel(m, s) {}
+    StepResult step(int64_t i, int32_t a, CounterRng&) const { return kernel.step(i, a); }
+    MonsterKongStepper kernel;
+  };
+  static const std::byte* observation(const State& s) {
+    return reinterpret_cast<const std::byte*>(s.obs.data());
+  }
+  static const int32_t* info(const State& s, std::size_t key) {
+    return key == 0 ? s.map.data() : s.cause.data();
+  }
+};
+
+// The effective config: the preset's defaults ("reference", the default, or "ple") merged with
+// the user's keys. See docs/monster_kong.md for every key.
+EnvSpec monster_kong_spec(const nlohmann::json& user_config);
+
+// The physics constants of a merged config.
+KongParams kong_params_from_config(const nlohmann::json& config);
+
+// One map as the kernel sees it; `mirror` flips it left to right (FM). FileError if the map has
+// more than 32 monsters.
+KongLayout build_kong_layout(const KongMap& map, bool mirror);
+
+// The model of a merged config (loads its maps). ConfigError / FileError on bad values or maps.
+MonsterKongModel build_monster_kong_model(const EnvSpec& spec);
+
+std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, int64_t num_envs,
+                                            AutoresetMode mode);
+
+}  // namespace shoal

@@ -1,0 +1,255 @@
+#pragma once
+// Monster Kong physics kernel (SPEC §2.3, the reference frame semantics).
+//
+// Everything is in pixels with 15-px cells. The player's state is a float centre (x, y), a
+// vertical speed and two flags; every collision uses the centre truncated to whole pixels minus
+// half the box size (integer division), and boxes overlap when they share at least one pixel.
+// Static entities (walls, ladders, fire, monsters) are looked up in a padded per-layout cell
+// grid of flag bits instead of being scanned as lists: a box of at most a cell's size covers at
+// most 2 x 2 cells, visited in row-major order so that "the first wall" is the same one the
+// reference game picks. The tests' scalar reference (tests/batch_envs/monster_kong_reference.*)
+// scans entity lists instead, and the kernel must match it bit for bit.
+//
+// One frame, in the SPEC's order:
+//   1. probes 2 px below and above the box;
+//   2. ladder check;
+//   3. the action (move, jump start, climb);
+//   4. gravity: an airborne player resolves wall overlaps (land / head bump), then moves by its
+//      speed; a grounded player with nothing below starts falling (checked at its new position);
+//   5. contacts: fire, monsters (stomp or death), princess.
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "kernels/monster_kong_codes.h"
+#include "kernels/aligned_buffer.h"
+#include "kernels/step_result.h"
+
+namespace shoal {
+
+inline constexpr int32_t kKongCell = 15;  // cell size in pixels (the map format's unit)
+inline constexpr int kKongNumActions = 6;
+enum KongAction : int32_t {
+  kKongLeft = 0,
+  kKongRight = 1,
+  kKongJump = 2,
+  kKongUp = 3,
+  kKongDown = 4,
+  kKongStay = 5
+};
+
+// Why an episode ended (info "cause"); the time limit is the runner's and reported as truncated.
+enum KongCause : int32_t {
+  kKongRunning = 0,
+  kKongWin = 1,
+  kKongBurnt = 2,   // touched fire
+  kKongCaught = 3,  // touched a monster from the side or below
+};
+
+// Flag bits of a layout cell.
+inline constexpr uint8_t kKongWallBit = 1, kKongLadderBit = 2, kKongFireBit = 4,
+                         kKongMonsterBit = 8;
+
+// The constants of the physics; the defaults are the reference preset.
+struct KongParams {
+  float move_speed = 7.0f;      // px per left/right press
+  float jump_speed = 7.0f;      // initial upward speed of a jump
+  float gravity = 1.0f;         // speed lost per airborne frame
+  float max_fall_speed = 8.0f;  // the speed is floored at -max_fall_speed
+  float climb_speed = 3.5f;     // px per up/down press on a ladder
+  float ladder_push = 3.0f;     // push down per qualifying ladder when a wall is just above
+  float land_offset = 16.0f;    // centre distance to a wall after landing or a head bump
+  float stomp_margin = 7.0f;    // a monster is stomped if player y + margin < monster y
+  int32_t probe_px = 2;         // probe distance below / above the box
+  int32_t player_w = 15, player_h = 15;
+  int32_t princess_w = 18, princess_h = 23;
+  float win_reward = 1.0f;
+  float death_reward = 0.0f;
+  int32_t action_repeat = 4;  // frames per agent step; rewards are summed
+};
+
+// One map as the kernel sees it, possibly mirrored (FM). The grid is padded by one empty cell on
+// every side; cell coordinates are clamped into the padding, which is correct because everything
+// outside the map is empty.
+struct KongLayout {
+  int32_t rows = 0, cols = 0;
+  std::vector<uint8_t> flags;          // ((rows + 2) x (cols + 2)) flag bits, padded
+  std::vector<int8_t> monster_index;   // same shape: index of the monster in a cell, or -1
+  std::vector<uint8_t> codes;          // (rows x cols) map codes (after the mirror)
+  int32_t player_cell = 0;             // the map's player start (row-major index)
+  int32_t princess_cell = 0;           // the map's princess cell
+  std::vector<int32_t> start_cells;    // RPP candidates: floor cells on the start's row
+  std::vector<int32_t> monster_cells;  // (monsters) cell of monster k, row-major order
+
+  uint8_t flag(int32_t r, int32_t c) const {
+    r = std::clamp(r, -1, rows);
+    c = std::clamp(c, -1, cols);
+    return flags[(r + 1) * (cols + 2) + (c + 1)];
+  }
+  int32_t monster_at(int32_t r, int32_t c) const {
+    r = std::clamp(r, -1, rows);
+    c = std::clamp(c, -1, cols);
+    return monster_index[(r + 1) * (cols + 2) + (c + 1)];
+  }
+};
+
+// Centre of a cell coordinate (the reference game places every tile at cell * 15 + 7.5).
+inline float kong_cell_centre(int32_t cell) {
+  return static_cast<float>(cell * kKongCell) + 0.5f * kKongCell;
+}
+
+// Top-left pixel of an entity box from its float centre.
+inline int32_t kong_box_origin(float centre, int32_t size) {
+  return static_cast<int32_t>(centre) - size / 2;
+}
+
+// Floor division of a pixel coordinate by the cell size (pixels may be negative).
+inline int32_t kong_cell_of(int32_t px) {
+  return px >= 0 ? px / kKongCell : -((-px + kKongCell - 1) / kKongCell);
+}
+
+// The player's dynamic state, as the frame function works on it.
+struct KongBody {
+  float x = 0, y = 0, speed = 0;
+  uint8_t jumping = 0, on_ladder = 0;
+  uint32_t alive = 0;  // bit k: monster k of the layout is still there
+  int32_t princess_left = 0, princess_top = 0;
+};
+
+// Union of the flags of the cells a (w x h) box at (left, top) overlaps.
+inline uint8_t kong_box_flags(const KongLayout& l, int32_t left, int32_t top, int32_t w,
+                              int32_t h) {
+  const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + w - 1);
+  const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + h - 1);
+  uint8_t f = 0;
+  for (int32_t r = r0; r <= r1; ++r)
+    for (int32_t c = c0; c <= c1; ++c) f |= l.flag(r, c);
+  return f;
+}
+
+// Advances one frame. Returns a KongCause: non-zero when the frame ends the episode.
+inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b, int32_t action) {
+  const int32_t pw = p.player_w, ph = p.player_h;
+
+  // 1. Probes 2 px below and above the box at the frame's start.
+  const int32_t left0 = kong_box_origin(b.x, pw), top0 = kong_box_origin(b.y, ph);
+  const uint8_t below = kong_box_flags(l, left0, top0 + p.probe_px, pw, ph);
+  const bool walls_above = kong_box_flags(l, left0, top0 - p.probe_px, pw, ph) & kKongWallBit;
+  const bool walls_below = below & kKongWallBit;
+
+  // 2. Ladder check. Each ladder in the probe below whose centre is not above the player's
+  // centre grabs it; the player is compared after the pushes of earlier ladders, as in the
+  // reference's loop.
+  if ((below & kKongLadderBit) && !walls_below) {
+    const int32_t t = top0 + p.probe_px;
+    const int32_t c0 = kong_cell_of(left0), c1 = kong_cell_of(left0 + pw - 1);
+    const int32_t r0 = kong_cell_of(t), r1 = kong_cell_of(t + ph - 1);
+    for (int32_t r = r0; r <= r1; ++r)
+      for (int32_t c = c0; c <= c1; ++c) {
+        if (!(l.flag(r, c) & kKongLadderBit) || kong_cell_centre(r) < b.y) continue;
+        b.on_ladder = 1;
+        b.jumping = 0;
+        if (walls_above) b.y += p.ladder_push;
+      }
+  } else {
+    b.on_ladder = 0;
+  }
+
+  // 3. The action. Sideways moves are undone when they end inside a wall.
+  const auto box_has = [&](uint8_t bit) {
+    return (kong_box_flags(l, kong_box_origin(b.x, pw), kong_box_origin(b.y, ph), pw, ph) & bit) !=
+           0;
+  };
+  if (action == kKongLeft || action == kKongRight) {
+    const float dx = action == kKongLeft ? -p.move_speed : p.move_speed;
+    b.x += dx;
+    if (box_has(kKongWallBit)) b.x -= dx;
+  }
+  const bool wants_jump = (action == kKongJump && !b.on_ladder) ||
+                          (action == kKongUp && box_has(kKongLadderBit));
+  if (wants_jump && !b.jumping && walls_below) {
+    b.jumping = 1;
+    b.speed = p.jump_speed;
+  }
+  if (action == kKongUp && b.on_ladder) {
+    b.y -= p.climb_speed;
+    if (!box_has(kKongLadderBit) || box_has(kKongWallBit)) b.y += p.climb_speed;
+  }
+  if (action == kKongDown && b.on_ladder) b.y += p.climb_speed;
+
+  // 4. Gravity. An airborne player first resolves the first wall its box overlaps (row-major):
+  // one below lands it, one above bumps its head; then it moves by its speed.
+  if (b.jumping && !b.on_ladder) {
+    const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
+    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
+    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);
+    bool found = false;
+    for (int32_t r = r0; r <= r1 && !found; ++r)
+      for (int32_t c = c0; c <= c1 && !found; ++c) {
+        if (!(l.flag(r, c) & kKongWallBit)) continue;
+        found = true;
+        const float wall_y = kong_cell_centre(r);
+        if (wall_y > b.y) {
+          b.jumping = 0;
+          b.y = wall_y - p.land_offset;
+        } else if (wall_y < b.y) {
+          b.speed = 0.0f;
+          b.y = wall_y + p.land_offset;
+        }
+      }
+    if (b.jumping) {
+      b.y -= b.speed;
+      b.speed = std::max(b.speed - p.gravity, -p.max_fall_speed);
+    }
+  }
+  // A grounded player with neither a wall nor a ladder 2 px below its new position falls.
+  if (!b.jumping && !b.on_ladder) {
+    const uint8_t f = kong_box_flags(l, kong_box_origin(b.x, pw),
+                                     kong_box_origin(b.y, ph) + p.probe_px, pw, ph);
+    if (!(f & (kKongWallBit | kKongLadderBit))) {
+      b.jumping = 1;
+      b.speed = 0.0f;
+    }
+  }
+
+  // 5. Contacts: fire kills; a monster is stomped from above or kills; the princess wins.
+  const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
+  const uint8_t f = kong_box_flags(l, left, top, pw, ph);
+  if (f & kKongFireBit) return kKongBurnt;
+  if (f & kKongMonsterBit) {
+    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
+    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);
+    for (int32_t r = r0; r <= r1; ++r)
+      for (int32_t c = c0; c <= c1; ++c) {
+        const int32_t k = l.monster_at(r, c);
+        if (k < 0 || !((b.alive >> k) & 1u)) continue;
+        if (b.y + p.stomp_margin < kong_cell_centre(r))
+          b.alive &= ~(1u << k);
+        else
+          return kKongCaught;
+      }
+  }
+  const bool princess = left < b.princess_left + p.princess_w &&
+                        b.princess_left < left + pw && top < b.princess_top + p.princess_h &&
+                        b.princess_top < top + ph;
+  return princess ? kKongWin : kKongRunning;
+}
+
+// One agent step: action_repeat frames (fewer if the episode ends), rewards summed.
+inline StepResult kong_agent_step(const KongLayout& l, const KongParams& p, KongBody& b,
+                                  int32_t action, int32_t& cause) {
+  float reward = 0.0f;
+  for (int32_t f = 0; f < p.action_repeat; ++f) {
+    const int32_t c = kong_frame(l, p, b, action);
+    if (c != kKongRunning) {
+      cause = c;
+      reward += c == kKongWin ? p.win_reward : p.death_reward;
+      return {reward, true};
+    }
+  }
+  return {reward, false};
+}
+
+}  // namespace shoal

@@ -1,0 +1,205 @@
+#pragma once
+// Monster Kong over a batch: the immutable model (layouts of every map of the set, physics
+// constants, observation kind, randomization switches) and the SoA state columns, with the
+// per-env reset and the chunk stepper that VectorEnv fuses into its block loop.
+
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "kernels/aligned_buffer.h"
+#include "kernels/monster_kong.h"
+#include "kernels/monster_kong_render.h"
+#include "kernels/rng.h"
+#include "kernels/step_result.h"
+
+namespace shoal {
+
+enum class KongObs : uint8_t {
+  Grid,    // uint8 (rows * cols + 2): live cell codes, then the player's cell row and column
+  Pixels,  // uint8 (stack, S, S): grayscale frames, oldest first
+  Rgb,     // uint8 (H, W, 3): the full screen of the current frame
+};
+
+struct MonsterKongModel {
+  KongParams params;
+  // Layout 2 m is map m as drawn, 2 m + 1 its mirror image (used when FM is on).
+  std::vector<KongLayout> layouts;
+  std::vector<std::vector<uint8_t>> backgrounds;  // (layouts) static S x S frames (Pixels)
+  std::vector<uint64_t> map_cdf;  // (maps) cumulative draw thresholds in [0, 2^32], last = 2^32
+  int32_t rows = 0, cols = 0;     // every map of a set has this size
+  bool rpp = false, spr = false, fm = false;
+  KongObs obs = KongObs::Pixels;
+  int32_t frame_stack = 4;
+  KongSampler sampler;  // Pixels only
+
+  int32_t num_maps() const { return static_cast<int32_t>(map_cdf.size()); }
+  std::size_t obs_row_bytes() const {
+    switch (obs) {
+      case KongObs::Grid:
+        return static_cast<std::size_t>(rows) * cols + 2;
+      case KongObs::Pixels:
+        return static_cast<std::size_t>(frame_stack) * sampler.size * sampler.size;
+      case KongObs::Rgb:
+        return static_cast<std::size_t>(kong_screen_width(cols)) * kong_screen_height(rows) * 3;
+    }
+    return 0;
+  }
+};
+
+struct MonsterKongState {
+  MonsterKongState(int64_t n, const MonsterKongModel& m)
+      : x(n),
+        y(n),
+        speed(n),
+        jumping(n),
+        on_ladder(n),
+        alive(n),
+        princess_left(n),
+        princess_top(n),
+        layout(n),
+        map(n),
+        cause(n),
+        row_bytes(m.obs_row_bytes()),
+        obs(static_cast<std::size_t>(n) * row_bytes) {}
+  AlignedBuffer<float> x, y;               // (N) player centre, px
+  AlignedBuffer<float> speed;              // (N) upward speed, px per frame
+  AlignedBuffer<uint8_t> jumping;          // (N) airborne flag
+  AlignedBuffer<uint8_t> on_ladder;        // (N) ladder flag
+  AlignedBuffer<uint32_t> alive;           // (N) bit k: monster k of the layout not yet stomped
+  AlignedBuffer<int32_t> princess_left;    // (N) princess box, px (moves with SPR)
+  AlignedBuffer<int32_t> princess_top;     // (N)
+  AlignedBuffer<int32_t> layout;           // (N) index into model.layouts
+  AlignedBuffer<int32_t> map;              // (N) info "map": the episode's map in the set
+  AlignedBuffer<int32_t> cause;            // (N) info "cause": KongCause of the episode's end
+  std::size_t row_bytes;                   // observation bytes per env
+  AlignedBuffer<uint8_t> obs;              // (N x row_bytes) observations
+
+  KongBody body(int64_t i) const {
+    return {x[i], y[i], speed[i], jumping[i], on_ladder[i], alive[i], princess_left[i],
+            princess_top[i]};
+  }
+  void set_body(int64_t i, const KongBody& b) {
+    x[i] = b.x;
+    y[i] = b.y;
+    speed[i] = b.speed;
+    jumping[i] = b.jumping;
+    on_ladder[i] = b.on_ladder;
+    alive[i] = b.alive;
+    princess_left[i] = b.princess_left;
+    princess_top[i] = b.princess_top;
+  }
+};
+
+// The cell a player centre is in, clamped to the map (rows may be left by falling).
+inline void kong_player_cell(const KongLayout& l, const KongBody& b, uint8_t& row, uint8_t& col) {
+  row = static_cast<uint8_t>(std::clamp(kong_cell_of(static_cast<int32_t>(b.y)), 0, l.rows - 1));
+  col = static_cast<uint8_t>(std::clamp(kong_cell_of(static_cast<int32_t>(b.x)), 0, l.cols - 1));
+}
+
+// Writes the whole observation row of env state b (at reset, and for Rgb every step).
+inline void kong_write_full_obs(const MonsterKongModel& m, const KongLayout& l, int32_t layout,
+                                const KongBody& b, uint8_t* row) {
+  switch (m.obs) {
+    case KongObs::Grid: {
+      // Static codes without the start markers, then the princess where it is this episode.
+      const int32_t cells = l.rows * l.cols;
+      for (int32_t c = 0; c < cells; ++c) {
+        const uint8_t code = l.codes[c];
+        row[c] = code == kKongPlayer || code == kKongPrincess ? uint8_t{kKongEmpty} : code;
+      }
+      for (std::size_t k = 0; k < l.monster_cells.size(); ++k)
+        if (!((b.alive >> k) & 1u)) row[l.monster_cells[k]] = kKongEmpty;
+      const int32_t pc = kong_cell_of(b.princess_top + m.params.princess_h / 2) * l.cols +
+                         kong_cell_of(b.princess_left + m.params.princess_w / 2);
+      if (pc >= 0 && pc < cells) row[pc] = kKongPrincess;
+      kong_player_cell(l, b, row[cells], row[cells + 1]);
+      break;
+    }
+    case KongObs::Pixels: {
+      const std::size_t frame = static_cast<std::size_t>(m.sampler.size) * m.sampler.size;
+      kong_render_gray(l, m.params, m.sampler, m.backgrounds[layout].data(), b, row);
+      for (int32_t k = 1; k < m.frame_stack; ++k) std::memcpy(row + k * frame, row, frame);
+      break;
+    }
+    case KongObs::Rgb:
+      kong_render_rgb(l, m.params, b, row);
+      break;
+  }
+}
+
+// Starts env i's episode: draws the map, mirror, start cell and swap from its generator (one
+// draw of four words), and sets every dynamic column and the whole observation row.
+inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, int64_t i,
+                               CounterRng& rng) {
+  const auto w = rng.next4();
+  int32_t map = 0;
+  while (map + 1 < m.num_maps() && w[0] >= m.map_cdf[map]) ++map;
+  const int32_t layout = 2 * map + (m.fm ? static_cast<int32_t>(w[1] & 1u) : 0);
+  const KongLayout& l = m.layouts[layout];
+  int32_t start = l.player_cell, princess = l.princess_cell;
+  if (m.rpp) {
+    const auto n = static_cast<uint64_t>(l.start_cells.size());
+    start = l.start_cells[(static_cast<uint64_t>(w[2]) * n) >> 32];
+  }
+  if (m.spr && (w[3] & 1u)) std::swap(start, princess);
+
+  KongBody b;
+  b.x = kong_cell_centre(start % l.cols);
+  b.y = kong_cell_centre(start / l.cols);
+  const std::size_t monsters = l.monster_cells.size();
+  b.alive = monsters >= 32 ? ~0u : (1u << monsters) - 1u;
+  b.princess_left = kong_box_origin(kong_cell_centre(princess % l.cols), m.params.princess_w);
+  b.princess_top = kong_box_origin(kong_cell_centre(princess / l.cols), m.params.princess_h);
+  s.set_body(i, b);
+  s.layout[i] = layout;
+  s.map[i] = map;
+  s.cause[i] = kKongRunning;
+  kong_write_full_obs(m, l, layout, b, s.obs.data() + i * s.row_bytes);
+}
+
+// The step of a chunk: loads row i into a KongBody, runs the frames, stores it back and updates
+// the observation (Grid: only the bytes that changed; Pixels: shift the stack, draw one frame).
+class MonsterKongStepper {
+ public:
+  MonsterKongStepper(const MonsterKongModel& m, MonsterKongState& s) : m_(m), s_(s) {}
+
+  StepResult step(int64_t i, int32_t action) const {
+    const int32_t layout = s_.layout[i];
+    const KongLayout& l = m_.layouts[layout];
+    KongBody b = s_.body(i);
+    const uint32_t alive_before = b.alive;
+    int32_t cause = kKongRunning;
+    const StepResult r = kong_agent_step(l, m_.params, b, action, cause);
+    s_.set_body(i, b);
+    if (r.terminated) s_.cause[i] = cause;
+
+    uint8_t* row = s_.obs.data() + i * s_.row_bytes;
+    switch (m_.obs) {
+      case KongObs::Grid: {
+        for (uint32_t gone = alive_before & ~b.alive; gone != 0; gone &= gone - 1)
+          row[l.monster_cells[__builtin_ctz(gone)]] = kKongEmpty;
+        const int32_t cells = l.rows * l.cols;
+        kong_player_cell(l, b, row[cells], row[cells + 1]);
+        break;
+      }
+      case KongObs::Pixels: {
+        const std::size_t frame = static_cast<std::size_t>(m_.sampler.size) * m_.sampler.size;
+        std::memmove(row, row + frame, (m_.frame_stack - 1) * frame);
+        kong_render_gray(l, m_.params, m_.sampler, m_.backgrounds[layout].data(), b,
+                         row + (m_.frame_stack - 1) * frame);
+        break;
+      }
+      case KongObs::Rgb:
+        kong_render_rgb(l, m_.params, b, row);
+        break;
+    }
+    return r;
+  }
+
+ private:
+  const MonsterKongModel& m_;
+  MonsterKongState& s_;
+};
+
+}  // namespace shoal
