@@ -101,9 +101,9 @@ KongParams kong_params_from_config(const nlohmann::json& c) {
   p.land_offset = positive(c, "land_offset");
   p.stomp_margin = static_cast<float>(config_double(kId, c, "stomp_margin"));
   p.probe_px = static_cast<int32_t>(config_int(kId, c, "probe_px", 1, kKongCell));
-  // Boxes up to one cell, so that a box never spans more than 2 x 2 cells.
-  p.player_w = static_cast<int32_t>(config_int(kId, c, "player_width", 1, kKongCell));
-  p.player_h = static_cast<int32_t>(config_int(kId, c, "player_height", 1, kKongCell));
+  // Box sizes up to four cells; the kernel visits every cell a box covers.
+  p.player_w = static_cast<int32_t>(config_int(kId, c, "player_width", 1, 4 * kKongCell));
+  p.player_h = static_cast<int32_t>(config_int(kId, c, "player_height", 1, 4 * kKongCell));
   p.princess_w = static_cast<int32_t>(config_int(kId, c, "princess_width", 1, 4 * kKongCell));
   p.princess_h = static_cast<int32_t>(config_int(kId, c, "princess_height", 1, 4 * kKongCell));
   p.win_reward = static_cast<float>(config_double(kId, c, "win_reward"));
