@@ -24,6 +24,9 @@ struct RenderArgs {
 
 using Renderer = std::function<void(const RenderArgs&)>;
 
+// Renderers (one file each).
+void render_monster_kong(const RenderArgs& args);
+
 // env id -> renderer; envs add their entry in cmd_render.cpp.
 const std::map<std::string, Renderer>& render_table();
 

@@ -1,0 +1,91 @@
+// Monster Kong pixel observations: a golden 42 x 42 frame, hand-checked pixels, the stack.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "batch_envs/kong_env_util.h"
+#include "io/png.h"
+
+namespace shoal {
+namespace {
+
+using namespace shoal::testing;
+
+constexpr int kS = 42;
+
+// Frames of the target map: after reset, then after right, jump, right (action repeat 4).
+std::vector<std::vector<uint8_t>> target_frames() {
+  auto env = make_kong(1, {{"maps", {"monster_kong/target.csv"}}, {"obs", "pixels"}});
+  env->reset(uint64_t{0});
+  std::vector<std::vector<uint8_t>> frames;
+  const auto last = [&] {
+    const auto obs = env->observation<uint8_t>();
+    return std::vector<uint8_t>(obs.end() - kS * kS, obs.end());
+  };
+  frames.push_back(last());
+  for (int32_t a : {kKongRight, kKongJump, kKongRight}) {
+    env->step(std::vector<int32_t>{a});
+    frames.push_back(last());
+  }
+  return frames;
+}
+
+TEST(MonsterKongRender, TargetFramesMatchTheGoldenImage) {
+  const auto frames = target_frames();
+  Image got(kS * static_cast<int32_t>(frames.size()), kS, 1);
+  for (std::size_t k = 0; k < frames.size(); ++k)
+    for (int v = 0; v < kS; ++v)
+      std::memcpy(got.at(static_cast<int32_t>(k) * kS, v), frames[k].data() + v * kS, kS);
+  const std::string path = std::string(SHOAL_TEST_DATA_DIR) + "/monster_kong_target_42.png";
+  if (std::getenv("SHOAL_UPDATE_GOLDEN") != nullptr) write_png(path, got);
+  const Image golden = read_png(path);
+  ASSERT_EQ(golden.width, got.width);
+  ASSERT_EQ(golden.height, got.height);
+  ASSERT_EQ(golden.channels, 1);
+  EXPECT_TRUE(golden.pixels == got.pixels);
+}
+
+TEST(MonsterKongRender, HandCheckedPixelsOfTheSpawnFrame) {
+  // The 230-px screen is sampled at ((2u + 1) * 230) / 84. The player spawns at row 14, column
+  // 1: box x 15..29, y 210..224 -> columns u 3-4, rows v 38-40. The boundary wall covers
+  // x 0..14 -> u 0-2. The princess (row 6, column 11, box x 163..180, y 86..108) covers u 30-32
+  // and v 16-19; the monster (row 6, column 9, x 135..149, y 90..104) covers u 25-26, v 16-18.
+  const auto f = target_frames()[0];
+  const auto px = [&](int u, int v) { return f[v * kS + u]; };
+  for (int u : {3, 4})
+    for (int v : {38, 39, 40}) EXPECT_EQ(px(u, v), kKongGrayPlayer) << u << "," << v;
+  EXPECT_EQ(px(5, 39), kKongGrayEmpty);
+  EXPECT_EQ(px(3, 41), kKongGrayWall);  // y 227: the bottom boundary
+  for (int u : {0, 1, 2}) EXPECT_EQ(px(u, 20), kKongGrayWall);
+  for (int u : {30, 31, 32})
+    for (int v : {16, 17, 18, 19}) EXPECT_EQ(px(u, v), kKongGrayPrincess) << u << "," << v;
+  EXPECT_EQ(px(33, 17), kKongGrayEmpty);  // x 183: right of the princess
+  for (int u : {25, 26})
+    for (int v : {16, 17, 18}) EXPECT_EQ(px(u, v), kKongGrayMonster) << u << "," << v;
+  EXPECT_EQ(px(25, 19), kKongGrayWall);  // y 106: the floor (row 7) under the monster
+}
+
+TEST(MonsterKongRender, FrameStackShiftsOldestFirst) {
+  auto env = make_kong(2, {{"maps", {"monster_kong/target.csv"}}, {"obs", "pixels"}});
+  env->reset(uint64_t{0});
+  const auto copy = [&] {
+    const auto o = env->observation<uint8_t>();
+    return std::vector<uint8_t>(o.begin(), o.end());
+  };
+  const auto before = copy();
+  ASSERT_EQ(before.size(), 2u * 4 * kS * kS);
+  for (int k = 1; k < 4; ++k)  // reset fills the stack with the first frame
+    EXPECT_TRUE(std::equal(before.begin(), before.begin() + kS * kS, before.begin() + k * kS * kS));
+  env->step(std::vector<int32_t>{kKongRight, kKongStay});
+  const auto after = copy();
+  const std::size_t frame = kS * kS, row = 4 * frame;
+  EXPECT_TRUE(std::equal(after.begin(), after.begin() + 3 * frame, before.begin() + frame));
+  EXPECT_FALSE(std::equal(after.begin() + 3 * frame, after.begin() + row, before.begin()));
+  // Env 1 stood still: its newest frame equals the old one.
+  EXPECT_TRUE(std::equal(after.begin() + row + 3 * frame, after.begin() + 2 * row,
+                         before.begin() + row));
+}
+
+}  // namespace
+}  // namespace shoal
