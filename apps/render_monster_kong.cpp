@@ -119,8 +119,7 @@ void render_monster_kong(const RenderArgs& args) {
     const std::size_t idx = n == 1 ? frames.size() - 1 : k * (frames.size() - 1) / (n - 1);
     const Frame& f = frames[idx];
     const int32_t x0 = kGap + k * (w + kGap);
-    for (int32_t y = 0; y < h; ++y)
-      std::copy_n(f.rgb.at(0, y), 3 * w, strip.at(x0, kGap + y));
+    for (int32_t y = 0; y < h; ++y) std::copy_n(f.rgb.at(0, y), 3 * w, strip.at(x0, kGap + y));
     for (int32_t y = 0; y < obs_h; ++y)
       for (int32_t x = 0; x < 42 * kObsScale; ++x) {
         const uint8_t g = f.gray[(y / kObsScale) * 42 + x / kObsScale];

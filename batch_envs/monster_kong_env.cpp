@@ -203,20 +203,21 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
   double total = 0;
   for (std::size_t k = 0; k < weights.size(); ++k) {
     if (!weights[k].is_number() || !(weights[k].get<double>() >= 0))
-      throw ConfigError(std::string(kId) + ": config key 'map_weights' entry " +
-                        std::to_string(k) + " = " + weights[k].dump() +
-                        " must be a non-negative number");
+      throw ConfigError(std::string(kId) + ": config key 'map_weights' entry " + std::to_string(k) +
+                        " = " + weights[k].dump() + " must be a non-negative number");
     w[k] = weights[k].get<double>();
   }
   for (double v : w) total += v;
   if (!(total > 0))
-    throw ConfigError(std::string(kId) + ": config key 'map_weights' sums to 0; at least one "
-                                         "map needs a positive weight");
+    throw ConfigError(std::string(kId) +
+                      ": config key 'map_weights' sums to 0; at least one "
+                      "map needs a positive weight");
   double acc = 0;
   for (std::size_t k = 0; k < n; ++k) {
     acc += w[k];
-    m.map_cdf.push_back(k + 1 == n ? uint64_t{1} << 32
-                                   : static_cast<uint64_t>(std::llround(acc / total * 4294967296.0)));
+    m.map_cdf.push_back(k + 1 == n
+                            ? uint64_t{1} << 32
+                            : static_cast<uint64_t>(std::llround(acc / total * 4294967296.0)));
   }
 
   // Pixel observations: the sampler and one static background per layout.
@@ -238,7 +239,10 @@ std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, i
   double obs_bytes = 0;
   switch (model.obs) {
     case KongObs::Grid:
-      spec.observation = {"grid", DType::UInt8, {model.rows * model.cols + 2}, 0,
+      spec.observation = {"grid",
+                          DType::UInt8,
+                          {model.rows * model.cols + 2},
+                          0,
                           static_cast<double>(std::max({21, model.rows - 1, model.cols - 1}))};
       obs_bytes = 2;
       break;

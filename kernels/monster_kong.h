@@ -23,8 +23,8 @@
 #include <cstring>
 #include <vector>
 
-#include "kernels/monster_kong_codes.h"
 #include "kernels/aligned_buffer.h"
+#include "kernels/monster_kong_codes.h"
 #include "kernels/step_result.h"
 
 namespace shoal {
@@ -167,8 +167,8 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
     b.x += dx;
     if (box_has(kKongWallBit)) b.x -= dx;
   }
-  const bool wants_jump = (action == kKongJump && !b.on_ladder) ||
-                          (action == kKongUp && box_has(kKongLadderBit));
+  const bool wants_jump =
+      (action == kKongJump && !b.on_ladder) || (action == kKongUp && box_has(kKongLadderBit));
   if (wants_jump && !b.jumping && walls_below) {
     b.jumping = 1;
     b.speed = p.jump_speed;
@@ -206,8 +206,8 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
   }
   // A grounded player with neither a wall nor a ladder 2 px below its new position falls.
   if (!b.jumping && !b.on_ladder) {
-    const uint8_t f = kong_box_flags(l, kong_box_origin(b.x, pw),
-                                     kong_box_origin(b.y, ph) + p.probe_px, pw, ph);
+    const uint8_t f =
+        kong_box_flags(l, kong_box_origin(b.x, pw), kong_box_origin(b.y, ph) + p.probe_px, pw, ph);
     if (!(f & (kKongWallBit | kKongLadderBit))) {
       b.jumping = 1;
       b.speed = 0.0f;
@@ -231,9 +231,8 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
           return kKongCaught;
       }
   }
-  const bool princess = left < b.princess_left + p.princess_w &&
-                        b.princess_left < left + pw && top < b.princess_top + p.princess_h &&
-                        b.princess_top < top + ph;
+  const bool princess = left < b.princess_left + p.princess_w && b.princess_left < left + pw &&
+                        top < b.princess_top + p.princess_h && b.princess_top < top + ph;
   return princess ? kKongWin : kKongRunning;
 }
 

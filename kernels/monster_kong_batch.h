@@ -62,22 +62,22 @@ struct MonsterKongState {
         cause(n),
         row_bytes(m.obs_row_bytes()),
         obs(static_cast<std::size_t>(n) * row_bytes) {}
-  AlignedBuffer<float> x, y;               // (N) player centre, px
-  AlignedBuffer<float> speed;              // (N) upward speed, px per frame
-  AlignedBuffer<uint8_t> jumping;          // (N) airborne flag
-  AlignedBuffer<uint8_t> on_ladder;        // (N) ladder flag
-  AlignedBuffer<uint32_t> alive;           // (N) bit k: monster k of the layout not yet stomped
-  AlignedBuffer<int32_t> princess_left;    // (N) princess box, px (moves with SPR)
-  AlignedBuffer<int32_t> princess_top;     // (N)
-  AlignedBuffer<int32_t> layout;           // (N) index into model.layouts
-  AlignedBuffer<int32_t> map;              // (N) info "map": the episode's map in the set
-  AlignedBuffer<int32_t> cause;            // (N) info "cause": KongCause of the episode's end
-  std::size_t row_bytes;                   // observation bytes per env
-  AlignedBuffer<uint8_t> obs;              // (N x row_bytes) observations
+  AlignedBuffer<float> x, y;             // (N) player centre, px
+  AlignedBuffer<float> speed;            // (N) upward speed, px per frame
+  AlignedBuffer<uint8_t> jumping;        // (N) airborne flag
+  AlignedBuffer<uint8_t> on_ladder;      // (N) ladder flag
+  AlignedBuffer<uint32_t> alive;         // (N) bit k: monster k of the layout not yet stomped
+  AlignedBuffer<int32_t> princess_left;  // (N) princess box, px (moves with SPR)
+  AlignedBuffer<int32_t> princess_top;   // (N)
+  AlignedBuffer<int32_t> layout;         // (N) index into model.layouts
+  AlignedBuffer<int32_t> map;            // (N) info "map": the episode's map in the set
+  AlignedBuffer<int32_t> cause;          // (N) info "cause": KongCause of the episode's end
+  std::size_t row_bytes;                 // observation bytes per env
+  AlignedBuffer<uint8_t> obs;            // (N x row_bytes) observations
 
   KongBody body(int64_t i) const {
-    return {x[i], y[i], speed[i], jumping[i], on_ladder[i], alive[i], princess_left[i],
-            princess_top[i]};
+    return {x[i],         y[i],     speed[i],         jumping[i],
+            on_ladder[i], alive[i], princess_left[i], princess_top[i]};
   }
   void set_body(int64_t i, const KongBody& b) {
     x[i] = b.x;

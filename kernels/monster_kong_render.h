@@ -78,7 +78,8 @@ inline std::vector<uint8_t> kong_background(const KongLayout& l, const KongSampl
   std::vector<uint8_t> bg(static_cast<std::size_t>(s.size) * s.size);
   for (int32_t v = 0; v < s.size; ++v)
     for (int32_t u = 0; u < s.size; ++u)
-      bg[v * s.size + u] = kong_tile_gray(l.codes[(s.sy[v] / kKongCell) * l.cols + s.sx[u] / kKongCell]);
+      bg[v * s.size + u] =
+          kong_tile_gray(l.codes[(s.sy[v] / kKongCell) * l.cols + s.sx[u] / kKongCell]);
   return bg;
 }
 
@@ -92,8 +93,7 @@ inline void kong_render_gray(const KongLayout& l, const KongParams& p, const Kon
     s.fill_box(frame, (cell % l.cols) * kKongCell, (cell / l.cols) * kKongCell, kKongCell,
                kKongCell, kKongGrayMonster);
   }
-  s.fill_box(frame, b.princess_left, b.princess_top, p.princess_w, p.princess_h,
-             kKongGrayPrincess);
+  s.fill_box(frame, b.princess_left, b.princess_top, p.princess_w, p.princess_h, kKongGrayPrincess);
   s.fill_box(frame, kong_box_origin(b.x, p.player_w), kong_box_origin(b.y, p.player_h), p.player_w,
              p.player_h, kKongGrayPlayer);
 }

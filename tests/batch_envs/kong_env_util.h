@@ -20,7 +20,8 @@ inline std::vector<std::string> shipped_kong_maps() {
   const auto dir = std::filesystem::path(find_map_file("monster_kong/target.csv")).parent_path();
   std::vector<std::string> names;
   for (const auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".csv") names.push_back("monster_kong/" + e.path().filename().string());
+    if (e.path().extension() == ".csv")
+      names.push_back("monster_kong/" + e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
 }

@@ -29,10 +29,9 @@ struct KeyHash {
   }
 };
 Key key_of(const KongBody& b) {
-  return {std::bit_cast<uint32_t>(b.x), std::bit_cast<uint32_t>(b.y),
-          std::bit_cast<uint32_t>(b.speed),
-          static_cast<uint32_t>(b.jumping) | static_cast<uint32_t>(b.on_ladder) << 1 |
-              b.alive << 2};
+  return {
+      std::bit_cast<uint32_t>(b.x), std::bit_cast<uint32_t>(b.y), std::bit_cast<uint32_t>(b.speed),
+      static_cast<uint32_t>(b.jumping) | static_cast<uint32_t>(b.on_ladder) << 1 | b.alive << 2};
 }
 
 // Shortest winning sequence from the map's start, or empty if none within the bounds.

@@ -139,8 +139,7 @@ int32_t KongReference::frame(int32_t action) {
   }
   if (action == kKongUp && on_ladder_) {
     player_.cy -= p.climb_speed;
-    if (colliding(ladders_, player_.rect()).empty() ||
-        !colliding(walls_, player_.rect()).empty())
+    if (colliding(ladders_, player_.rect()).empty() || !colliding(walls_, player_.rect()).empty())
       player_.cy += p.climb_speed;
   }
   if (action == kKongDown && on_ladder_) player_.cy += p.climb_speed;

@@ -83,8 +83,8 @@ TEST(MonsterKongRender, FrameStackShiftsOldestFirst) {
   EXPECT_TRUE(std::equal(after.begin(), after.begin() + 3 * frame, before.begin() + frame));
   EXPECT_FALSE(std::equal(after.begin() + 3 * frame, after.begin() + row, before.begin()));
   // Env 1 stood still: its newest frame equals the old one.
-  EXPECT_TRUE(std::equal(after.begin() + row + 3 * frame, after.begin() + 2 * row,
-                         before.begin() + row));
+  EXPECT_TRUE(
+      std::equal(after.begin() + row + 3 * frame, after.begin() + 2 * row, before.begin() + row));
 }
 
 }  // namespace

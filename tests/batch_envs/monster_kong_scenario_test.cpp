@@ -21,8 +21,14 @@ std::string kong_text(const std::vector<std::string>& rows) {
   for (const auto& r : rows) {
     for (std::size_t c = 0; c < r.size(); ++c) {
       const char ch = r[c];
-      const int code = ch == 'B' ? 9 : ch == '#' ? 1 : ch == 'H' ? 2 : ch == 'F' ? 12
-                       : ch == 'M' ? 11 : ch == 'P' ? 20 : ch == 'S' ? 21 : 0;
+      const int code = ch == 'B'   ? 9
+                       : ch == '#' ? 1
+                       : ch == 'H' ? 2
+                       : ch == 'F' ? 12
+                       : ch == 'M' ? 11
+                       : ch == 'P' ? 20
+                       : ch == 'S' ? 21
+                                   : 0;
       out += std::string(c ? "," : "") + std::to_string(code);
     }
     out += "\n";
@@ -55,9 +61,9 @@ KongBody play(const KongLayout& l, const std::vector<Expect>& frames, KongBody b
   return b;
 }
 
-const std::vector<std::string> kFirePit = {
-    "BBBBBBBBBBBBBBBB", "B..............B", "B..............B",
-    "BS..F.........PB", "BBBBBBBBBBBBBBBB"};
+const std::vector<std::string> kFirePit = {"BBBBBBBBBBBBBBBB", "B..............B",
+                                           "B..............B", "BS..F.........PB",
+                                           "BBBBBBBBBBBBBBBB"};
 
 TEST(MonsterKongScenario, WalkIntoFireAndDie) {
   // Start x 22.5 (box 15..29); fire box 60..74. Five presses of right: box 50..64 touches it.
@@ -101,17 +107,16 @@ TEST(MonsterKongScenario, FallThroughAGap) {
   // right the box (50..64) is over the gap only: nothing 2 px below, so the fall starts with
   // speed 0 (it moves from the next frame on). It meets the bottom floor (row 7, y 105) at
   // frame 17 and lands at 112.5 - 16.
-  const auto l = kong_layout(kong_text({"BBBBBBBBBBBBBBBB", "B..............B",
-                                        "B..............B", "BS.............B",
-                                        "B##..##########B", "B..............B",
-                                        "B.............PB", "BBBBBBBBBBBBBBBB"}));
+  const auto l = kong_layout(
+      kong_text({"BBBBBBBBBBBBBBBB", "B..............B", "B..............B", "BS.............B",
+                 "B##..##########B", "B..............B", "B.............PB", "BBBBBBBBBBBBBBBB"}));
   const int32_t R = kKongRight, S = kKongStay;
   std::vector<Expect> f = {{R, 29.5f, 52.5f, 0, 0},
                            {R, 36.5f, 52.5f, 0, 0},
                            {R, 43.5f, 52.5f, 0, 0},
                            {R, 50.5f, 52.5f, 0, 0},
                            {R, 57.5f, 52.5f, 1, 0}};
-  const float ys[] = {52.5f, 53.5f, 55.5f, 58.5f, 62.5f, 67.5f,
+  const float ys[] = {52.5f, 53.5f, 55.5f, 58.5f, 62.5f,  67.5f,
                       73.5f, 80.5f, 88.5f, 96.5f, 104.5f, 96.5f};
   for (int k = 0; k < 12; ++k) f.push_back({S, 57.5f, ys[k], k < 11 ? 1 : 0, 0});
   play(l, f, kong_spawn(l));
@@ -121,10 +126,9 @@ TEST(MonsterKongScenario, StompAMonsterFromAbove) {
   // The same gap with a monster under it (row 6, column 3, centre y 97.5). The falling box
   // first overlaps it at frame 14 (y 88.5, box 81..95): 88.5 + 7 < 97.5, so it is removed;
   // the player falls on and lands at frame 17.
-  const auto l = kong_layout(kong_text({"BBBBBBBBBBBBBBBB", "B..............B",
-                                        "B..............B", "BS.............B",
-                                        "B##..##########B", "B..............B",
-                                        "B..M..........PB", "BBBBBBBBBBBBBBBB"}));
+  const auto l = kong_layout(
+      kong_text({"BBBBBBBBBBBBBBBB", "B..............B", "B..............B", "BS.............B",
+                 "B##..##########B", "B..............B", "B..M..........PB", "BBBBBBBBBBBBBBBB"}));
   const int32_t R = kKongRight, S = kKongStay;
   KongBody b = kong_spawn(l);
   ASSERT_EQ(b.alive, 1u);
@@ -141,9 +145,8 @@ TEST(MonsterKongScenario, StompAMonsterFromAbove) {
 TEST(MonsterKongScenario, TouchAMonsterFromTheSideAndDie) {
   // Monster at column 4 (box 60..74, centre y 52.5): the fifth press of right overlaps it with
   // the player's centre level with the monster's, so the player dies and the monster stays.
-  const auto l = kong_layout(kong_text({"BBBBBBBBBBBBBBBB", "B..............B",
-                                        "B..............B", "BS..M.........PB",
-                                        "BBBBBBBBBBBBBBBB"}));
+  const auto l = kong_layout(kong_text({"BBBBBBBBBBBBBBBB", "B..............B", "B..............B",
+                                        "BS..M.........PB", "BBBBBBBBBBBBBBBB"}));
   const int32_t R = kKongRight;
   const KongBody b = play(l,
                           {{R, 29.5f, 52.5f, 0, 0},
@@ -163,11 +166,10 @@ TEST(MonsterKongScenario, ClimbALadderToTheFloorAbove) {
   // box would leave the ladders (frame 24 is undone at y 39). Four presses of right walk off
   // the top; the ladder flag is taken at the start of a frame, so the player is let go at
   // frame 29, falls from speed 0 and lands on the upper floor (67.5 - 16) at frame 36.
-  const auto l = kong_layout(kong_text({"BBBBBBBBBBBBBBBB", "B..............B",
-                                        "B..............B", "B....HH.......PB",
-                                        "B####HH#########", "B....HH........B",
-                                        "B....HH........B", "B...SHH........B",
-                                        "BBBBBBBBBBBBBBBB"}));
+  const auto l =
+      kong_layout(kong_text({"BBBBBBBBBBBBBBBB", "B..............B", "B..............B",
+                             "B....HH.......PB", "B####HH#########", "B....HH........B",
+                             "B....HH........B", "B...SHH........B", "BBBBBBBBBBBBBBBB"}));
   const int32_t R = kKongRight, U = kKongUp, S = kKongStay;
   std::vector<Expect> f = {{R, 74.5f, 112.5f, 0, 0},
                            {R, 81.5f, 112.5f, 0, 0},
@@ -190,10 +192,9 @@ TEST(MonsterKongScenario, ReachThePrincessThroughTheBatchEnv) {
   // Princess at column 5: box x 73..90 (18 wide), y 41..63. The 7th press of right puts the
   // player's box at 64..78: +1 and terminated, cause "win". With action repeat 4 that is the
   // 3rd frame of the 2nd step.
-  const auto path = write_temp_file("princess.csv",
-                                    kong_text({"BBBBBBBBBBBBBBBB", "B..............B",
-                                               "B..............B", "BS...P.........B",
-                                               "BBBBBBBBBBBBBBBB"}));
+  const auto path = write_temp_file(
+      "princess.csv", kong_text({"BBBBBBBBBBBBBBBB", "B..............B", "B..............B",
+                                 "BS...P.........B", "BBBBBBBBBBBBBBBB"}));
   for (int repeat : {1, 4}) {
     auto env = make_kong(1, {{"maps", {path}}, {"obs", "grid"}, {"action_repeat", repeat}});
     env->reset(uint64_t{0});

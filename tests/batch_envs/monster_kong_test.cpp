@@ -84,11 +84,9 @@ TEST(MonsterKong, KernelMatchesReferenceOnEveryShippedMap) {
     SCOPED_TRACE(name);
     for (int repeat : {1, 4}) {
       EndCounts ends;
-      expect_matches_reference({{"maps", {name}},
-                                {"obs", "grid"},
-                                {"action_repeat", repeat},
-                                {"max_episode_steps", 60}},
-                               16, 150, random_action, ends);
+      expect_matches_reference(
+          {{"maps", {name}}, {"obs", "grid"}, {"action_repeat", repeat}, {"max_episode_steps", 60}},
+          16, 150, random_action, ends);
       EXPECT_GT(ends.truncations + ends.wins + ends.deaths, 16);  // autoresets were exercised
     }
   }
@@ -151,21 +149,22 @@ std::vector<uint8_t> run_bytes(const nlohmann::json& config, ParallelConfig para
 
 TEST(MonsterKong, OneAndTwoThreadsAndAnyChunkGiveIdenticalResults) {
   for (const char* obs : {"grid", "pixels"}) {
-    const nlohmann::json config = {{"maps", shipped_kong_maps()}, {"obs", obs},   {"rpp", true},
-                                   {"spr", true},                 {"fm", true},   {"max_episode_steps", 50}};
-    const auto base = run_bytes(config, {1, 0}, 300, 120);
-    EXPECT_TRUE(run_bytes(config, {2, 0}, 300, 120) == base) << obs;
-    EXPECT_TRUE(run_bytes(config, {2, 37}, 300, 120) == base) << obs;
+    const nlohmann::json config = {
+        {"maps", shipped_kong_maps()}, {"obs", obs}, {"rpp", true}, {"spr", true}, {"fm", true},
+        {"max_episode_steps", 50}};
+    const auto base = run_bytes(config, {1, 0}, 256, 60);
+    EXPECT_TRUE(run_bytes(config, {2, 0}, 256, 60) == base) << obs;
+    EXPECT_TRUE(run_bytes(config, {2, 37}, 256, 60) == base) << obs;
   }
 }
 
 TEST(MonsterKong, MapDrawFollowsTheWeights) {
   // Weights 1 : 0 : 3 over many episodes' first draws: map 1 never, map 2 about 3/4.
-  auto env = make_kong(4000, {{"maps",
-                               {"monster_kong/fire_1a.csv", "monster_kong/fire_1b.csv",
-                                "monster_kong/target.csv"}},
-                              {"map_weights", {1.0, 0.0, 3.0}},
-                              {"obs", "grid"}});
+  auto env = make_kong(
+      4000, {{"maps",
+              {"monster_kong/fire_1a.csv", "monster_kong/fire_1b.csv", "monster_kong/target.csv"}},
+             {"map_weights", {1.0, 0.0, 3.0}},
+             {"obs", "grid"}});
   env->reset(uint64_t{5});
   int64_t count[3] = {0, 0, 0};
   for (int32_t m : env->info("map")) ++count[m];

@@ -1,7 +1,8 @@
 // Monster Kong map files: parsing and the errors of malformed maps (file, line, column).
+#include "io/kong_map.h"
+
 #include <gtest/gtest.h>
 
-#include "io/kong_map.h"
 #include "kernels/error.h"
 #include "test_util.h"
 
@@ -33,8 +34,8 @@ TEST(KongMap, ParsesCodesRowsAndLines) {
 }
 
 TEST(KongMap, RaggedRowNamesLineAndCounts) {
-  const auto msg = error_message<FileError>(
-      [] { parse_kong_map("9,9,9\n9,21,20,0\n9,9,9\n", "ragged.csv"); });
+  const auto msg =
+      error_message<FileError>([] { parse_kong_map("9,9,9\n9,21,20,0\n9,9,9\n", "ragged.csv"); });
   EXPECT_NE(msg.find("ragged.csv:2:1:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("has 4 cells, expected 3"), std::string::npos) << msg;
 }
@@ -49,26 +50,26 @@ TEST(KongMap, UnknownCodeNamesRowColumnAndValue) {
 }
 
 TEST(KongMap, NonIntegerFieldIsAnError) {
-  const auto msg =
-      error_message<FileError>([] { parse_kong_map("9,x,9\n9,21,20\n", "text.csv"); });
+  const auto msg = error_message<FileError>([] { parse_kong_map("9,x,9\n9,21,20\n", "text.csv"); });
   EXPECT_NE(msg.find("text.csv:1:3:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("'x' is not an integer"), std::string::npos) << msg;
-  EXPECT_NE(error_message<FileError>([] { parse_kong_map("9,,9\n9,21,20\n", "e.csv"); })
-                .find("e.csv:1:3:"),
+  EXPECT_NE(error_message<FileError>([] {
+              parse_kong_map("9,,9\n9,21,20\n", "e.csv");
+            }).find("e.csv:1:3:"),
             std::string::npos);
 }
 
 TEST(KongMap, MissingOrDuplicateStartAndPrincess) {
-  EXPECT_NE(error_message<FileError>([] { parse_kong_map("9,20,9\n", "a.csv"); })
-                .find("a.csv: the map has no player start (code 21)"),
+  EXPECT_NE(error_message<FileError>([] {
+              parse_kong_map("9,20,9\n", "a.csv");
+            }).find("a.csv: the map has no player start (code 21)"),
             std::string::npos);
-  EXPECT_NE(error_message<FileError>([] { parse_kong_map("9,21,9\n", "b.csv"); })
-                .find("b.csv: the map has no princess (code 20)"),
+  EXPECT_NE(error_message<FileError>([] {
+              parse_kong_map("9,21,9\n", "b.csv");
+            }).find("b.csv: the map has no princess (code 20)"),
             std::string::npos);
-  const auto msg =
-      error_message<FileError>([] { parse_kong_map("21,20,0\n0,21,0\n", "c.csv"); });
-  EXPECT_NE(msg.find("c.csv:2:3: (map row 1, column 1) a second player start"),
-            std::string::npos)
+  const auto msg = error_message<FileError>([] { parse_kong_map("21,20,0\n0,21,0\n", "c.csv"); });
+  EXPECT_NE(msg.find("c.csv:2:3: (map row 1, column 1) a second player start"), std::string::npos)
       << msg;
 }
 
@@ -86,8 +87,9 @@ TEST(KongMap, PlayerStartInsideAWall) {
 }
 
 TEST(KongMap, MissingFileNamesThePath) {
-  EXPECT_NE(error_message<FileError>([] { load_kong_map("/nonexistent/kong.csv"); })
-                .find("/nonexistent/kong.csv"),
+  EXPECT_NE(error_message<FileError>([] {
+              load_kong_map("/nonexistent/kong.csv");
+            }).find("/nonexistent/kong.csv"),
             std::string::npos);
 }
 
