@@ -5,6 +5,7 @@
 
 #include "batch_envs/cartpole_env.h"
 #include "batch_envs/fish_maze_env.h"
+#include "batch_envs/monster_kong_env.h"
 #include "kernels/error.h"
 
 namespace shoal {
@@ -18,6 +19,7 @@ struct Registry {
   Registry() {
     factories["CartPole-v1"] = make_cartpole;
     factories["FishMaze-v0"] = make_fish_maze;
+    factories["MonsterKong-v0"] = make_monster_kong;
   }
 };
 

@@ -7,13 +7,20 @@ add_executable(shoal_tests
   kernels/sincos_test.cpp
   io/maze_map_test.cpp
   io/png_test.cpp
+  io/kong_map_test.cpp
   batch_envs/fish_maze_reference.cpp
   batch_envs/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp
   batch_envs/determinism_test.cpp
   batch_envs/bad_input_test.cpp
-  batch_envs/cartpole_test.cpp)
+  batch_envs/cartpole_test.cpp
+  batch_envs/monster_kong_reference.cpp
+  batch_envs/monster_kong_test.cpp
+  batch_envs/monster_kong_scenario_test.cpp
+  batch_envs/monster_kong_maps_test.cpp
+  batch_envs/monster_kong_render_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 
