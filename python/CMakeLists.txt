@@ -1,0 +1,30 @@
+# The Python module `shoal` (pybind11 + numpy from Debian), built for the system /usr/bin/python3.
+# The package is assembled in <build>/python/shoal: the pure-Python files are copied there and
+# the extension _shoal is built into it, so PYTHONPATH=<build>/python imports it.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG)
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  message(WARNING "shoal: Python module not built (need python3-dev and python3-pybind11)")
+  return()
+endif()
+
+set(SHOAL_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
+pybind11_add_module(_shoal MODULE module.cpp)
+target_link_libraries(_shoal PRIVATE shoal_envs shoal_options)
+set_target_properties(_shoal PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/shoal)
+
+file(GLOB SHOAL_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shoal/*.py)
+add_custom_target(shoal_python_files ALL
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/shoal
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${SHOAL_PY_SOURCES} ${CMAKE_BINARY_DIR}/python/shoal
+  DEPENDS ${SHOAL_PY_SOURCES})
+add_dependencies(_shoal shoal_python_files)
+
+# The pytest suite, run by ctest against this build's package.
+if(SHOAL_BUILD_TESTS)
+  add_test(NAME python_tests
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python_tests PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SHOAL_MAPS_DIR=${PROJECT_SOURCE_DIR}/maps")
+endif()

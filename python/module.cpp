@@ -1,0 +1,268 @@
+// The _shoal extension: a thin binding of BatchEnv. Outputs are numpy views of the engine's
+// own buffers (made once per env, read-only, valid while the env lives and overwritten by each
+// step or reset); inputs are validated here; the GIL is released while the engine works.
+// The Gymnasium-style API is written in Python on top (shoal/vector.py).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <string>
+
+#include "batch_envs/registry.h"
+#include "kernels/error.h"
+
+namespace py = pybind11;
+
+namespace shoal {
+namespace {
+
+py::dtype numpy_dtype(DType d) {
+  switch (d) {
+    case DType::UInt8:
+      return py::dtype::of<uint8_t>();
+    case DType::Int32:
+      return py::dtype::of<int32_t>();
+    case DType::Float32:
+      return py::dtype::of<float>();
+  }
+  throw std::logic_error("dtype");
+}
+
+// A read-only array over engine memory that keeps `owner` (the Python env) alive.
+py::array view(const py::dtype& dtype, std::vector<py::ssize_t> shape, const void* data,
+               const py::object& owner) {
+  py::array a(dtype, shape, {}, data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+class PyBatchEnv {
+ public:
+  PyBatchEnv(const std::string& id, int64_t num_envs, const std::string& autoreset, int threads,
+             int64_t chunk, const std::string& config_json) {
+    MakeOptions options;
+    options.num_envs = num_envs;
+    options.autoreset = parse_autoreset(autoreset);
+    options.parallel = {threads, chunk};
+    if (!config_json.empty()) options.config = nlohmann::json::parse(config_json);
+    env_ = make_env(id, options);
+    actions_.resize(num_envs);
+  }
+
+  BatchEnv& env() { return *env_; }
+
+  // The views are built on first use and then returned every time: no allocation per step.
+  py::dict views(const py::object& self) {
+    if (views_) return *views_;
+    const auto& spec = env_->spec();
+    const auto n = static_cast<py::ssize_t>(env_->num_envs());
+    std::vector<py::ssize_t> obs_shape{n};
+    for (int64_t d : spec.observation.shape) obs_shape.push_back(d);
+    py::dict v;
+    v["obs"] = view(numpy_dtype(spec.observation.dtype), obs_shape,
+                    env_->observation_bytes().data(), self);
+    v["reward"] = view(py::dtype::of<float>(), {n}, env_->reward().data(), self);
+    v["terminated"] = view(py::dtype("bool"), {n}, env_->terminated().data(), self);
+    v["truncated"] = view(py::dtype("bool"), {n}, env_->truncated().data(), self);
+    v["episode_return"] = view(py::dtype::of<float>(), {n}, env_->episode_return().data(), self);
+    v["episode_length"] = view(py::dtype::of<int32_t>(), {n}, env_->episode_length().data(), self);
+    if (env_->autoreset_mode() == AutoresetMode::SameStep) {
+      v["final_obs"] = view(numpy_dtype(spec.observation.dtype), obs_shape,
+                            env_->final_observation_bytes().data(), self);
+      v["final_mask"] = view(py::dtype("bool"), {n}, env_->final_mask().data(), self);
+    }
+    py::dict info;
+    for (const auto& key : spec.info_keys)
+      info[py::str(key)] = view(py::dtype::of<int32_t>(), {n}, env_->info(key).data(), self);
+    v["info"] = info;
+    views_ = v;
+    return v;
+  }
+
+  // Actions: 1-D, length num_envs, C-contiguous, any integer dtype of 4 or 8 bytes. int32 is
+  // used in place; other widths are converted (the engine checks the range).
+  void step(const py::array& actions) {
+    const auto n = env_->num_envs();
+    if (actions.ndim() != 1 || actions.shape(0) != n)
+      throw py::value_error("actions must have shape (" + std::to_string(n) + ",), got " +
+                            shape_text(actions));
+    const char kind = actions.dtype().kind();
+    if ((kind != 'i' && kind != 'u') || (actions.itemsize() != 4 && actions.itemsize() != 8))
+      throw py::type_error("actions must be an int32 or int64 array, got dtype " +
+                           std::string(py::str(actions.dtype())));
+    if (!(actions.flags() & py::array::c_style))
+      throw py::value_error("actions must be C-contiguous (use numpy.ascontiguousarray)");
+    const int32_t* a = nullptr;
+    if (actions.itemsize() == 4 && kind == 'i') {
+      a = static_cast<const int32_t*>(actions.data());
+    } else {
+      convert_actions(actions, kind);
+      a = actions_.data();
+    }
+    py::gil_scoped_release release;
+    env_->step({a, static_cast<std::size_t>(n)});
+  }
+
+  void reset_seed(uint64_t seed) {
+    py::gil_scoped_release release;
+    env_->reset(seed);
+  }
+  void reset_seeds(const py::array_t<uint64_t, py::array::c_style | py::array::forcecast>& seeds) {
+    if (seeds.ndim() != 1) throw py::value_error("seeds must be 1-D, got " + shape_text(seeds));
+    std::span<const uint64_t> s(seeds.data(), static_cast<std::size_t>(seeds.shape(0)));
+    py::gil_scoped_release release;
+    env_->reset(s);
+  }
+  void reset_masked(const py::array& mask) {
+    if (mask.ndim() != 1 || (mask.dtype().kind() != 'b' && mask.itemsize() != 1))
+      throw py::type_error("reset_mask must be a 1-D bool array, got " + shape_text(mask) + " " +
+                           std::string(py::str(mask.dtype())));
+    const auto m = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(mask);
+    std::span<const uint8_t> s(m.data(), static_cast<std::size_t>(m.shape(0)));
+    py::gil_scoped_release release;
+    env_->reset_masked(s);
+  }
+
+ private:
+  static std::string shape_text(const py::array& a) {
+    std::string s = "(";
+    for (py::ssize_t d = 0; d < a.ndim(); ++d) s += std::to_string(a.shape(d)) + ",";
+    return s + ")";
+  }
+
+  // Wider or unsigned integers, narrowed with a range check so that -1 or 2^40 is reported as
+  // itself rather than wrapped into a valid action.
+  void convert_actions(const py::array& actions, char kind) {
+    const auto n = env_->num_envs();
+    const auto bad = [&](int64_t i, const std::string& v) {
+      throw InvalidArgument(env_->spec().id + ": action " + v + " of env " + std::to_string(i) +
+                            " is out of range [0, " + std::to_string(env_->spec().num_actions - 1) +
+                            "]");
+    };
+    if (actions.itemsize() == 8 && kind == 'i') {
+      const auto* src = static_cast<const int64_t*>(actions.data());
+      for (int64_t i = 0; i < n; ++i) {
+        if (src[i] < INT32_MIN || src[i] > INT32_MAX) bad(i, std::to_string(src[i]));
+        actions_[i] = static_cast<int32_t>(src[i]);
+      }
+    } else if (actions.itemsize() == 8) {
+      const auto* src = static_cast<const uint64_t*>(actions.data());
+      for (int64_t i = 0; i < n; ++i) {
+        if (src[i] > INT32_MAX) bad(i, std::to_string(src[i]));
+        actions_[i] = static_cast<int32_t>(src[i]);
+      }
+    } else {
+      const auto* src = static_cast<const uint32_t*>(actions.data());
+      for (int64_t i = 0; i < n; ++i) {
+        if (src[i] > INT32_MAX) bad(i, std::to_string(src[i]));
+        actions_[i] = static_cast<int32_t>(src[i]);
+      }
+    }
+  }
+
+  std::unique_ptr<BatchEnv> env_;
+  std::vector<int32_t> actions_;
+  std::optional<py::dict> views_;
+};
+
+py::dict spec_dict(const EnvSpec& spec) {
+  py::dict d;
+  d["id"] = spec.id;
+  d["config"] = py::module_::import("json").attr("loads")(spec.config.dump());
+  d["obs_dtype"] = numpy_dtype(spec.observation.dtype);
+  d["obs_shape"] = py::tuple(py::cast(spec.observation.shape));
+  d["obs_low"] = spec.observation.low;
+  d["obs_high"] = spec.observation.high;
+  d["obs_low_elems"] = spec.observation.low_elems;
+  d["obs_high_elems"] = spec.observation.high_elems;
+  d["num_actions"] = spec.num_actions;
+  d["max_episode_steps"] = spec.max_episode_steps;
+  d["info_keys"] = spec.info_keys;
+  return d;
+}
+
+// The benchmark policy's hash (bench/throughput.cpp), for reproducing a rollout in numpy.
+int32_t hashed_action(int64_t i, uint32_t t, uint32_t n) {
+  uint32_t x = static_cast<uint32_t>(i) * 0x9E3779B9u ^ t * 0x85EBCA6Bu;
+  x ^= x >> 16;
+  x *= 0x7FEB352Du;
+  x ^= x >> 15;
+  x *= 0x846CA68Bu;
+  x ^= x >> 16;
+  return static_cast<int32_t>(((x >> 16) * n) >> 16);
+}
+
+// A rollout computed entirely in C++ (one thread), to check the Python path against: actions
+// at step t (1-based) are hashed_action(i, t). Returns stacked observations, rewards and flags.
+py::dict reference_rollout(const std::string& id, int64_t num_envs, uint64_t seed, int steps,
+                           const std::string& autoreset, const std::string& config_json) {
+  MakeOptions options;
+  options.num_envs = num_envs;
+  options.autoreset = parse_autoreset(autoreset);
+  if (!config_json.empty()) options.config = nlohmann::json::parse(config_json);
+  auto env = make_env(id, options);
+  const auto& spec = env->spec();
+  const auto row = spec.observation.row_bytes();
+  std::vector<py::ssize_t> shape{steps, static_cast<py::ssize_t>(num_envs)};
+  for (int64_t d : spec.observation.shape) shape.push_back(d);
+  py::array obs(numpy_dtype(spec.observation.dtype), shape);
+  py::array_t<float> reward({steps, static_cast<int>(num_envs)});
+  py::array_t<bool> terminated({steps, static_cast<int>(num_envs)});
+  py::array_t<bool> truncated({steps, static_cast<int>(num_envs)});
+  env->reset(seed);
+  std::vector<int32_t> actions(num_envs);
+  for (int t = 0; t < steps; ++t) {
+    for (int64_t i = 0; i < num_envs; ++i)
+      actions[i] = hashed_action(i, static_cast<uint32_t>(t + 1), spec.num_actions);
+    env->step(actions);
+    std::memcpy(static_cast<char*>(obs.mutable_data()) + t * num_envs * row,
+                env->observation_bytes().data(), num_envs * row);
+    for (int64_t i = 0; i < num_envs; ++i) {
+      reward.mutable_at(t, i) = env->reward()[i];
+      terminated.mutable_at(t, i) = env->terminated()[i];
+      truncated.mutable_at(t, i) = env->truncated()[i];
+    }
+  }
+  py::dict out;
+  out["obs"] = obs;
+  out["reward"] = reward;
+  out["terminated"] = terminated;
+  out["truncated"] = truncated;
+  return out;
+}
+
+}  // namespace
+}  // namespace shoal
+
+PYBIND11_MODULE(_shoal, m) {
+  using shoal::PyBatchEnv;
+  m.doc() = "shoal's native batch environments (use the `shoal` package, not this module)";
+  py::register_exception<shoal::InvalidArgument>(m, "InvalidArgument", PyExc_ValueError);
+  py::register_exception<shoal::ConfigError>(m, "ConfigError", PyExc_ValueError);
+  py::register_exception<shoal::FileError>(m, "FileError", PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const nlohmann::json::exception& e) {
+      PyErr_SetString(PyExc_ValueError, (std::string("bad config: ") + e.what()).c_str());
+    }
+  });
+
+  m.def("registered_envs", &shoal::registered_envs, "Registered env ids");
+  m.def("reference_rollout", &shoal::reference_rollout, py::arg("env_id"), py::arg("num_envs"),
+        py::arg("seed"), py::arg("steps"), py::arg("autoreset") = "NextStep",
+        py::arg("config_json") = "", "A hashed-action rollout computed in C++ (for tests)");
+  py::class_<PyBatchEnv>(m, "BatchEnv")
+      .def(py::init<const std::string&, int64_t, const std::string&, int, int64_t,
+                    const std::string&>(),
+           py::arg("env_id"), py::arg("num_envs"), py::arg("autoreset") = "NextStep",
+           py::arg("threads") = 1, py::arg("chunk") = 0, py::arg("config_json") = "")
+      .def_property_readonly("num_envs", [](PyBatchEnv& e) { return e.env().num_envs(); })
+      .def_property_readonly("spec", [](PyBatchEnv& e) { return shoal::spec_dict(e.env().spec()); })
+      .def("views", [](py::object self) { return self.cast<PyBatchEnv&>().views(self); })
+      .def("step", &PyBatchEnv::step, py::arg("actions"))
+      .def("reset_seed", &PyBatchEnv::reset_seed, py::arg("seed"))
+      .def("reset_seeds", &PyBatchEnv::reset_seeds, py::arg("seeds"))
+      .def("reset_masked", &PyBatchEnv::reset_masked, py::arg("mask"));
+}

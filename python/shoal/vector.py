@@ -1,0 +1,260 @@
+"""Gymnasium-style vector environments over shoal's native batches.
+
+`make_vec` returns a `VectorEnv` following Gymnasium 1.x's `VectorEnv` API. With gymnasium
+importable it *is* a `gymnasium.vector.VectorEnv` with gymnasium's spaces; without it, the same
+attributes with the stand-in spaces of `shoal.spaces`.
+
+Arrays returned by `reset` and `step` are zero-copy, read-only views of the engine's buffers:
+they stay valid while the env lives and are overwritten in place by the next `step`/`reset`.
+Pass `copy=True` to get fresh arrays instead. Rewards are float32 (the engine's type).
+"""
+
+import json
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from . import _shoal
+
+try:  # pragma: no cover - depends on the environment
+    import gymnasium as _gym
+    from gymnasium import spaces as _spaces
+    from gymnasium.vector import VectorEnv as _Base
+    try:
+        from gymnasium.vector import AutoresetMode as _GymAutoresetMode
+    except ImportError:
+        _GymAutoresetMode = None
+except ImportError:
+    _gym = None
+    from . import spaces as _spaces
+    _Base = object
+    _GymAutoresetMode = None
+
+_MODES = {"nextstep": "NextStep", "next_step": "NextStep", "samestep": "SameStep",
+          "same_step": "SameStep", "disabled": "Disabled"}
+
+
+def _mode_name(mode):
+    """Accepts "NextStep"/"SameStep"/"Disabled" (any case, snake case) or an AutoresetMode."""
+    value = getattr(mode, "value", mode)
+    if not isinstance(value, str) or value.replace("-", "_").lower() not in _MODES:
+        raise ValueError(f"autoreset_mode {mode!r}, expected NextStep, SameStep or Disabled")
+    return _MODES[value.replace("-", "_").lower()]
+
+
+def _single_observation_space(spec):
+    dtype, shape = np.dtype(spec["obs_dtype"]), tuple(spec["obs_shape"])
+    if shape == () and np.issubdtype(dtype, np.integer):
+        return _spaces.Discrete(int(spec["obs_high"] - spec["obs_low"] + 1), start=int(spec["obs_low"]))
+    low = np.array(spec["obs_low_elems"] or spec["obs_low"], dtype=np.float64)
+    high = np.array(spec["obs_high_elems"] or spec["obs_high"], dtype=np.float64)
+    low = np.broadcast_to(low.reshape(shape) if low.size > 1 else low, shape)
+    high = np.broadcast_to(high.reshape(shape) if high.size > 1 else high, shape)
+    return _spaces.Box(low.astype(dtype), high.astype(dtype), shape=shape, dtype=dtype)
+
+
+def _batched(space, n):
+    if isinstance(space, _spaces.Discrete):
+        return _spaces.MultiDiscrete(np.full(n, space.n, dtype=np.int64))
+    low = np.broadcast_to(space.low, (n,) + space.shape)
+    high = np.broadcast_to(space.high, (n,) + space.shape)
+    return _spaces.Box(low, high, shape=(n,) + space.shape, dtype=space.dtype)
+
+
+class VectorEnv(_Base):
+    """A batch of `num_envs` envs of one type, stepped together in C++."""
+
+    def __init__(self, env_id, num_envs, *, seed=None, autoreset_mode="NextStep",
+                 num_threads=2, chunk=0, record_episode_statistics=False, copy=False,
+                 **config):
+        mode = _mode_name(autoreset_mode)
+        self._native = _shoal.BatchEnv(env_id, int(num_envs), mode, int(num_threads),
+                                       int(chunk), json.dumps(config))
+        spec = self._native.spec
+        self.env_id = env_id
+        self.num_envs = int(num_envs)
+        self.single_observation_space = _single_observation_space(spec)
+        self.single_action_space = _spaces.Discrete(spec["num_actions"])
+        self.observation_space = _batched(self.single_observation_space, self.num_envs)
+        self.action_space = _spaces.MultiDiscrete(
+            np.full(self.num_envs, spec["num_actions"], dtype=np.int64))
+        self.metadata = {"autoreset_mode": _GymAutoresetMode(mode) if _GymAutoresetMode else mode}
+        self.spec = None
+        self.render_mode = None
+        self.closed = False
+        self.config = spec["config"]
+        self.max_episode_steps = spec["max_episode_steps"]
+        self._mode = mode
+        self._copy = bool(copy)
+        self._record = bool(record_episode_statistics)
+        self._seed = seed
+        self._was_reset = False
+        self._views = self._native.views()
+        self._info_keys = list(spec["info_keys"])
+        self._episode_start = np.zeros(self.num_envs)
+
+    # -- Gymnasium VectorEnv API ------------------------------------------------------------
+    def reset(self, *, seed=None, options=None):
+        """Resets all envs (env i gets seed + i, or seed[i] for a list), or with
+        options={"reset_mask": mask} only the masked ones. Returns (obs, infos)."""
+        self._check_open()
+        mask = None if options is None else options.get("reset_mask")
+        now = time.perf_counter()
+        if mask is not None:
+            if seed is not None:
+                raise ValueError("reset: give either seed or options['reset_mask'], not both")
+            mask = np.asarray(mask)
+            if mask.dtype != np.bool_:
+                raise TypeError(f"reset_mask must be a bool array, got dtype {mask.dtype}")
+            if not self._was_reset:
+                raise ValueError("reset with a reset_mask before the first reset")
+            self._native.reset_masked(mask)
+            self._episode_start[mask] = now
+        else:
+            if seed is None and self._was_reset:
+                # No new seed: every env starts its next episode in its own stream.
+                self._native.reset_masked(np.ones(self.num_envs, dtype=np.bool_))
+            elif seed is None or np.ndim(seed) == 0:
+                if seed is None:
+                    seed = self._seed if self._seed is not None else int(
+                        np.random.SeedSequence().entropy % (1 << 63))
+                self._native.reset_seed(int(seed))
+            else:
+                seeds = np.asarray(seed)
+                if seeds.shape != (self.num_envs,) or not np.issubdtype(seeds.dtype, np.integer):
+                    raise ValueError(f"seed list must be {self.num_envs} integers, got "
+                                     f"shape {seeds.shape} dtype {seeds.dtype}")
+                self._native.reset_seeds(seeds.astype(np.uint64))
+            self._episode_start[:] = now
+            self._was_reset = True
+        return self._out(self._views["obs"]), {}
+
+    def step(self, actions):
+        """Steps every env. Returns (obs, rewards, terminations, truncations, infos)."""
+        self._check_open()
+        v = self._views
+        self._native.step(np.asarray(actions))
+        return (self._out(v["obs"]), self._out(v["reward"]), self._out(v["terminated"]),
+                self._out(v["truncated"]), self._infos())
+
+    def close(self, **kwargs):
+        self.closed = True
+
+    def __del__(self):
+        pass
+
+    @property
+    def unwrapped(self):
+        return self
+
+    @property
+    def np_random_seed(self):
+        return self._seed
+
+    # -- helpers -------------------------------------------------------------------------------
+    def _check_open(self):
+        if self.closed:
+            raise RuntimeError(f"{self.env_id}: the vector env is closed")
+
+    def _out(self, a):
+        return a.copy() if self._copy else a
+
+    # infos as Gymnasium vector envs write them: a value array per key plus a "_key" bool mask
+    # of the envs it is valid for. Episode statistics are valid on the step an episode ends.
+    def _infos(self):
+        v = self._views
+        infos = {}
+        if not (self._info_keys or self._record or self._mode == "SameStep"):
+            return infos
+        done = np.logical_or(v["terminated"], v["truncated"])
+        for key in self._info_keys:
+            infos[key] = self._out(v["info"][key])
+            infos["_" + key] = done
+        if self._mode == "SameStep":
+            infos["final_obs"] = self._out(v["final_obs"])
+            infos["_final_obs"] = self._out(v["final_mask"])
+        if self._record:
+            now = time.perf_counter()
+            infos["episode"] = {"r": np.where(done, v["episode_return"], 0.0),
+                                "l": np.where(done, v["episode_length"], 0),
+                                "t": np.where(done, np.round(now - self._episode_start, 6), 0.0)}
+            infos["_episode"] = done
+            # Envs that ended start their next episode clock now (NextStep resets on the next
+            # step, which is close enough for wall-clock statistics).
+            self._episode_start[done] = now
+        return infos
+
+
+def make_vec(env_id, num_envs, *, seed=None, autoreset_mode="NextStep", num_threads=2, **kwargs):
+    """A Gymnasium-style vector env of `num_envs` copies of `env_id`; extra keyword arguments
+    are the env's config (e.g. max_episode_steps=500) or chunk, record_episode_statistics,
+    copy."""
+    return VectorEnv(env_id, num_envs, seed=seed, autoreset_mode=autoreset_mode,
+                     num_threads=num_threads, **kwargs)
+
+
+class AsyncVectorEnv:
+    """EnvPool-style asynchronous stepping: `send(actions, env_ids)` returns at once, `recv()`
+    returns the next `batch_size` results with `info["env_id"]`.
+
+    The envs are split into num_envs / batch_size groups of consecutive ids, each its own native
+    batch with seeds seed + first id + i (the same runs as one batch with `seed`, since an env's
+    stream depends on its seed alone). A background thread steps groups in the order they were
+    sent, with the GIL released, so the caller's own work overlaps the stepping. Results are
+    copies: a group's buffers are reused by its next step.
+    """
+
+    def __init__(self, env_id, num_envs, batch_size, *, seed=0, num_threads=2, **config):
+        if batch_size <= 0 or num_envs % batch_size != 0:
+            raise ValueError(f"batch_size {batch_size} must divide num_envs {num_envs}")
+        self.num_envs, self.batch_size = int(num_envs), int(batch_size)
+        self._groups = [VectorEnv(env_id, batch_size, num_threads=num_threads, **config)
+                        for _ in range(num_envs // batch_size)]
+        self._seed = int(seed)
+        self._pool = ThreadPoolExecutor(max_workers=1)
+        self._pending = []
+        self.single_observation_space = self._groups[0].single_observation_space
+        self.single_action_space = self._groups[0].single_action_space
+
+    def async_reset(self):
+        """Resets every group; their reset observations become the first results of recv()."""
+        for g, env in enumerate(self._groups):
+            self._pending.append(self._pool.submit(self._reset_group, g, env))
+
+    def _reset_group(self, g, env):
+        obs, _ = env.reset(seed=self._seed + g * self.batch_size)
+        n = self.batch_size
+        return (obs.copy(), np.zeros(n, np.float32), np.zeros(n, bool), np.zeros(n, bool),
+                {"env_id": np.arange(g * n, (g + 1) * n)})
+
+    def send(self, actions, env_ids):
+        """Queues one step of the group holding env_ids (one whole group, as recv returned it)."""
+        env_ids = np.asarray(env_ids)
+        g = int(env_ids[0]) // self.batch_size if env_ids.size else -1
+        expected = np.arange(g * self.batch_size, (g + 1) * self.batch_size)
+        if env_ids.shape != expected.shape or not np.array_equal(env_ids, expected):
+            raise ValueError("env_ids must be one group of consecutive ids as returned by recv, "
+                             f"e.g. {expected[:3].tolist()}...; got {env_ids[:3].tolist()}...")
+        actions = np.array(actions, copy=True)
+        self._pending.append(self._pool.submit(self._step_group, g, actions))
+
+    def _step_group(self, g, actions):
+        obs, rew, term, trunc, info = self._groups[g].step(actions)
+        info = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
+        info["env_id"] = np.arange(g * self.batch_size, (g + 1) * self.batch_size)
+        return obs.copy(), rew.copy(), term.copy(), trunc.copy(), info
+
+    def recv(self):
+        """The oldest pending result: (obs, rewards, terminations, truncations, infos)."""
+        if not self._pending:
+            raise RuntimeError("recv() with nothing sent: call async_reset() or send() first")
+        return self._pending.pop(0).result()
+
+    def close(self):
+        self._pool.shutdown(wait=True)
+
+
+def make_async(env_id, num_envs, batch_size, **kwargs):
+    """An EnvPool-style AsyncVectorEnv (see its docstring)."""
+    return AsyncVectorEnv(env_id, num_envs, batch_size, **kwargs)
