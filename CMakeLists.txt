@@ -56,6 +56,7 @@ set(SHOAL_INSTALL_MAPS_DIR "${CMAKE_INSTALL_FULL_DATADIR}/shoal/maps")
 add_subdirectory(kernels)
 add_subdirectory(io)
 add_subdirectory(batch_envs)
+add_subdirectory(learners)
 add_subdirectory(bench)
 add_subdirectory(apps)
 

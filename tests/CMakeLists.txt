@@ -10,9 +10,17 @@ add_executable(shoal_tests
   batch_envs/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp
   batch_envs/determinism_test.cpp
-  batch_envs/bad_input_test.cpp)
+  batch_envs/bad_input_test.cpp
+  learners/nexting/td_reference.cpp
+  learners/nexting/td_kernel_test.cpp
+  learners/nexting/exact_values_test.cpp
+  learners/nexting/fish_experiment_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
+# The nexting tests compare float recipes bit for bit: no fused multiply-adds (as in learners/).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(shoal_tests PRIVATE shoal_learners Eigen3::Eigen)
+set_source_files_properties(learners/nexting/td_reference.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 
 # find_package(shoal) from an outside project, against this build installed to a scratch prefix.

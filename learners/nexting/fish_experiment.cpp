@@ -1,0 +1,186 @@
+#include "learners/nexting/fish_experiment.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "batch_envs/fish_maze_env.h"
+#include "batch_envs/vector_env.h"
+#include "io/text_file.h"
+#include "kernels/error.h"
+
+namespace shoal {
+
+FishSchool::FishSchool(const Options& o)
+    : num_fish_(o.num_fish), trials_(o.trials), parallel_(o.parallel) {
+  if (o.num_fish < 1)
+    throw ConfigError("FishSchool: num_fish = " + std::to_string(o.num_fish) + " must be >= 1");
+  if (o.trials < 1)
+    throw ConfigError("FishSchool: trials = " + std::to_string(o.trials) + " must be >= 1");
+
+  // The env: FishMaze-v0's spec and model, with the start states narrowed to one if asked.
+  EnvSpec spec = fish_maze_spec(o.env_config);
+  const MazeMap map = load_maze_map(find_map_file(spec.config["map"].get<std::string>()));
+  spec.observation.high = map.num_cells() - 1;
+  FishMazeModel model = build_fish_maze_model(map, spec.config["step_reward"].get<float>(),
+                                              spec.config["goal_reward"].get<float>());
+  if (o.start_cell >= 0) {
+    if (std::find(model.start_cells.begin(), model.start_cells.end(), o.start_cell) ==
+        model.start_cells.end())
+      throw ConfigError("FishSchool: start_cell = " + std::to_string(o.start_cell) +
+                        " is not a start state of " + map.source);
+    model.start_cells = {o.start_cell};
+  }
+  env_ = std::make_unique<VectorEnv<FishMazeEnv>>(std::move(spec), num_fish_,
+                                                  AutoresetMode::NextStep, std::move(model));
+  env_->set_parallel(parallel_);
+
+  // One tabular learner per fish: one-hot cells.
+  TdConfig td = o.td;
+  td.num_features = map.num_cells();
+  td.num_active = 1;
+  learner_ = std::make_unique<TdAgentBatch>(td, num_fish_);
+  combine_weights_ = combine_weights(td.gammas, o.combine);
+
+  // Per-fish bookkeeping of the driver.
+  const auto n = static_cast<std::size_t>(num_fish_);
+  cell_.resize(n);
+  next_cell_.resize(n);
+  action_.resize(n);
+  seed_.resize(n);
+  trial_.assign(n, 0);
+  step_.assign(n, 0);
+  pending_reset_.assign(n, 0);
+  kind_.assign(n, TdTransition::Skip);
+  errors_.assign(n * trials_, 0);
+  lengths_.assign(n * trials_, 0);
+  reached_.assign(n * trials_, 0);
+  for (std::size_t i = 0; i < n; ++i) seed_[i] = o.seed + i;
+  env_->reset(o.seed);
+  const auto obs = env_->observation<int32_t>();
+  std::copy(obs.begin(), obs.end(), cell_.begin());
+}
+
+FishSchool::~FishSchool() = default;
+
+const FishMazeModel& FishSchool::model() const {
+  return static_cast<const VectorEnv<FishMazeEnv>&>(*env_).model();
+}
+
+void FishSchool::step() {
+  // Greedy actions from the current values, then the env step.
+  fish_greedy_actions(model(), *learner_, combine_weights_, cell_, seed_, trial_, step_, action_,
+                      parallel_);
+  env_->step(action_);
+  const auto obs = env_->observation<int32_t>();
+  const auto reward = env_->reward();
+  const auto terminated = env_->terminated();
+  const auto truncated = env_->truncated();
+  const auto errors = env_->info("errors");
+  const auto length = env_->episode_length();
+
+  // What each fish's step was: a reset step (no transition), a move inside a trial, or the end
+  // of a trial, whose statistics are read now (the reset step clears them).
+  parallel_for(num_fish_, parallel_, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      next_cell_[i] = obs[i];
+      if (trial_[i] >= static_cast<uint32_t>(trials_) || pending_reset_[i]) {
+        kind_[i] = TdTransition::Skip;
+        pending_reset_[i] = 0;
+        step_[i] = 0;
+        continue;
+      }
+      ++step_[i];
+      kind_[i] = terminated[i]  ? TdTransition::Terminal
+                 : truncated[i] ? TdTransition::Truncated
+                                : TdTransition::Continue;
+      if (kind_[i] != TdTransition::Continue) {
+        const int64_t k = i * trials_ + trial_[i];
+        errors_[k] = errors[i];
+        lengths_[k] = length[i];
+        reached_[k] = terminated[i];
+        ++trial_[i];
+        pending_reset_[i] = 1;
+      }
+    }
+  });
+
+  // One TD update per fish, then the next cells become the current ones.
+  learner_->update(cell_, reward, next_cell_, kind_, parallel_);
+  cell_.swap(next_cell_);
+  finished_ = 0;
+  for (uint32_t t : trial_) finished_ += t >= static_cast<uint32_t>(trials_);
+}
+
+std::vector<FishMethod> seed_fish_methods() {
+  auto single = [](float lambda) {
+    TdConfig c;
+    c.gammas = {0.8f};
+    c.lambda = lambda;
+    c.alpha = 0.1f;
+    return c;
+  };
+  TdConfig nexting;
+  nexting.gammas = {0.0f, 0.2f, 0.5f, 0.8f, 0.9f, 0.975f};
+  nexting.lambda = 0.9f;
+  nexting.alpha = 0.1f;
+  return {{"nexting", nexting},
+          {"TD(0)", single(0.0f)},
+          {"TD(1)", single(1.0f)},
+          {"TD(lambda)", single(0.9f)}};
+}
+
+FishExperimentResult run_fish_experiment(const FishExperimentConfig& c) {
+  FishExperimentResult result;
+  {
+    EnvSpec spec = fish_maze_spec(c.env_config);
+    const MazeMap map = load_maze_map(find_map_file(spec.config["map"].get<std::string>()));
+    result.start_cells = map.cells_of(MazeCell::Start);
+  }
+  for (const auto& method : c.methods) {
+    // errors/lengths/goal of every fish of this method, (fish x trials).
+    std::vector<int32_t> errors, lengths;
+    std::vector<uint8_t> reached;
+    for (std::size_t s = 0; s < result.start_cells.size(); ++s) {
+      FishSchool::Options o;
+      o.td = method.td;
+      o.num_fish = c.repeats;
+      o.start_cell = result.start_cells[s];
+      o.seed = c.seed + s * static_cast<uint64_t>(c.repeats);
+      o.trials = c.trials;
+      o.combine = c.combine;
+      o.env_config = c.env_config;
+      o.parallel = c.parallel;
+      FishSchool school(o);
+      while (!school.done()) school.step();
+      errors.insert(errors.end(), school.errors().begin(), school.errors().end());
+      lengths.insert(lengths.end(), school.lengths().begin(), school.lengths().end());
+      reached.insert(reached.end(), school.reached_goal().begin(), school.reached_goal().end());
+    }
+
+    // Mean and sample standard deviation over fish, trial by trial.
+    const int64_t fish = static_cast<int64_t>(errors.size()) / c.trials;
+    for (int32_t t = 0; t < c.trials; ++t) {
+      FishTrialSummary row;
+      row.method = method.name;
+      row.trial = t + 1;
+      row.num_fish = fish;
+      double sum = 0, sum_sq = 0, len = 0, goal = 0;
+      for (int64_t f = 0; f < fish; ++f) {
+        const double e = errors[f * c.trials + t];
+        sum += e;
+        sum_sq += e * e;
+        len += lengths[f * c.trials + t];
+        goal += reached[f * c.trials + t];
+      }
+      row.mean_errors = sum / fish;
+      row.std_errors =
+          fish > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / fish) / (fish - 1))) : 0.0;
+      row.mean_length = len / fish;
+      row.reached_goal = goal / fish;
+      result.summary.push_back(row);
+    }
+  }
+  return result;
+}
+
+}  // namespace shoal

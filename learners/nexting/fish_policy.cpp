@@ -1,0 +1,79 @@
+#include "learners/nexting/fish_policy.h"
+
+#include <algorithm>
+
+#include "kernels/error.h"
+#include "kernels/rng.h"
+
+namespace shoal {
+
+ValueCombine parse_value_combine(const std::string& name) {
+  if (name == "mean") return ValueCombine::Mean;
+  if (name == "normalized") return ValueCombine::Normalized;
+  if (name == "longest") return ValueCombine::Longest;
+  throw ConfigError("value combine \"" + name + "\"; expected mean, normalized or longest");
+}
+
+const char* to_string(ValueCombine c) {
+  switch (c) {
+    case ValueCombine::Mean:
+      return "mean";
+    case ValueCombine::Normalized:
+      return "normalized";
+    case ValueCombine::Longest:
+      return "longest";
+  }
+  return "?";
+}
+
+std::vector<float> combine_weights(const std::vector<float>& gammas, ValueCombine combine) {
+  const auto k = static_cast<float>(gammas.size());
+  std::vector<float> w(gammas.size(), 0.0f);
+  if (combine == ValueCombine::Longest) {
+    w[std::max_element(gammas.begin(), gammas.end()) - gammas.begin()] = 1.0f;
+    return w;
+  }
+  for (std::size_t i = 0; i < gammas.size(); ++i)
+    w[i] = combine == ValueCombine::Mean ? 1.0f / k : (1.0f - gammas[i]) / k;
+  return w;
+}
+
+void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner,
+                         std::span<const float> weights, std::span<const int32_t> cells,
+                         std::span<const uint64_t> seed, std::span<const uint32_t> episode,
+                         std::span<const uint32_t> step, std::span<int32_t> actions,
+                         const ParallelConfig& parallel) {
+  const int64_t A = learner.num_agents(), P = learner.num_predictions(), n = learner.num_features();
+  const uint32_t* transition = model.transition.data();
+  parallel_for(A, parallel, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const float* theta = learner.weights(i).data();
+      const int32_t cell = cells[i];
+
+      // The combined value of each open neighbour; walls leave the fish in place and are no
+      // candidate. Ties are exact float equality.
+      int32_t best_actions[kFishNumActions];
+      int num_best = 0;
+      float best = 0.0f;
+      for (int a = 0; a < kFishNumActions; ++a) {
+        const auto next =
+            static_cast<int32_t>(transition[cell * kFishNumActions + a] & kFishCellMask);
+        if (next == cell) continue;
+        float v = 0.0f;
+        for (int64_t p = 0; p < P; ++p) v += weights[p] * theta[p * n + next];
+        if (num_best == 0 || v > best) {
+          best = v;
+          num_best = 0;
+        }
+        if (v == best) best_actions[num_best++] = a;
+      }
+
+      // A random pick among the best, from the agent's own policy stream.
+      CounterRng rng(seed[i], episode[i], step[i], RngStream::Policy);
+      const uint32_t pick = num_best > 1 ? rng.uniform_int(static_cast<uint32_t>(num_best)) : 0;
+      actions[i] = num_best > 0 ? best_actions[pick] : 0;
+    }
+  });
+}
+
+}  // namespace shoal

@@ -1,0 +1,41 @@
+#pragma once
+// The greedy fish policy of seed 002 (§6): move to the adjacent open cell of highest value, ties
+// broken uniformly at random. The value of a cell combines the agent's K predictions for it.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "kernels/fish_maze.h"
+#include "kernels/parallel_for.h"
+#include "learners/nexting/td_agent_batch.h"
+
+namespace shoal {
+
+// How K predictions (one per timescale) become the one value the policy compares.
+//   Mean: (1/K) sum_k v_k. The value of a single return, the one discounted by the mixture
+//     (1/K) sum_k gamma_k^t, so greedy on it is greedy on a well-defined prediction; long
+//     horizons weigh most, as their values are largest. The default.
+//   Normalized: (1/K) sum_k (1 - gamma_k) v_k: every timescale on the scale of one reward per
+//     step, so the short horizons count as much as the long ones.
+//   Longest: the prediction with the largest gamma alone.
+enum class ValueCombine : uint8_t { Mean, Normalized, Longest };
+
+ValueCombine parse_value_combine(const std::string& name);  // ConfigError on an unknown name
+const char* to_string(ValueCombine combine);
+
+// Per-prediction weights w_k of the combined value sum_k w_k v_k.
+std::vector<float> combine_weights(const std::vector<float>& gammas, ValueCombine combine);
+
+// Writes the greedy action of every agent. cells: (A) current cell (the agent's one active
+// feature); seed/episode/step: (A) the counter of the agent's policy stream
+// (CounterRng(seed, episode, step, RngStream::Policy)). The result depends on each agent's own
+// row only, so it is the same for any threads/chunk.
+void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner,
+                         std::span<const float> weights, std::span<const int32_t> cells,
+                         std::span<const uint64_t> seed, std::span<const uint32_t> episode,
+                         std::span<const uint32_t> step, std::span<int32_t> actions,
+                         const ParallelConfig& parallel = {});
+
+}  // namespace shoal

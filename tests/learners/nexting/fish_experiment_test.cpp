@@ -1,0 +1,108 @@
+// The learning fish: the episode bookkeeping around NextStep autoreset, thread independence,
+// and the greedy policy.
+#include "learners/nexting/fish_experiment.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "kernels/error.h"
+
+namespace shoal {
+namespace {
+
+FishSchool::Options options(int threads) {
+  FishSchool::Options o;
+  o.td = seed_fish_methods()[0].td;
+  o.num_fish = 64;
+  o.seed = 5;
+  o.trials = 2;
+  o.parallel = {threads, 0};
+  return o;
+}
+
+TEST(FishSchool, OneAndTwoThreadsGiveTheSameFish) {
+  FishSchool one(options(1)), two(options(2));
+  int steps = 0;
+  while (!one.done()) {
+    one.step();
+    two.step();
+    ++steps;
+    ASSERT_LT(steps, 5000);
+  }
+  EXPECT_TRUE(two.done());
+  EXPECT_EQ(one.errors(), two.errors());
+  EXPECT_EQ(one.lengths(), two.lengths());
+  for (int64_t i = 0; i < one.num_fish(); ++i)
+    ASSERT_EQ(std::memcmp(one.learner().weights(i).data(), two.learner().weights(i).data(),
+                          one.learner().weights(i).size_bytes()),
+              0);
+}
+
+TEST(FishSchool, TrialsEndAtTheGoalWithClearTracesAndNoGoalValue) {
+  FishSchool school(options(2));
+  while (!school.done()) school.step();
+  const auto& model = school.model();
+  const int64_t cells = model.rows * model.cols;
+  int32_t goal = -1;
+  for (int64_t c = 0; c < cells; ++c)
+    for (int a = 0; a < kFishNumActions; ++a)
+      if (model.transition[c * kFishNumActions + a] >> kFishGoalBit)
+        goal = static_cast<int32_t>(model.transition[c * kFishNumActions + a] & kFishCellMask);
+  ASSERT_GE(goal, 0);
+  for (int64_t i = 0; i < school.num_fish(); ++i) {
+    // With a 1000-step limit every fish of this maze finds the exit.
+    EXPECT_TRUE(school.reached_goal()[i * 2] && school.reached_goal()[i * 2 + 1]) << i;
+    // The goal is terminal: never a current state, so its weights stay 0, and the last
+    // transition of a trial cleared the traces.
+    const auto w = school.learner().weights(i);
+    const auto e = school.learner().traces(i);
+    for (int64_t p = 0; p < school.learner().num_predictions(); ++p)
+      EXPECT_EQ(w[p * cells + goal], 0.0f);
+    for (float x : e) ASSERT_EQ(x, 0.0f);
+    // The episode length counts the moves: at least the maze's shortest path.
+    EXPECT_GE(school.lengths()[i * 2], 12);
+  }
+}
+
+TEST(FishPolicy, CombineWeights) {
+  const std::vector<float> g{0.0f, 0.5f, 0.9f};
+  EXPECT_EQ(combine_weights(g, ValueCombine::Mean),
+            (std::vector<float>{1 / 3.f, 1 / 3.f, 1 / 3.f}));
+  EXPECT_EQ(combine_weights(g, ValueCombine::Longest), (std::vector<float>{0, 0, 1}));
+  const auto n = combine_weights(g, ValueCombine::Normalized);
+  EXPECT_FLOAT_EQ(n[0], 1 / 3.f);
+  EXPECT_FLOAT_EQ(n[1], 0.5f / 3.f);
+  EXPECT_THROW(parse_value_combine("median"), ConfigError);
+}
+
+// The greedy choice on a hand-set value table: the fish moves to the best open neighbour.
+TEST(FishPolicy, MovesToBestOpenNeighbour) {
+  FishSchool::Options o = options(1);
+  o.num_fish = 1;
+  o.td.gammas = {0.5f};
+  FishSchool school(o);
+  const auto& model = school.model();
+  // Find a cell with at least two open neighbours and raise one of them.
+  for (int32_t c = 0; c < model.rows * model.cols; ++c) {
+    std::vector<int> open;
+    for (int a = 0; a < kFishNumActions; ++a)
+      if (static_cast<int32_t>(model.transition[c * 4 + a] & kFishCellMask) != c) open.push_back(a);
+    if (open.size() < 2) continue;
+    TdConfig td;
+    td.gammas = {0.5f};
+    td.num_features = model.rows * model.cols;
+    TdAgentBatch learner(td, 1);
+    const int best = open[1];
+    learner.weights(0)[model.transition[c * 4 + best] & kFishCellMask] = 2.0f;
+    const std::vector<float> w{1.0f};
+    std::vector<int32_t> cell{c}, action{-1};
+    const std::vector<uint64_t> seed{1};
+    const std::vector<uint32_t> zero{0};
+    fish_greedy_actions(model, learner, w, cell, seed, zero, zero, action);
+    EXPECT_EQ(action[0], best) << "cell " << c;
+  }
+}
+
+}  // namespace
+}  // namespace shoal
