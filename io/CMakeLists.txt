@@ -1,6 +1,6 @@
 # shoal::io — file formats at the edges: maps, IDX, config, checkpoints, CSV/JSONL, images.
 find_package(PNG REQUIRED)
-add_library(shoal_io maze_map.cpp png.cpp text_file.cpp)
+add_library(shoal_io maze_map.cpp png.cpp svg_plot.cpp text_file.cpp)
 add_library(shoal::io ALIAS shoal_io)
 set_target_properties(shoal_io PROPERTIES EXPORT_NAME io)
 target_link_libraries(shoal_io PUBLIC shoal_kernels PRIVATE PNG::PNG shoal_options)

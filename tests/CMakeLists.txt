@@ -6,6 +6,7 @@ add_executable(shoal_tests
   kernels/rng_test.cpp
   io/maze_map_test.cpp
   io/png_test.cpp
+  io/svg_plot_test.cpp
   batch_envs/fish_maze_reference.cpp
   batch_envs/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp

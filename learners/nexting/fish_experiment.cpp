@@ -11,7 +11,7 @@
 namespace shoal {
 
 FishSchool::FishSchool(const Options& o)
-    : num_fish_(o.num_fish), trials_(o.trials), parallel_(o.parallel) {
+    : num_fish_(o.num_fish), trials_(o.trials), parallel_(o.parallel), lookahead_(o.lookahead) {
   if (o.num_fish < 1)
     throw ConfigError("FishSchool: num_fish = " + std::to_string(o.num_fish) + " must be >= 1");
   if (o.trials < 1)
@@ -69,7 +69,7 @@ const FishMazeModel& FishSchool::model() const {
 void FishSchool::step() {
   // Greedy actions from the current values, then the env step.
   fish_greedy_actions(model(), *learner_, combine_weights_, cell_, seed_, trial_, step_, action_,
-                      parallel_);
+                      lookahead_, parallel_);
   env_->step(action_);
   const auto obs = env_->observation<int32_t>();
   const auto reward = env_->reward();
@@ -148,6 +148,7 @@ FishExperimentResult run_fish_experiment(const FishExperimentConfig& c) {
       o.seed = c.seed + s * static_cast<uint64_t>(c.repeats);
       o.trials = c.trials;
       o.combine = c.combine;
+      o.lookahead = c.lookahead;
       o.env_config = c.env_config;
       o.parallel = c.parallel;
       FishSchool school(o);

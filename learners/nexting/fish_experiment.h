@@ -30,6 +30,7 @@ class FishSchool {
     uint64_t seed = 0;   // fish i uses seed + i for the env and for its policy stream
     int32_t trials = 5;  // fish stop learning after this many episodes
     ValueCombine combine = ValueCombine::Mean;
+    ValueLookahead lookahead = ValueLookahead::Step;
     nlohmann::json env_config = nlohmann::json::object();  // FishMaze-v0 config overrides
     ParallelConfig parallel;
   };
@@ -54,6 +55,7 @@ class FishSchool {
   std::unique_ptr<BatchEnv> env_;
   std::unique_ptr<TdAgentBatch> learner_;
   std::vector<float> combine_weights_;
+  ValueLookahead lookahead_;
   std::vector<int32_t> cell_, next_cell_, action_;
   std::vector<uint64_t> seed_;
   std::vector<uint32_t> trial_, step_;
@@ -80,6 +82,7 @@ struct FishExperimentConfig {
   int64_t repeats = 6;  // fish per (method, start state); they differ by seed only
   uint64_t seed = 1;
   ValueCombine combine = ValueCombine::Mean;
+  ValueLookahead lookahead = ValueLookahead::Step;
   nlohmann::json env_config = nlohmann::json::object();
   ParallelConfig parallel;
 };

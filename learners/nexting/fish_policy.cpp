@@ -7,6 +7,14 @@
 
 namespace shoal {
 
+ValueLookahead parse_value_lookahead(const std::string& name) {
+  if (name == "step") return ValueLookahead::Step;
+  if (name == "cell") return ValueLookahead::Cell;
+  throw ConfigError("value lookahead \"" + name + "\"; expected step or cell");
+}
+
+const char* to_string(ValueLookahead l) { return l == ValueLookahead::Step ? "step" : "cell"; }
+
 ValueCombine parse_value_combine(const std::string& name) {
   if (name == "mean") return ValueCombine::Mean;
   if (name == "normalized") return ValueCombine::Normalized;
@@ -42,9 +50,11 @@ void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner
                          std::span<const float> weights, std::span<const int32_t> cells,
                          std::span<const uint64_t> seed, std::span<const uint32_t> episode,
                          std::span<const uint32_t> step, std::span<int32_t> actions,
-                         const ParallelConfig& parallel) {
+                         ValueLookahead lookahead, const ParallelConfig& parallel) {
   const int64_t A = learner.num_agents(), P = learner.num_predictions(), n = learner.num_features();
   const uint32_t* transition = model.transition.data();
+  const float* gamma = learner.config().gammas.data();
+  const bool step_value = lookahead == ValueLookahead::Step;
   parallel_for(A, parallel, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       const float* theta = learner.weights(i).data();
@@ -56,11 +66,13 @@ void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner
       int num_best = 0;
       float best = 0.0f;
       for (int a = 0; a < kFishNumActions; ++a) {
-        const auto next =
-            static_cast<int32_t>(transition[cell * kFishNumActions + a] & kFishCellMask);
+        const uint32_t t = transition[cell * kFishNumActions + a];
+        const auto next = static_cast<int32_t>(t & kFishCellMask);
         if (next == cell) continue;
+        const float r = (t >> kFishGoalBit) != 0 ? model.goal_reward : model.step_reward;
         float v = 0.0f;
-        for (int64_t p = 0; p < P; ++p) v += weights[p] * theta[p * n + next];
+        for (int64_t p = 0; p < P; ++p)
+          v += weights[p] * (step_value ? r + gamma[p] * theta[p * n + next] : theta[p * n + next]);
         if (num_best == 0 || v > best) {
           best = v;
           num_best = 0;

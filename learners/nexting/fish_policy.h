@@ -22,6 +22,15 @@ namespace shoal {
 //   Longest: the prediction with the largest gamma alone.
 enum class ValueCombine : uint8_t { Mean, Normalized, Longest };
 
+// What the policy rates a neighbour cell n by, per prediction k (then combined as above).
+//   Step: r(c -> n) + gamma_k v_k(n), the value of the move into n (the default). The goal is
+//     terminal, so its own learnt value stays 0; without its entry reward a fish next to the
+//     exit would turn back to the positive cells it came from.
+//   Cell: v_k(n) alone, the literal "adjacent cell of highest value".
+enum class ValueLookahead : uint8_t { Step, Cell };
+ValueLookahead parse_value_lookahead(const std::string& name);  // ConfigError on unknown
+const char* to_string(ValueLookahead lookahead);
+
 ValueCombine parse_value_combine(const std::string& name);  // ConfigError on an unknown name
 const char* to_string(ValueCombine combine);
 
@@ -36,6 +45,7 @@ void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner
                          std::span<const float> weights, std::span<const int32_t> cells,
                          std::span<const uint64_t> seed, std::span<const uint32_t> episode,
                          std::span<const uint32_t> step, std::span<int32_t> actions,
+                         ValueLookahead lookahead = ValueLookahead::Step,
                          const ParallelConfig& parallel = {});
 
 }  // namespace shoal

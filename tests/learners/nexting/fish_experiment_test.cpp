@@ -99,8 +99,17 @@ TEST(FishPolicy, MovesToBestOpenNeighbour) {
     std::vector<int32_t> cell{c}, action{-1};
     const std::vector<uint64_t> seed{1};
     const std::vector<uint32_t> zero{0};
-    fish_greedy_actions(model, learner, w, cell, seed, zero, zero, action);
+    fish_greedy_actions(model, learner, w, cell, seed, zero, zero, action, ValueLookahead::Cell);
     EXPECT_EQ(action[0], best) << "cell " << c;
+    // Rated by the move (r + gamma v), the raised cell still wins unless the goal is adjacent.
+    fish_greedy_actions(model, learner, w, cell, seed, zero, zero, action, ValueLookahead::Step);
+    bool goal_adjacent = false;
+    for (int a : open) goal_adjacent |= (model.transition[c * 4 + a] >> kFishGoalBit) != 0;
+    if (goal_adjacent) {
+      EXPECT_NE(model.transition[c * 4 + action[0]] >> kFishGoalBit, 0u) << "cell " << c;
+    } else {
+      EXPECT_EQ(action[0], best) << "cell " << c;
+    }
   }
 }
 

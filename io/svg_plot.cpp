@@ -1,0 +1,140 @@
+#include "io/svg_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "kernels/error.h"
+
+namespace shoal {
+namespace {
+
+// Escapes the characters XML gives a meaning to.
+std::string xml(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// A "nice" tick step (1, 2 or 5 times a power of ten) giving about `count` ticks over span.
+double tick_step(double span, int count) {
+  const double raw = span / count;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (raw <= m * p) return m * p;
+  return 10.0 * p;
+}
+
+std::string num(double x) {
+  std::ostringstream s;
+  s << std::round(x * 1e6) / 1e6;
+  return s.str();
+}
+
+}  // namespace
+
+std::string render_svg(const LinePlot& plot) {
+  // Data ranges over every point and error bar; y always includes 0.
+  double x0 = INFINITY, x1 = -INFINITY, y0 = 0.0, y1 = -INFINITY;
+  for (const auto& s : plot.series) {
+    if (s.x.size() != s.y.size() || (!s.error.empty() && s.error.size() != s.y.size()))
+      throw InvalidArgument("render_svg: series \"" + s.name + "\" has " +
+                            std::to_string(s.x.size()) + " x, " + std::to_string(s.y.size()) +
+                            " y and " + std::to_string(s.error.size()) + " error values");
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double e = s.error.empty() ? 0.0 : s.error[i];
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, s.y[i] - e);
+      y1 = std::max(y1, s.y[i] + e);
+    }
+  }
+  if (!(x1 >= x0)) throw InvalidArgument("render_svg: no points to draw in \"" + plot.title + "\"");
+  if (x1 == x0) x1 = x0 + 1;
+  if (y1 <= y0) y1 = y0 + 1;
+  const double ystep = tick_step(y1 - y0, 6);
+  y1 = std::ceil(y1 / ystep) * ystep;
+  y0 = std::floor(y0 / ystep) * ystep;
+
+  // Plot area inside margins; data -> pixel maps.
+  const double left = 70, right = 220, top = 40, bottom = 60;
+  const double w = plot.width - left - right, h = plot.height - top - bottom;
+  auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * w; };
+  auto py = [&](double y) { return top + (1.0 - (y - y0) / (y1 - y0)) * h; };
+
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << plot.width << "\" height=\""
+    << plot.height << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"" << plot.width / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">"
+    << xml(plot.title) << "</text>\n";
+
+  // Axes, ticks and grid.
+  o << "<g stroke=\"#444\">\n<line x1=\"" << left << "\" y1=\"" << top + h << "\" x2=\"" << left + w
+    << "\" y2=\"" << top + h << "\"/>\n<line x1=\"" << left << "\" y1=\"" << top << "\" x2=\""
+    << left << "\" y2=\"" << top + h << "\"/>\n</g>\n";
+  for (double y = y0; y <= y1 + ystep * 1e-9; y += ystep)
+    o << "<line x1=\"" << left << "\" y1=\"" << num(py(y)) << "\" x2=\"" << left + w << "\" y2=\""
+      << num(py(y)) << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\"" << num(py(y) + 4)
+      << "\" text-anchor=\"end\">" << num(y) << "</text>\n";
+  const double xstep = tick_step(x1 - x0, 6) < 1 && x1 - x0 <= 10 ? 1.0 : tick_step(x1 - x0, 6);
+  for (double x = std::ceil(x0 / xstep) * xstep; x <= x1 + xstep * 1e-9; x += xstep)
+    o << "<text x=\"" << num(px(x)) << "\" y=\"" << top + h + 18 << "\" text-anchor=\"middle\">"
+      << num(x) << "</text>\n";
+  o << "<text x=\"" << left + w / 2 << "\" y=\"" << plot.height - 18 << "\" text-anchor=\"middle\">"
+    << xml(plot.x_label) << "</text>\n"
+    << "<text transform=\"translate(18," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+    << xml(plot.y_label) << "</text>\n";
+
+  // Series: error bars, the line, the points; then the legend entry.
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    const auto& s = plot.series[k];
+    const std::string dash = s.dashed ? " stroke-dasharray=\"6,4\"" : "";
+    for (std::size_t i = 0; i < s.error.size(); ++i)
+      o << "<line x1=\"" << num(px(s.x[i])) << "\" y1=\"" << num(py(s.y[i] - s.error[i]))
+        << "\" x2=\"" << num(px(s.x[i])) << "\" y2=\"" << num(py(s.y[i] + s.error[i]))
+        << "\" stroke=\"" << s.color << "\"/>\n";
+    o << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"2\"" << dash
+      << " points=\"";
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      o << num(px(s.x[i])) << "," << num(py(s.y[i])) << " ";
+    o << "\"/>\n";
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      o << "<circle cx=\"" << num(px(s.x[i])) << "\" cy=\"" << num(py(s.y[i]))
+        << "\" r=\"3\" fill=\"" << s.color << "\"/>\n";
+    const double ly = top + 10 + 20.0 * static_cast<double>(k);
+    o << "<line x1=\"" << left + w + 15 << "\" y1=\"" << ly << "\" x2=\"" << left + w + 45
+      << "\" y2=\"" << ly << "\" stroke=\"" << s.color << "\" stroke-width=\"2\"" << dash
+      << "/>\n<text x=\"" << left + w + 50 << "\" y=\"" << ly + 4 << "\">" << xml(s.name)
+      << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+void write_svg(const std::string& path, const LinePlot& plot) {
+  const std::string text = render_svg(plot);
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw FileError(path + ": cannot write the SVG plot");
+}
+
+}  // namespace shoal

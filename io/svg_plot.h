@@ -1,0 +1,31 @@
+#pragma once
+// A small SVG line-plot writer for experiment curves: series of (x, y) points with optional
+// error bars, dashed reference lines, axes with ticks, a title and a legend. No dependencies.
+
+#include <string>
+#include <vector>
+
+namespace shoal {
+
+struct PlotSeries {
+  std::string name;
+  std::vector<double> x, y;
+  std::vector<double> error;  // empty, or one half-height of an error bar per point
+  std::string color = "#1f77b4";
+  bool dashed = false;  // e.g. a reference drawn from published figures
+};
+
+struct LinePlot {
+  std::string title, x_label, y_label;
+  std::vector<PlotSeries> series;
+  int width = 720, height = 480;
+};
+
+// The plot as an SVG document. Throws InvalidArgument when a series' x, y (and error) lengths
+// differ or nothing is to be drawn.
+std::string render_svg(const LinePlot& plot);
+
+// Writes render_svg(plot) to path; FileError naming the path when it cannot be written.
+void write_svg(const std::string& path, const LinePlot& plot);
+
+}  // namespace shoal
