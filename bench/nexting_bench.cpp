@@ -41,7 +41,7 @@ double bench_fish_learning(const FishLearningBench& o) {
   s.td = seed_fish_methods()[0].td;
   s.num_fish = o.num_fish;
   s.seed = 12345;
-  s.trials = 1 << 30;
+  s.trials = 0;  // endless
   s.parallel = {o.threads, 0};
   FishSchool school(s);
   for (int i = 0; i < 20; ++i) school.step();

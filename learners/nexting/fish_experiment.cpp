@@ -14,8 +14,8 @@ FishSchool::FishSchool(const Options& o)
     : num_fish_(o.num_fish), trials_(o.trials), parallel_(o.parallel), lookahead_(o.lookahead) {
   if (o.num_fish < 1)
     throw ConfigError("FishSchool: num_fish = " + std::to_string(o.num_fish) + " must be >= 1");
-  if (o.trials < 1)
-    throw ConfigError("FishSchool: trials = " + std::to_string(o.trials) + " must be >= 1");
+  if (o.trials < 0)
+    throw ConfigError("FishSchool: trials = " + std::to_string(o.trials) + " must be >= 0");
 
   // The env: FishMaze-v0's spec and model, with the start states narrowed to one if asked.
   EnvSpec spec = fish_maze_spec(o.env_config);
@@ -83,7 +83,8 @@ void FishSchool::step() {
   parallel_for(num_fish_, parallel_, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       next_cell_[i] = obs[i];
-      if (trial_[i] >= static_cast<uint32_t>(trials_) || pending_reset_[i]) {
+      const bool recording = trials_ > 0;
+      if ((recording && trial_[i] >= static_cast<uint32_t>(trials_)) || pending_reset_[i]) {
         kind_[i] = TdTransition::Skip;
         pending_reset_[i] = 0;
         step_[i] = 0;
@@ -94,10 +95,12 @@ void FishSchool::step() {
                  : truncated[i] ? TdTransition::Truncated
                                 : TdTransition::Continue;
       if (kind_[i] != TdTransition::Continue) {
-        const int64_t k = i * trials_ + trial_[i];
-        errors_[k] = errors[i];
-        lengths_[k] = length[i];
-        reached_[k] = terminated[i];
+        if (recording) {
+          const int64_t k = i * trials_ + trial_[i];
+          errors_[k] = errors[i];
+          lengths_[k] = length[i];
+          reached_[k] = terminated[i];
+        }
         ++trial_[i];
         pending_reset_[i] = 1;
       }
@@ -108,7 +111,8 @@ void FishSchool::step() {
   learner_->update(cell_, reward, next_cell_, kind_, parallel_);
   cell_.swap(next_cell_);
   finished_ = 0;
-  for (uint32_t t : trial_) finished_ += t >= static_cast<uint32_t>(trials_);
+  if (trials_ > 0)
+    for (uint32_t t : trial_) finished_ += t >= static_cast<uint32_t>(trials_);
 }
 
 std::vector<FishMethod> seed_fish_methods() {

@@ -2,9 +2,14 @@
 // One shared weight set of P predictions (Modayil et al.'s "thousands of predictions from one
 // feature vector"), fed by E streams (envs). Each stream keeps its own traces; the transitions
 // of one call are applied in stream order 0..E-1, prediction by prediction.
+//
+// Predictions with the same gamma share one trace row per stream (the trace does not depend on
+// the cumulant or the weights), so 540 signals x 4 timescales keep 4 trace rows, not 2160; the
+// result is bit for bit that of one trace per prediction.
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "kernels/aligned_buffer.h"
 #include "kernels/parallel_for.h"
@@ -23,10 +28,11 @@ class TdShared {
   int64_t num_predictions() const { return config_.num_predictions(); }
   int64_t num_features() const { return config_.num_features; }
 
-  // The weights, (P x n) row-major; the traces of stream s, (P x n).
+  // The weights, (P x n) row-major; the trace (n) prediction p uses in stream s.
   std::span<float> weights() { return theta_.span(); }
   std::span<const float> weights() const { return theta_.span(); }
-  std::span<const float> traces(int64_t stream) const;
+  std::span<const float> trace(int64_t stream, int64_t p) const;
+  int64_t num_trace_groups() const { return num_groups_; }
   float predict(int64_t p, const int32_t* active) const;
 
   // One transition per stream: active and next_active are (E x m), cumulant is (E x P), kind
@@ -36,15 +42,18 @@ class TdShared {
               std::span<const int32_t> next_active, std::span<const TdTransition> kind,
               const ParallelConfig& parallel = {});
 
-  // Bytes an update reads and writes when every weight and trace is touched once (the
-  // memory-bandwidth roofline of one update with E = 1): P x n x 4 bytes x (2 + 2 E).
+  // Bytes an update reads and writes when every weight and every trace row is read and written
+  // once (the memory-bandwidth roofline): (P + E x G) x n x 8 bytes, G distinct gammas.
   double bytes_per_update() const;
 
  private:
   TdConfig config_;
   int64_t num_streams_;
-  AlignedBuffer<float> theta_;  // (P x n)
-  AlignedBuffer<float> trace_;  // (E x P x n)
+  AlignedBuffer<float> theta_;      // (P x n)
+  AlignedBuffer<float> trace_;      // (E x G x n), one row per stream and distinct gamma
+  std::vector<int32_t> group_;      // (P) trace row of each prediction
+  std::vector<float> group_gamma_;  // (G)
+  int64_t num_groups_ = 0;
   FeatureChecker checker_;
 };
 

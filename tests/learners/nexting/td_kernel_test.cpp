@@ -116,9 +116,11 @@ INSTANTIATE_TEST_SUITE_P(TraceAndFeatures, TdAgentBatchTest,
 // The shared weight set fed by several streams is the reference applied stream by stream.
 TEST(TdShared, MatchesScalarReferenceAndThreads) {
   for (TraceKind kind : {TraceKind::Accumulating, TraceKind::Replacing}) {
-    const TdConfig c = make_config(kind, 41, 5);
+    TdConfig c = make_config(kind, 41, 5);
+    c.gammas = {0.0f, 0.5f, 0.9f, 0.5f, 0.99f, 0.0f, 0.5f};  // repeats share trace rows
     const int64_t E = 3, P = c.num_predictions(), m = c.num_active;
     TdShared one(c, E), two(c, E);
+    ASSERT_EQ(one.num_trace_groups(), 4);
     ReferenceTd ref(c.num_features, c.gammas, c.lambda, c.alpha, kind);
     std::vector<std::vector<float>> ref_trace(E, std::vector<float>(P * c.num_features, 0.f));
     std::vector<int32_t> active(E * m), next(E * m);
@@ -144,8 +146,10 @@ TEST(TdShared, MatchesScalarReferenceAndThreads) {
     ASSERT_EQ(std::memcmp(one.weights().data(), two.weights().data(), one.weights().size_bytes()),
               0);
     for (int64_t s = 0; s < E; ++s)
-      ASSERT_EQ(std::memcmp(one.traces(s).data(), ref_trace[s].data(), one.traces(s).size_bytes()),
-                0);
+      for (int64_t p = 0; p < P; ++p)
+        ASSERT_EQ(std::memcmp(one.trace(s, p).data(), ref_trace[s].data() + p * c.num_features,
+                              one.trace(s, p).size_bytes()),
+                  0);
   }
 }
 
