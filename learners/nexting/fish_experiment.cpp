@@ -34,9 +34,13 @@ FishSchool::FishSchool(const Options& o)
                                                   AutoresetMode::NextStep, std::move(model));
   env_->set_parallel(parallel_);
 
-  // One tabular learner per fish: one-hot cells.
+  // One tabular learner per fish: one-hot over the open cells.
+  feature_of_cell_.assign(map.num_cells(), -1);
+  int32_t open_cells = 0;
+  for (int32_t c = 0; c < map.num_cells(); ++c)
+    if (map.cells[c] != MazeCell::Wall) feature_of_cell_[c] = open_cells++;
   TdConfig td = o.td;
-  td.num_features = map.num_cells();
+  td.num_features = open_cells;
   td.num_active = 1;
   learner_ = std::make_unique<TdAgentBatch>(td, num_fish_);
   combine_weights_ = combine_weights(td.gammas, o.combine);
@@ -45,6 +49,8 @@ FishSchool::FishSchool(const Options& o)
   const auto n = static_cast<std::size_t>(num_fish_);
   cell_.resize(n);
   next_cell_.resize(n);
+  feature_.resize(n);
+  next_feature_.resize(n);
   action_.resize(n);
   seed_.resize(n);
   trial_.assign(n, 0);
@@ -58,6 +64,7 @@ FishSchool::FishSchool(const Options& o)
   env_->reset(o.seed);
   const auto obs = env_->observation<int32_t>();
   std::copy(obs.begin(), obs.end(), cell_.begin());
+  for (std::size_t i = 0; i < n; ++i) feature_[i] = feature_of_cell_[cell_[i]];
 }
 
 FishSchool::~FishSchool() = default;
@@ -68,8 +75,8 @@ const FishMazeModel& FishSchool::model() const {
 
 void FishSchool::step() {
   // Greedy actions from the current values, then the env step.
-  fish_greedy_actions(model(), *learner_, combine_weights_, cell_, seed_, trial_, step_, action_,
-                      lookahead_, parallel_);
+  fish_greedy_actions(model(), *learner_, combine_weights_, feature_of_cell_, cell_, seed_, trial_,
+                      step_, action_, lookahead_, parallel_);
   env_->step(action_);
   const auto obs = env_->observation<int32_t>();
   const auto reward = env_->reward();
@@ -83,6 +90,7 @@ void FishSchool::step() {
   parallel_for(num_fish_, parallel_, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       next_cell_[i] = obs[i];
+      next_feature_[i] = feature_of_cell_[obs[i]];
       const bool recording = trials_ > 0;
       if ((recording && trial_[i] >= static_cast<uint32_t>(trials_)) || pending_reset_[i]) {
         kind_[i] = TdTransition::Skip;
@@ -108,8 +116,9 @@ void FishSchool::step() {
   });
 
   // One TD update per fish, then the next cells become the current ones.
-  learner_->update(cell_, reward, next_cell_, kind_, parallel_);
+  learner_->update(feature_, reward, next_feature_, kind_, parallel_);
   cell_.swap(next_cell_);
+  feature_.swap(next_feature_);
   finished_ = 0;
   if (trials_ > 0)
     for (uint32_t t : trial_) finished_ += t >= static_cast<uint32_t>(trials_);

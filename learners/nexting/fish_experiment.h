@@ -47,6 +47,9 @@ class FishSchool {
   const std::vector<uint8_t>& reached_goal() const { return reached_; }
   const TdAgentBatch& learner() const { return *learner_; }
   const FishMazeModel& model() const;
+  // The learner's feature (one-hot index) of each cell of the map; -1 for walls. Only open
+  // cells get weights, so a fish's update touches 4x fewer floats than one-hot over the grid.
+  const std::vector<int32_t>& feature_of_cell() const { return feature_of_cell_; }
 
  private:
   int64_t num_fish_;
@@ -56,7 +59,8 @@ class FishSchool {
   std::unique_ptr<TdAgentBatch> learner_;
   std::vector<float> combine_weights_;
   ValueLookahead lookahead_;
-  std::vector<int32_t> cell_, next_cell_, action_;
+  std::vector<int32_t> feature_of_cell_;
+  std::vector<int32_t> cell_, next_cell_, feature_, next_feature_, action_;
   std::vector<uint64_t> seed_;
   std::vector<uint32_t> trial_, step_;
   std::vector<uint8_t> pending_reset_;

@@ -47,10 +47,11 @@ std::vector<float> combine_weights(const std::vector<float>& gammas, ValueCombin
 }
 
 void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner,
-                         std::span<const float> weights, std::span<const int32_t> cells,
-                         std::span<const uint64_t> seed, std::span<const uint32_t> episode,
-                         std::span<const uint32_t> step, std::span<int32_t> actions,
-                         ValueLookahead lookahead, const ParallelConfig& parallel) {
+                         std::span<const float> weights, std::span<const int32_t> feature_of_cell,
+                         std::span<const int32_t> cells, std::span<const uint64_t> seed,
+                         std::span<const uint32_t> episode, std::span<const uint32_t> step,
+                         std::span<int32_t> actions, ValueLookahead lookahead,
+                         const ParallelConfig& parallel) {
   const int64_t A = learner.num_agents(), P = learner.num_predictions(), n = learner.num_features();
   const uint32_t* transition = model.transition.data();
   const float* gamma = learner.config().gammas.data();
@@ -70,9 +71,10 @@ void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner
         const auto next = static_cast<int32_t>(t & kFishCellMask);
         if (next == cell) continue;
         const float r = (t >> kFishGoalBit) != 0 ? model.goal_reward : model.step_reward;
+        const int32_t f = feature_of_cell[next];
         float v = 0.0f;
         for (int64_t p = 0; p < P; ++p)
-          v += weights[p] * (step_value ? r + gamma[p] * theta[p * n + next] : theta[p * n + next]);
+          v += weights[p] * (step_value ? r + gamma[p] * theta[p * n + f] : theta[p * n + f]);
         if (num_best == 0 || v > best) {
           best = v;
           num_best = 0;

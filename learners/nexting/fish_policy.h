@@ -37,14 +37,16 @@ const char* to_string(ValueCombine combine);
 // Per-prediction weights w_k of the combined value sum_k w_k v_k.
 std::vector<float> combine_weights(const std::vector<float>& gammas, ValueCombine combine);
 
-// Writes the greedy action of every agent. cells: (A) current cell (the agent's one active
-// feature); seed/episode/step: (A) the counter of the agent's policy stream
-// (CounterRng(seed, episode, step, RngStream::Policy)). The result depends on each agent's own
-// row only, so it is the same for any threads/chunk.
+// Writes the greedy action of every agent. cells: (A) current cell; feature_of_cell: (cells)
+// the learner's feature index of each open cell (one-hot features over open cells);
+// seed/episode/step: (A) the counter of the agent's policy stream (CounterRng(seed, episode, step,
+// RngStream::Policy)). The result depends on each agent's own row only, so it is the same for any
+// threads/chunk.
 void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner,
-                         std::span<const float> weights, std::span<const int32_t> cells,
-                         std::span<const uint64_t> seed, std::span<const uint32_t> episode,
-                         std::span<const uint32_t> step, std::span<int32_t> actions,
+                         std::span<const float> weights, std::span<const int32_t> feature_of_cell,
+                         std::span<const int32_t> cells, std::span<const uint64_t> seed,
+                         std::span<const uint32_t> episode, std::span<const uint32_t> step,
+                         std::span<int32_t> actions,
                          ValueLookahead lookahead = ValueLookahead::Step,
                          const ParallelConfig& parallel = {});
 

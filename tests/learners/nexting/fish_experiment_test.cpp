@@ -57,8 +57,9 @@ TEST(FishSchool, TrialsEndAtTheGoalWithClearTracesAndNoGoalValue) {
     // transition of a trial cleared the traces.
     const auto w = school.learner().weights(i);
     const auto e = school.learner().traces(i);
+    const int64_t n = school.learner().num_features();
     for (int64_t p = 0; p < school.learner().num_predictions(); ++p)
-      EXPECT_EQ(w[p * cells + goal], 0.0f);
+      EXPECT_EQ(w[p * n + school.feature_of_cell()[goal]], 0.0f);
     for (float x : e) ASSERT_EQ(x, 0.0f);
     // The episode length counts the moves: at least the maze's shortest path.
     EXPECT_GE(school.lengths()[i * 2], 12);
@@ -95,14 +96,18 @@ TEST(FishPolicy, MovesToBestOpenNeighbour) {
     TdAgentBatch learner(td, 1);
     const int best = open[1];
     learner.weights(0)[model.transition[c * 4 + best] & kFishCellMask] = 2.0f;
+    std::vector<int32_t> identity(model.rows * model.cols);
+    for (std::size_t k = 0; k < identity.size(); ++k) identity[k] = static_cast<int32_t>(k);
     const std::vector<float> w{1.0f};
     std::vector<int32_t> cell{c}, action{-1};
     const std::vector<uint64_t> seed{1};
     const std::vector<uint32_t> zero{0};
-    fish_greedy_actions(model, learner, w, cell, seed, zero, zero, action, ValueLookahead::Cell);
+    fish_greedy_actions(model, learner, w, identity, cell, seed, zero, zero, action,
+                        ValueLookahead::Cell);
     EXPECT_EQ(action[0], best) << "cell " << c;
     // Rated by the move (r + gamma v), the raised cell still wins unless the goal is adjacent.
-    fish_greedy_actions(model, learner, w, cell, seed, zero, zero, action, ValueLookahead::Step);
+    fish_greedy_actions(model, learner, w, identity, cell, seed, zero, zero, action,
+                        ValueLookahead::Step);
     bool goal_adjacent = false;
     for (int a : open) goal_adjacent |= (model.transition[c * 4 + a] >> kFishGoalBit) != 0;
     if (goal_adjacent) {
