@@ -6,6 +6,7 @@ target_link_libraries(shoal_nexting_bench PUBLIC shoal_learners PRIVATE shoal_be
 
 if(SHOAL_BUILD_BENCH)
   find_package(benchmark REQUIRED)
-  add_executable(shoal_micro_bench micro_kernels.cpp)
+  add_executable(shoal_micro_bench micro_kernels.cpp micro_td.cpp)
   target_link_libraries(shoal_micro_bench PRIVATE shoal_envs benchmark::benchmark shoal_options)
+  target_link_libraries(shoal_micro_bench PRIVATE shoal_learners)
 endif()
