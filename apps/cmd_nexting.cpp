@@ -19,6 +19,7 @@ struct FishArgs {
   uint64_t seed = 1;
   std::string combine = "mean";
   std::string lookahead = "step";
+  float init_noise = 0.0f;
   int threads = 2;
   std::string csv = "nexting_fish.csv";
   std::string svg = "nexting_fish.svg";
@@ -75,6 +76,7 @@ void run_fish(const FishArgs& a) {
   c.seed = a.seed;
   c.combine = parse_value_combine(a.combine);
   c.lookahead = parse_value_lookahead(a.lookahead);
+  c.init_noise = a.init_noise;
   c.parallel = {a.threads, 0};
   if (!a.config.empty()) c.env_config = parse_json_option("--config", a.config);
   const auto r = run_fish_experiment(c);
@@ -141,6 +143,10 @@ void add_nexting_command(CLI::App& app) {
       ->capture_default_str();
   f->add_option("--lookahead", fish->lookahead,
                 "Rate a neighbour by step (r + gamma v) or cell (v)")
+      ->capture_default_str();
+  f->add_option(
+       "--init-noise", fish->init_noise,
+       "Initial weights uniform in [-x, x] per fish (0: all zero, as the seed's theta = 0)")
       ->capture_default_str();
   f->add_option("--threads", fish->threads, "Threads")->capture_default_str();
   f->add_option("--csv", fish->csv, "Per-trial summary CSV ('' to skip)")->capture_default_str();

@@ -7,6 +7,7 @@
 #include "batch_envs/vector_env.h"
 #include "io/text_file.h"
 #include "kernels/error.h"
+#include "kernels/rng.h"
 
 namespace shoal {
 
@@ -43,6 +44,15 @@ FishSchool::FishSchool(const Options& o)
   td.num_features = open_cells;
   td.num_active = 1;
   learner_ = std::make_unique<TdAgentBatch>(td, num_fish_);
+  if (!(o.init_noise >= 0.0f))
+    throw ConfigError("FishSchool: init_noise = " + std::to_string(o.init_noise) + " must be >= 0");
+  if (o.init_noise > 0.0f) {
+    // Each fish's starting values come from its own stream, so they do not depend on the batch.
+    for (int64_t i = 0; i < num_fish_; ++i) {
+      CounterRng rng(o.seed + static_cast<uint64_t>(i), 0xFFFFFFFFu, 0, RngStream::Policy);
+      for (float& w : learner_->weights(i)) w = o.init_noise * (2.0f * rng.uniform_float() - 1.0f);
+    }
+  }
   combine_weights_ = combine_weights(td.gammas, o.combine);
 
   // Per-fish bookkeeping of the driver.
@@ -162,6 +172,7 @@ FishExperimentResult run_fish_experiment(const FishExperimentConfig& c) {
       o.trials = c.trials;
       o.combine = c.combine;
       o.lookahead = c.lookahead;
+      o.init_noise = c.init_noise;
       o.env_config = c.env_config;
       o.parallel = c.parallel;
       FishSchool school(o);

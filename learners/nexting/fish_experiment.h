@@ -31,6 +31,9 @@ class FishSchool {
     int32_t trials = 5;  // fish stop learning after this many episodes
     ValueCombine combine = ValueCombine::Mean;
     ValueLookahead lookahead = ValueLookahead::Step;
+    // Initial weights uniform in [-init_noise, init_noise] (the seed's "slightly different
+    // starting values"), drawn from the fish's policy stream at episode 2^32 - 1; 0: all zero.
+    float init_noise = 0.0f;
     nlohmann::json env_config = nlohmann::json::object();  // FishMaze-v0 config overrides
     ParallelConfig parallel;
   };
@@ -87,6 +90,7 @@ struct FishExperimentConfig {
   uint64_t seed = 1;
   ValueCombine combine = ValueCombine::Mean;
   ValueLookahead lookahead = ValueLookahead::Step;
+  float init_noise = 0.0f;
   nlohmann::json env_config = nlohmann::json::object();
   ParallelConfig parallel;
 };
