@@ -48,6 +48,9 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_library(shoal_options INTERFACE)
 # Aggregates such as ArraySpec are initialised with their leading fields only.
 target_compile_options(shoal_options INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# No fused multiply-adds: a vectorised loop body and its scalar remainder (and a kernel and its
+# scalar reference) must round identically, whatever the chunk boundaries.
+target_compile_options(shoal_options INTERFACE -ffp-contract=off)
 if(SHOAL_NATIVE)
   target_compile_options(shoal_options INTERFACE $<BUILD_INTERFACE:-march=native>)
 endif()
@@ -63,6 +66,7 @@ endif()
 add_subdirectory(kernels)
 add_subdirectory(io)
 add_subdirectory(batch_envs)
+add_subdirectory(learners)
 add_subdirectory(bench)
 add_subdirectory(apps)
 if(SHOAL_BUILD_PYTHON)

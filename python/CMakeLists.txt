@@ -10,7 +10,8 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 
 set(SHOAL_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
-pybind11_add_module(_shoal MODULE module.cpp)
+# NO_EXTRAS: no LTO, which doubled the link time of the module for no measured gain.
+pybind11_add_module(_shoal MODULE NO_EXTRAS module.cpp)
 target_link_libraries(_shoal PRIVATE shoal_envs shoal_options)
 set_target_properties(_shoal PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/shoal)
 

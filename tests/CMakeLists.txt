@@ -8,6 +8,7 @@ add_executable(shoal_tests
   io/maze_map_test.cpp
   io/png_test.cpp
   io/kong_map_test.cpp
+  io/svg_plot_test.cpp
   batch_envs/fish_maze_reference.cpp
   batch_envs/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp
@@ -18,10 +19,17 @@ add_executable(shoal_tests
   batch_envs/monster_kong_test.cpp
   batch_envs/monster_kong_scenario_test.cpp
   batch_envs/monster_kong_maps_test.cpp
-  batch_envs/monster_kong_render_test.cpp)
+  batch_envs/monster_kong_render_test.cpp
+  learners/nexting/td_reference.cpp
+  learners/nexting/td_kernel_test.cpp
+  learners/nexting/exact_values_test.cpp
+  learners/nexting/fish_experiment_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
+# The nexting tests need the learners and Eigen (shoal_options turns off FMA contraction).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(shoal_tests PRIVATE shoal_learners Eigen3::Eigen)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 
 # find_package(shoal) from an outside project, against this build installed to a scratch prefix.
