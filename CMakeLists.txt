@@ -52,6 +52,8 @@ install(TARGETS shoal_options EXPORT shoalTargets)
 # Maps ship with the library: the source tree during development, share/ once installed.
 set(SHOAL_SOURCE_MAPS_DIR "${PROJECT_SOURCE_DIR}/maps")
 set(SHOAL_INSTALL_MAPS_DIR "${CMAKE_INSTALL_FULL_DATADIR}/shoal/maps")
+# The MNIST set that scripts/fetch_mnist.sh fetches (git-ignored).
+set(SHOAL_SOURCE_MNIST_DIR "${PROJECT_SOURCE_DIR}/data/mnist")
 
 add_subdirectory(kernels)
 add_subdirectory(io)

@@ -1,6 +1,7 @@
 # The `shoal` command line tool. The top-level build puts it at build/<preset>/shoal; the set-up
 # script links build/shoal to the release one.
 find_package(CLI11 REQUIRED)
-add_executable(shoal shoal.cpp cmd_bench.cpp cmd_render.cpp)
+add_executable(shoal shoal.cpp cmd_bench.cpp cmd_render.cpp
+  cmd_mnist.cpp render_mnist.cpp)
 target_link_libraries(shoal PRIVATE shoal_bench_harness shoal_envs CLI11::CLI11 shoal_options)
 install(TARGETS shoal)

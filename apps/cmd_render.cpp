@@ -10,7 +10,9 @@ namespace shoal::cli {
 
 const std::map<std::string, Renderer>& render_table() {
   // One line per env that can draw itself.
-  static const std::map<std::string, Renderer> table = {};
+  static const std::map<std::string, Renderer> table = {
+      {"MnistGame-v0", render_mnist_game},
+  };
   return table;
 }
 

@@ -10,6 +10,7 @@ namespace shoal::cli {
 void add_bench_command(CLI::App& app);
 void add_envs_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_mnist_command(CLI::App& app);
 
 // Parses a JSON command-line value; InvalidArgument naming the option and the text on error.
 nlohmann::json parse_json_option(const std::string& option, const std::string& text);

@@ -27,4 +27,7 @@ using Renderer = std::function<void(const RenderArgs&)>;
 // env id -> renderer; envs add their entry in cmd_render.cpp.
 const std::map<std::string, Renderer>& render_table();
 
+// The renderers, one file each (render_<env>.cpp).
+void render_mnist_game(const RenderArgs& args);  // MnistGame-v0: contact sheet
+
 }  // namespace shoal::cli

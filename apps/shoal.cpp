@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   shoal::cli::add_bench_command(app);
   shoal::cli::add_envs_command(app);
   shoal::cli::add_render_command(app);
+  shoal::cli::add_mnist_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

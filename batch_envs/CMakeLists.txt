@@ -1,6 +1,7 @@
 # shoal::envs — env specs, the vector-env runner (autoreset, seeding, statistics, threading) and
 # the registry of env types.
 add_library(shoal_envs autoreset.cpp batch_env.cpp config.cpp env_spec.cpp fish_maze_env.cpp
+  mnist_game_env.cpp
   registry.cpp)
 add_library(shoal::envs ALIAS shoal_envs)
 set_target_properties(shoal_envs PROPERTIES EXPORT_NAME envs)

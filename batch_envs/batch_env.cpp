@@ -110,4 +110,14 @@ std::span<const int32_t> BatchEnv::info(const std::string& key) const {
   throw InvalidArgument(spec_.id + ": no info key '" + key + "'; valid keys: " + keys);
 }
 
+std::span<const std::byte> BatchEnv::output_bytes(const std::string& name) const {
+  for (std::size_t k = 0; k < spec_.outputs.size(); ++k)
+    if (spec_.outputs[k].name == name)
+      return {output_data(k), static_cast<std::size_t>(num_envs_) * spec_.outputs[k].row_bytes()};
+  std::string names;
+  for (const auto& o : spec_.outputs) names += (names.empty() ? "" : ", ") + o.name;
+  throw InvalidArgument(spec_.id + ": no output '" + name + "'; outputs: " +
+                        (names.empty() ? "none" : names));
+}
+
 }  // namespace shoal

@@ -93,6 +93,13 @@ class BatchEnv {
   std::span<const uint8_t> final_mask() const { return columns_.final_mask.span(); }
   // Env-specific int32 episode statistics named in spec().info_keys (e.g. "errors").
   std::span<const int32_t> info(const std::string& key) const;
+  // Env-specific output arrays named in spec().outputs, (N x row) bytes each.
+  std::span<const std::byte> output_bytes(const std::string& name) const;
+  template <class T>
+  std::span<const T> output(const std::string& name) const {
+    const auto bytes = output_bytes(name);
+    return {reinterpret_cast<const T*>(bytes.data()), bytes.size() / sizeof(T)};
+  }
 
  protected:
   // Env-specific kernels, run by the base class over chunks of the batch.
@@ -102,6 +109,8 @@ class BatchEnv {
   virtual void step_range(int64_t begin, int64_t end, const int32_t* actions) = 0;
   virtual const std::byte* observation_data() const = 0;
   virtual const int32_t* info_data(std::size_t key_index) const = 0;
+  // Envs with spec().outputs override this; index is a position in that list.
+  virtual const std::byte* output_data(std::size_t /*index*/) const { return nullptr; }
 
   EpisodeColumns& columns() { return columns_; }
   std::byte* final_observation_data() { return final_obs_.data(); }

@@ -36,6 +36,9 @@ struct EnvSpec {
   int32_t num_actions = 0;
   int32_t max_episode_steps = 0;       // episodes end with `truncated` when their length reaches it
   std::vector<std::string> info_keys;  // int32 per-env episode statistics beyond return/length
+  // Per-env output arrays beyond the observation (e.g. a goal image), read with
+  // BatchEnv::output(name); updated by every reset and step like the observation.
+  std::vector<ArraySpec> outputs;
   double bytes_per_step = 0;  // bytes one env step reads and writes in batch memory (bench)
 };
 

@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "batch_envs/fish_maze_env.h"
+#include "batch_envs/mnist_game_env.h"
 #include "kernels/error.h"
 
 namespace shoal {
@@ -14,7 +15,10 @@ namespace {
 struct Registry {
   std::mutex mutex;
   std::map<std::string, EnvFactory> factories;
-  Registry() { factories["FishMaze-v0"] = make_fish_maze; }
+  Registry() {
+    factories["FishMaze-v0"] = make_fish_maze;
+    factories["MnistGame-v0"] = make_mnist_game;
+  }
 };
 
 Registry& registry() {

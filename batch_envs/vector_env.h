@@ -14,6 +14,8 @@
 // below vectorise.
 //   static const std::byte* observation(const State&);                  (N x obs row) bytes
 //   static const int32_t* info(const State&, std::size_t key_index);
+// and, for an env with spec().outputs, optionally
+//   static const std::byte* output(const State&, std::size_t index);     (N x row) bytes
 // The autoreset bookkeeping below is written once, here, and inlined around those kernels, so a
 // step of the whole batch is one loop per chunk with no virtual call per env.
 
@@ -68,6 +70,12 @@ class VectorEnv final : public BatchEnv {
   const std::byte* observation_data() const override { return Env::observation(state_); }
   const int32_t* info_data(std::size_t key_index) const override {
     return Env::info(state_, key_index);
+  }
+  const std::byte* output_data(std::size_t index) const override {
+    if constexpr (requires(const State& s) { Env::output(s, index); })
+      return Env::output(state_, index);
+    else
+      return nullptr;
   }
 
  private:

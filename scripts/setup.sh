@@ -8,4 +8,5 @@ scripts/install_deps.sh
 cmake --preset release
 cmake --build --preset release
 ln -sfn release/apps/shoal build/shoal
+scripts/fetch_mnist.sh
 build/shoal bench "$@"

@@ -10,5 +10,6 @@ for preset in release asan; do
   echo "=== ${preset} ==="
   cmake --preset "${preset}" > /dev/null
   cmake --build --preset "${preset}" -j "${jobs}"
+  SHOAL="build/${preset}/apps/shoal" scripts/fetch_mnist.sh || echo "MNIST fetch failed: the real-data test will skip"
   ctest --preset "${preset}" -j "${jobs}"
 done

@@ -1,0 +1,145 @@
+#pragma once
+// MNIST game step kernel (SPEC §2.2, seed 000): a hidden digit 0-9, each action an arithmetic
+// op mod 10, and every step a fresh random MNIST image of the new digit.
+//
+// The op list is compiled into a (digit, action) -> digit table; the data set into image ids
+// grouped by label, so that drawing an image of digit d is one uniform_int over d's range. Both
+// live in the immutable model; the image pool is shared (one load per process for a given file).
+// The observation mode is a template parameter, so that the index and digit modes carry no pixel
+// columns and their step stays branch-free, while the pixels mode adds one 784-byte copy.
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kernels/aligned_buffer.h"
+#include "kernels/rng.h"
+#include "kernels/step_result.h"
+
+namespace shoal {
+
+inline constexpr int32_t kMnistDigits = 10;
+inline constexpr int32_t kMnistSide = 28;
+inline constexpr int32_t kMnistImageBytes = kMnistSide * kMnistSide;
+
+// What the env shows: the image (uint8 28x28), the image's id in the pool (int32), or the true
+// digit (int32, for evaluation).
+enum class MnistObs : uint8_t { Pixels, Index, Digit };
+
+// A loaded data set, as the kernel reads it. Immutable once built.
+struct MnistImagePool {
+  int32_t count = 0;
+  AlignedBuffer<uint8_t> pixels;                    // (count x 28 x 28)
+  AlignedBuffer<uint8_t> labels;                    // (count) digit of each image
+  AlignedBuffer<int32_t> ids_by_digit;              // (count) image ids, ordered by label
+  std::array<int32_t, kMnistDigits + 1> digit_begin{};  // ids of digit d: [begin[d], begin[d+1])
+  std::string source;                               // the images file, for messages
+};
+
+struct MnistGameModel {
+  std::shared_ptr<const MnistImagePool> pool;
+  int32_t num_actions = 0;
+  AlignedBuffer<int32_t> next;   // (10 x num_actions) digit reached by action a from digit d
+  std::vector<int32_t> targets;  // goal digits; each episode draws one of them
+  float goal_reward = 1.0f;      // reward of the step that reaches the goal
+};
+
+template <MnistObs Obs>
+struct MnistGameState {
+  static constexpr bool kPixels = Obs == MnistObs::Pixels;
+  explicit MnistGameState(int64_t n)
+      : digit(n),
+        goal(n),
+        image(n),
+        goal_image(n),
+        pixels(kPixels ? n * kMnistImageBytes : 0),
+        goal_pixels(kPixels ? n * kMnistImageBytes : 0) {}
+  AlignedBuffer<int32_t> digit;        // (N) hidden state 0-9
+  AlignedBuffer<int32_t> goal;         // (N) this episode's target digit
+  AlignedBuffer<int32_t> image;        // (N) pool id of the image shown for `digit`
+  AlignedBuffer<int32_t> goal_image;   // (N) pool id of the goal image
+  AlignedBuffer<uint8_t> pixels;       // (N x 28 x 28) pixels mode only: the shown image
+  AlignedBuffer<uint8_t> goal_pixels;  // (N x 28 x 28) pixels mode only: the goal image
+};
+
+// A uniformly drawn image id of digit d (one draw of rng).
+inline int32_t mnist_draw_image(const int32_t* ids_by_digit, const int32_t* digit_begin, int32_t d,
+                                CounterRng& rng) {
+  const int32_t b = digit_begin[d];
+  const auto n = static_cast<uint32_t>(digit_begin[d + 1] - b);
+  return ids_by_digit[b + static_cast<int32_t>(rng.uniform_int(n))];
+}
+
+// A new episode for env i. Draws at (episode, step 0): 0 the goal among the targets, 1 the start
+// digit uniform over the 9 digits other than the goal, 2 the start image, 3 the goal image.
+template <MnistObs Obs>
+void mnist_game_reset(const MnistGameModel& model, MnistGameState<Obs>& state, int64_t i,
+                      CounterRng& rng) {
+  const MnistImagePool& pool = *model.pool;
+  const int32_t* ids = pool.ids_by_digit.data();
+  const int32_t* begin = pool.digit_begin.data();
+  const int32_t goal =
+      model.targets[rng.uniform_int(static_cast<uint32_t>(model.targets.size()))];
+  const int32_t start = (goal + 1 + static_cast<int32_t>(rng.uniform_int(9))) % kMnistDigits;
+  state.goal[i] = goal;
+  state.digit[i] = start;
+  state.image[i] = mnist_draw_image(ids, begin, start, rng);
+  state.goal_image[i] = mnist_draw_image(ids, begin, goal, rng);
+  if constexpr (Obs == MnistObs::Pixels) {
+    std::memcpy(state.pixels.data() + i * kMnistImageBytes,
+                pool.pixels.data() + int64_t{state.image[i]} * kMnistImageBytes, kMnistImageBytes);
+    std::memcpy(state.goal_pixels.data() + i * kMnistImageBytes,
+                pool.pixels.data() + int64_t{state.goal_image[i]} * kMnistImageBytes,
+                kMnistImageBytes);
+  }
+}
+
+// The step of a chunk of the batch, holding raw column pointers (see FishMazeStepper). One step:
+// a table lookup for the new digit, one draw (draw 0 at the step's counter) for its image, and in
+// pixels mode the copy of that image into the observation row.
+template <MnistObs Obs>
+class MnistGameStepper {
+ public:
+  MnistGameStepper(const MnistGameModel& model, MnistGameState<Obs>& state)
+      : next_(model.next.data()),
+        num_actions_(model.num_actions),
+        ids_(model.pool->ids_by_digit.data()),
+        begin_(model.pool->digit_begin.data()),
+        pool_pixels_(model.pool->pixels.data()),
+        goal_reward_(model.goal_reward),
+        digit_(state.digit.data()),
+        goal_(state.goal.data()),
+        image_(state.image.data()),
+        pixels_(state.pixels.data()) {}
+
+  // Precondition: 0 <= action < num_actions (checked at the API boundary). Safe on a terminal
+  // state (every digit has a successor and at least one image).
+  StepResult step(int64_t i, int32_t action, CounterRng& rng) const {
+    const int32_t d = next_[digit_[i] * num_actions_ + action];
+    const int32_t id = mnist_draw_image(ids_, begin_, d, rng);
+    digit_[i] = d;
+    image_[i] = id;
+    if constexpr (Obs == MnistObs::Pixels)
+      std::memcpy(pixels_ + i * kMnistImageBytes, pool_pixels_ + int64_t{id} * kMnistImageBytes,
+                  kMnistImageBytes);
+    const bool hit = d == goal_[i];
+    return {hit ? goal_reward_ : 0.0f, hit};
+  }
+
+ private:
+  const int32_t* next_;
+  int32_t num_actions_;
+  const int32_t* ids_;
+  const int32_t* begin_;
+  const uint8_t* pool_pixels_;
+  float goal_reward_;
+  int32_t* digit_;
+  const int32_t* goal_;
+  int32_t* image_;
+  uint8_t* pixels_;
+};
+
+}  // namespace shoal
