@@ -15,9 +15,10 @@ void print_summary(const MnistSet& set) {
   for (uint8_t l : set.labels) ++per_digit[l];
   double sum = 0;
   for (uint8_t p : set.images.pixels) sum += p;
-  std::printf("%s: %d images of %dx%d, mean pixel %.2f\n", set.source.c_str(), set.images.count,
-              set.images.rows, set.images.cols,
-              set.images.pixels.empty() ? 0.0 : sum / static_cast<double>(set.images.pixels.size()));
+  std::printf(
+      "%s: %d images of %dx%d, mean pixel %.2f\n", set.source.c_str(), set.images.count,
+      set.images.rows, set.images.cols,
+      set.images.pixels.empty() ? 0.0 : sum / static_cast<double>(set.images.pixels.size()));
   for (int d = 0; d < 10; ++d)
     std::printf("  digit %d: %lld\n", d, static_cast<long long>(per_digit[d]));
 }

@@ -16,9 +16,9 @@
 namespace shoal::cli {
 namespace {
 
-constexpr int32_t kScale = 4;                       // image pixels per MNIST pixel
-constexpr int32_t kImage = kMnistSide * kScale;     // 112
-constexpr int32_t kFont = 2;                        // font pixels per glyph pixel
+constexpr int32_t kScale = 4;                    // image pixels per MNIST pixel
+constexpr int32_t kImage = kMnistSide * kScale;  // 112
+constexpr int32_t kFont = 2;                     // font pixels per glyph pixel
 constexpr int32_t kLine = (kGlyphHeight + 2) * kFont;
 constexpr int32_t kPad = 6;
 constexpr int32_t kCellW = kImage + 2 * kPad;
@@ -94,7 +94,8 @@ void render_mnist_game(const RenderArgs& args) {
       if (!reset)
         std::snprintf(act, sizeof(act), "A%d %s", actions[i], ops[actions[i]].text().c_str());
       draw_cell(sheet, t + 1, static_cast<int32_t>(i), row_pixels(env->observation_bytes(), i),
-                "DIGIT " + std::to_string(env->info("digit")[i]), std::string(act) + (hit ? " R1" : ""), hit);
+                "DIGIT " + std::to_string(env->info("digit")[i]),
+                std::string(act) + (hit ? " R1" : ""), hit);
       ended[i] = env->terminated()[i] | env->truncated()[i];
     }
   }

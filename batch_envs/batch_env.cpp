@@ -116,8 +116,8 @@ std::span<const std::byte> BatchEnv::output_bytes(const std::string& name) const
       return {output_data(k), static_cast<std::size_t>(num_envs_) * spec_.outputs[k].row_bytes()};
   std::string names;
   for (const auto& o : spec_.outputs) names += (names.empty() ? "" : ", ") + o.name;
-  throw InvalidArgument(spec_.id + ": no output '" + name + "'; outputs: " +
-                        (names.empty() ? "none" : names));
+  throw InvalidArgument(spec_.id + ": no output '" + name +
+                        "'; outputs: " + (names.empty() ? "none" : names));
 }
 
 }  // namespace shoal

@@ -15,9 +15,9 @@ namespace {
 constexpr const char* kId = "MnistGame-v0";
 
 const nlohmann::json& defaults() {
-  static const nlohmann::json d = {{"ops", "linear"},       {"targets", {0}},
-                                   {"obs", "pixels"},       {"max_episode_steps", 100},
-                                   {"data_dir", ""},        {"split", "train"}};
+  static const nlohmann::json d = {{"ops", "linear"}, {"targets", {0}},
+                                   {"obs", "pixels"}, {"max_episode_steps", 100},
+                                   {"data_dir", ""},  {"split", "train"}};
   return d;
 }
 
@@ -57,8 +57,8 @@ nlohmann::json normalise_user_config(const nlohmann::json& user) {
   std::string joined;
   for (const auto& op : user["ops"]) {
     if (!op.is_string())
-      throw ConfigError(std::string(kId) + ": config key 'ops' = " + user["ops"].dump() +
-                        ": op " + op.dump() + " is not a string such as \"+1\"");
+      throw ConfigError(std::string(kId) + ": config key 'ops' = " + user["ops"].dump() + ": op " +
+                        op.dump() + " is not a string such as \"+1\"");
     joined += (joined.empty() ? "" : ",") + op.get<std::string>();
   }
   if (joined.empty())
@@ -92,11 +92,13 @@ std::vector<MnistOp> parse_mnist_ops(const std::string& text) {
   std::size_t pos = 0;
   for (;;) {
     const std::size_t comma = list.find(',', pos);
-    const std::string item = trim(list.substr(pos, comma == std::string::npos ? comma : comma - pos));
+    const std::string item =
+        trim(list.substr(pos, comma == std::string::npos ? comma : comma - pos));
     // One op: a sign, then a single operand 0-9.
     if (item.empty())
-      throw ConfigError(where + ": empty op (expected a preset linear, linear4, complex, or "
-                                "ops such as \"+1,-1,*2\")");
+      throw ConfigError(where +
+                        ": empty op (expected a preset linear, linear4, complex, or "
+                        "ops such as \"+1,-1,*2\")");
     const char kind = item[0];
     if (kind != '+' && kind != '-' && kind != '*')
       throw ConfigError(where + ": op \"" + item + "\" is not +k, -k or *k (or a preset " +
@@ -212,8 +214,7 @@ MnistGameModel build_mnist_game_model(const EnvSpec& spec,
   model.num_actions = static_cast<int32_t>(ops.size());
   model.next = AlignedBuffer<int32_t>(kMnistDigits * ops.size());
   for (int32_t d = 0; d < kMnistDigits; ++d)
-    for (std::size_t a = 0; a < ops.size(); ++a)
-      model.next[d * ops.size() + a] = ops[a].apply(d);
+    for (std::size_t a = 0; a < ops.size(); ++a) model.next[d * ops.size() + a] = ops[a].apply(d);
   model.targets = parse_targets(spec.config["targets"]);
   return model;
 }
@@ -231,16 +232,16 @@ std::unique_ptr<BatchEnv> make_mnist_game(const nlohmann::json& user_config, int
   auto model = build_mnist_game_model(spec, std::move(pool));
   switch (obs) {
     case MnistObs::Pixels:
-      return std::make_unique<VectorEnv<MnistGameEnv<MnistObs::Pixels>>>(
-          std::move(spec), num_envs, mode, std::move(model));
+      return std::make_unique<VectorEnv<MnistGameEnv<MnistObs::Pixels>>>(std::move(spec), num_envs,
+                                                                         mode, std::move(model));
     case MnistObs::Index:
-      return std::make_unique<VectorEnv<MnistGameEnv<MnistObs::Index>>>(
-          std::move(spec), num_envs, mode, std::move(model));
+      return std::make_unique<VectorEnv<MnistGameEnv<MnistObs::Index>>>(std::move(spec), num_envs,
+                                                                        mode, std::move(model));
     case MnistObs::Digit:
       break;
   }
-  return std::make_unique<VectorEnv<MnistGameEnv<MnistObs::Digit>>>(std::move(spec), num_envs,
-                                                                    mode, std::move(model));
+  return std::make_unique<VectorEnv<MnistGameEnv<MnistObs::Digit>>>(std::move(spec), num_envs, mode,
+                                                                    std::move(model));
 }
 
 }  // namespace shoal

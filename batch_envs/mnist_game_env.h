@@ -43,8 +43,7 @@ struct MnistGameEnv {
     return as_bytes(s.goal.data());
   }
   static const int32_t* info(const State& s, std::size_t key) {
-    const int32_t* columns[] = {s.digit.data(), s.image.data(), s.goal.data(),
-                                s.goal_image.data()};
+    const int32_t* columns[] = {s.digit.data(), s.image.data(), s.goal.data(), s.goal_image.data()};
     return columns[key];
   }
 

@@ -88,8 +88,7 @@ void write_all(const std::string& path, const std::vector<uint8_t>& bytes, bool 
     throw FileError(path + ": cannot open file for writing (" + std::strerror(errno) + ")");
   const int n = gzwrite(f, bytes.data(), static_cast<unsigned>(bytes.size()));
   const int rc = gzclose(f);
-  if (n != static_cast<int>(bytes.size()) || rc != Z_OK)
-    throw FileError(path + ": write failed");
+  if (n != static_cast<int>(bytes.size()) || rc != Z_OK) throw FileError(path + ": write failed");
 }
 
 }  // namespace

@@ -32,11 +32,11 @@ enum class MnistObs : uint8_t { Pixels, Index, Digit };
 // A loaded data set, as the kernel reads it. Immutable once built.
 struct MnistImagePool {
   int32_t count = 0;
-  AlignedBuffer<uint8_t> pixels;                    // (count x 28 x 28)
-  AlignedBuffer<uint8_t> labels;                    // (count) digit of each image
-  AlignedBuffer<int32_t> ids_by_digit;              // (count) image ids, ordered by label
+  AlignedBuffer<uint8_t> pixels;                        // (count x 28 x 28)
+  AlignedBuffer<uint8_t> labels;                        // (count) digit of each image
+  AlignedBuffer<int32_t> ids_by_digit;                  // (count) image ids, ordered by label
   std::array<int32_t, kMnistDigits + 1> digit_begin{};  // ids of digit d: [begin[d], begin[d+1])
-  std::string source;                               // the images file, for messages
+  std::string source;                                   // the images file, for messages
 };
 
 struct MnistGameModel {
@@ -81,8 +81,7 @@ void mnist_game_reset(const MnistGameModel& model, MnistGameState<Obs>& state, i
   const MnistImagePool& pool = *model.pool;
   const int32_t* ids = pool.ids_by_digit.data();
   const int32_t* begin = pool.digit_begin.data();
-  const int32_t goal =
-      model.targets[rng.uniform_int(static_cast<uint32_t>(model.targets.size()))];
+  const int32_t goal = model.targets[rng.uniform_int(static_cast<uint32_t>(model.targets.size()))];
   const int32_t start = (goal + 1 + static_cast<int32_t>(rng.uniform_int(9))) % kMnistDigits;
   state.goal[i] = goal;
   state.digit[i] = start;
