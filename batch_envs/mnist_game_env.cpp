@@ -163,6 +163,9 @@ std::shared_ptr<const MnistImagePool> make_mnist_pool(const MnistSet& set) {
   if (set.images.rows != kMnistSide || set.images.cols != kMnistSide)
     throw FileError(set.source + ": images are " + std::to_string(set.images.rows) + "x" +
                     std::to_string(set.images.cols) + ", the MNIST game needs 28x28");
+  if (set.images.count >= (1 << 28))
+    throw FileError(set.source + ": " + std::to_string(set.images.count) +
+                    " images, at most 2^28 - 1 supported");
   auto pool = std::make_shared<MnistImagePool>();
   pool->count = set.images.count;
   pool->source = set.source;
@@ -216,6 +219,7 @@ MnistGameModel build_mnist_game_model(const EnvSpec& spec,
   for (int32_t d = 0; d < kMnistDigits; ++d)
     for (std::size_t a = 0; a < ops.size(); ++a) model.next[d * ops.size() + a] = ops[a].apply(d);
   model.targets = parse_targets(spec.config["targets"]);
+  mnist_pack_step_table(model);
   return model;
 }
 

@@ -42,7 +42,11 @@ struct MnistImagePool {
 struct MnistGameModel {
   std::shared_ptr<const MnistImagePool> pool;
   int32_t num_actions = 0;
-  AlignedBuffer<int32_t> next;   // (10 x num_actions) digit reached by action a from digit d
+  AlignedBuffer<int32_t> next;  // (10 x num_actions) digit reached by action a from digit d
+  // (10 x num_actions) the step's packed lookup: bits 0-3 the next digit n, bits 4-31 the first
+  // index of n's images in pool->ids_by_digit, bits 32-63 their count. One gather per step
+  // instead of three; built by mnist_pack_step_table.
+  AlignedBuffer<uint64_t> step_table;
   std::vector<int32_t> targets;  // goal digits; each episode draws one of them
   float goal_reward = 1.0f;      // reward of the step that reaches the goal
 };
@@ -73,6 +77,18 @@ inline int32_t mnist_draw_image(const int32_t* ids_by_digit, const int32_t* digi
   return ids_by_digit[b + static_cast<int32_t>(rng.uniform_int(n))];
 }
 
+// Fills model.step_table from model.next and the pool. Precondition: the pool has fewer than
+// 2^28 images and every digit has one.
+inline void mnist_pack_step_table(MnistGameModel& model) {
+  const auto& begin = model.pool->digit_begin;
+  model.step_table = AlignedBuffer<uint64_t>(model.next.size());
+  for (std::size_t k = 0; k < model.next.size(); ++k) {
+    const int32_t n = model.next[k];
+    model.step_table[k] = static_cast<uint64_t>(n) | static_cast<uint64_t>(begin[n]) << 4 |
+                          static_cast<uint64_t>(begin[n + 1] - begin[n]) << 32;
+  }
+}
+
 // A new episode for env i. Draws at (episode, step 0): 0 the goal among the targets, 1 the start
 // digit uniform over the 9 digits other than the goal, 2 the start image, 3 the goal image.
 template <MnistObs Obs>
@@ -98,15 +114,15 @@ void mnist_game_reset(const MnistGameModel& model, MnistGameState<Obs>& state, i
 
 // The step of a chunk of the batch, holding raw column pointers (see FishMazeStepper). One step:
 // a table lookup for the new digit, one draw (draw 0 at the step's counter) for its image, and in
-// pixels mode the copy of that image into the observation row.
+// pixels mode the copy of that image into the observation row. The draw is the same as
+// mnist_draw_image's, read from the packed table.
 template <MnistObs Obs>
 class MnistGameStepper {
  public:
   MnistGameStepper(const MnistGameModel& model, MnistGameState<Obs>& state)
-      : next_(model.next.data()),
+      : table_(model.step_table.data()),
         num_actions_(model.num_actions),
         ids_(model.pool->ids_by_digit.data()),
-        begin_(model.pool->digit_begin.data()),
         pool_pixels_(model.pool->pixels.data()),
         goal_reward_(model.goal_reward),
         digit_(state.digit.data()),
@@ -117,8 +133,11 @@ class MnistGameStepper {
   // Precondition: 0 <= action < num_actions (checked at the API boundary). Safe on a terminal
   // state (every digit has a successor and at least one image).
   StepResult step(int64_t i, int32_t action, CounterRng& rng) const {
-    const int32_t d = next_[digit_[i] * num_actions_ + action];
-    const int32_t id = mnist_draw_image(ids_, begin_, d, rng);
+    const uint64_t t = table_[digit_[i] * num_actions_ + action];
+    const auto d = static_cast<int32_t>(t & 0xF);
+    const auto first = static_cast<int32_t>((t >> 4) & 0xFFFFFFF);
+    const auto id =
+        ids_[first + static_cast<int32_t>(rng.uniform_int(static_cast<uint32_t>(t >> 32)))];
     digit_[i] = d;
     image_[i] = id;
     if constexpr (Obs == MnistObs::Pixels)
@@ -129,10 +148,9 @@ class MnistGameStepper {
   }
 
  private:
-  const int32_t* next_;
+  const uint64_t* table_;
   int32_t num_actions_;
   const int32_t* ids_;
-  const int32_t* begin_;
   const uint8_t* pool_pixels_;
   float goal_reward_;
   int32_t* digit_;

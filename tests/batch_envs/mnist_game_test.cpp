@@ -20,7 +20,10 @@ using namespace shoal::testing;
 
 std::string op_list(const std::vector<MnistOp>& ops) {
   std::string s;
-  for (const auto& op : ops) s += (s.empty() ? "" : ",") + op.text();
+  for (const auto& op : ops) {
+    if (!s.empty()) s += ',';
+    s += op.text();
+  }
   return s;
 }
 
