@@ -53,6 +53,10 @@ void render_mnist_game(const RenderArgs& args) {
     throw InvalidArgument("MnistGame-v0 render: --num-envs " + std::to_string(args.num_envs) +
                           " and --steps " + std::to_string(args.steps) +
                           " must each be in [1, 64]");
+  if (!args.actions.empty() || !args.map.empty() || args.gif)
+    throw InvalidArgument(
+        "MnistGame-v0 render draws a contact sheet under a random policy; --actions, --map and "
+        "--gif are not supported for it");
   // Always pixels, whatever else the user's config says.
   MakeOptions options;
   options.num_envs = args.num_envs;
