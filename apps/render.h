@@ -30,4 +30,7 @@ void render_monster_kong(const RenderArgs& args);
 // env id -> renderer; envs add their entry in cmd_render.cpp.
 const std::map<std::string, Renderer>& render_table();
 
+// The renderers, one file each (render_<env>.cpp).
+void render_mnist_game(const RenderArgs& args);  // MnistGame-v0: contact sheet
+
 }  // namespace shoal::cli

@@ -5,6 +5,7 @@
 
 #include "batch_envs/cartpole_env.h"
 #include "batch_envs/fish_maze_env.h"
+#include "batch_envs/mnist_game_env.h"
 #include "batch_envs/monster_kong_env.h"
 #include "kernels/error.h"
 
@@ -19,6 +20,7 @@ struct Registry {
   Registry() {
     factories["CartPole-v1"] = make_cartpole;
     factories["FishMaze-v0"] = make_fish_maze;
+    factories["MnistGame-v0"] = make_mnist_game;
     factories["MonsterKong-v0"] = make_monster_kong;
   }
 };

@@ -9,6 +9,8 @@ add_executable(shoal_tests
   io/png_test.cpp
   io/kong_map_test.cpp
   io/svg_plot_test.cpp
+  io/idx_test.cpp
+  io/mnist_data_test.cpp
   batch_envs/fish_maze_reference.cpp
   batch_envs/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp
@@ -23,7 +25,10 @@ add_executable(shoal_tests
   learners/nexting/td_reference.cpp
   learners/nexting/td_kernel_test.cpp
   learners/nexting/exact_values_test.cpp
-  learners/nexting/fish_experiment_test.cpp)
+  learners/nexting/fish_experiment_test.cpp
+  batch_envs/mnist_game_reference.cpp
+  batch_envs/mnist_game_reference_test.cpp
+  batch_envs/mnist_game_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)

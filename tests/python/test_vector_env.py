@@ -163,7 +163,10 @@ def test_bad_inputs():
 def test_rollout_matches_cpp(env_id):
     from conftest import hashed_actions
     n, steps, seed = 257, 60, 9
-    ref = shoal._shoal.reference_rollout(env_id, n, seed, steps)
+    try:
+        ref = shoal._shoal.reference_rollout(env_id, n, seed, steps)
+    except OSError as e:  # the MNIST set is fetched by scripts/fetch_mnist.sh
+        pytest.skip(f"{env_id}: {e}")
     envs = shoal.make_vec(env_id, n, num_threads=2, chunk=50)
     envs.reset(seed=seed)
     for t in range(steps):
