@@ -76,6 +76,15 @@ class PyBatchEnv {
     for (const auto& key : spec.info_keys)
       info[py::str(key)] = view(py::dtype::of<int32_t>(), {n}, env_->info(key).data(), self);
     v["info"] = info;
+    // Env-specific outputs (e.g. the MNIST goal image), shaped like their ArraySpec.
+    py::dict outputs;
+    for (const auto& out : spec.outputs) {
+      std::vector<py::ssize_t> shape{n};
+      for (int64_t d : out.shape) shape.push_back(d);
+      outputs[py::str(out.name)] =
+          view(numpy_dtype(out.dtype), shape, env_->output_bytes(out.name).data(), self);
+    }
+    v["outputs"] = outputs;
     views_ = v;
     return v;
   }

@@ -92,6 +92,9 @@ class VectorEnv(_Base):
         self._was_reset = False
         self._views = self._native.views()
         self._info_keys = list(spec["info_keys"])
+        self._output_keys = list(self._views["outputs"])
+        self._all_envs = np.ones(self.num_envs, dtype=np.bool_)
+        self._all_envs.flags.writeable = False
         self._episode_start = np.zeros(self.num_envs)
 
     # -- Gymnasium VectorEnv API ------------------------------------------------------------
@@ -128,7 +131,7 @@ class VectorEnv(_Base):
                 self._native.reset_seeds(seeds.astype(np.uint64))
             self._episode_start[:] = now
             self._was_reset = True
-        return self._out(self._views["obs"]), {}
+        return self._out(self._views["obs"]), self._infos()
 
     def step(self, actions):
         """Steps every env. Returns (obs, rewards, terminations, truncations, infos)."""
@@ -161,16 +164,21 @@ class VectorEnv(_Base):
         return a.copy() if self._copy else a
 
     # infos as Gymnasium vector envs write them: a value array per key plus a "_key" bool mask
-    # of the envs it is valid for. Episode statistics are valid on the step an episode ends.
+    # of the envs it is valid for. The env's own infos (e.g. the fish maze's running "errors",
+    # the MNIST game's true digit) and outputs (the MNIST goal image) are valid for every env;
+    # on the step an episode ends they hold that episode's final values.
     def _infos(self):
         v = self._views
         infos = {}
-        if not (self._info_keys or self._record or self._mode == "SameStep"):
-            return infos
-        done = np.logical_or(v["terminated"], v["truncated"])
         for key in self._info_keys:
             infos[key] = self._out(v["info"][key])
-            infos["_" + key] = done
+            infos["_" + key] = self._all_envs
+        for key in self._output_keys:
+            infos[key] = self._out(v["outputs"][key])
+            infos["_" + key] = self._all_envs
+        if not (self._record or self._mode == "SameStep"):
+            return infos
+        done = np.logical_or(v["terminated"], v["truncated"])
         if self._mode == "SameStep":
             infos["final_obs"] = self._out(v["final_obs"])
             infos["_final_obs"] = self._out(v["final_mask"])

@@ -32,7 +32,7 @@ def test_spaces_and_metadata():
 def test_next_step(corridor):
     envs = make(corridor, "NextStep")
     obs, info = envs.reset(seed=0)
-    assert obs.tolist() == [START] and info == {}
+    assert obs.tolist() == [START] and info["errors"].tolist() == [0]
     obs, rew, term, trunc, info = envs.step(np.array([E]))
     assert obs.tolist() == [MID] and rew.tolist() == [-1.0]
     obs, rew, term, trunc, info = envs.step(np.array([E]))
@@ -96,6 +96,19 @@ def test_episode_statistics_only_when_asked(corridor):
     assert info["_episode"].tolist() == [True]
     assert info["episode"]["r"].tolist() == [99.0] and info["episode"]["l"].tolist() == [2]
     assert info["episode"]["t"][0] >= 0
+
+
+def test_mnist_goal_and_state_infos():
+    try:
+        envs = shoal.make_vec("MnistGame-v0", 16, seed=0)
+    except OSError as e:
+        pytest.skip(f"MNIST data not fetched: {e}")
+    obs, info = envs.reset(seed=0)
+    assert obs.shape == (16, 28, 28) and obs.dtype == np.uint8
+    assert info["goal"].shape == (16, 28, 28)
+    assert info["goal_digit"].tolist() == [0] * 16 and info["_digit"].all()
+    assert np.all(info["digit"] != 0)
+    assert envs.single_observation_space.shape == (28, 28)
 
 
 def test_seeding_is_reproducible():
