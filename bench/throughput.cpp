@@ -24,19 +24,8 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// The benchmark's policy: uniform random actions, each a hash of (tick, env index). The
-// hash is branch-free 32-bit arithmetic, so the loop vectorises and costs well under a
-// nanosecond per action, leaving the env step dominant.
 void random_actions(int32_t* out, int64_t begin, int64_t end, uint32_t tick, uint32_t n) {
-  for (int64_t i = begin; i < end; ++i) {
-    uint32_t x = static_cast<uint32_t>(i) * 0x9E3779B9u ^ tick * 0x85EBCA6Bu;
-    x ^= x >> 16;
-    x *= 0x7FEB352Du;
-    x ^= x >> 15;
-    x *= 0x846CA68Bu;
-    x ^= x >> 16;
-    out[i] = static_cast<int32_t>(((x >> 16) * n) >> 16);
-  }
+  for (int64_t i = begin; i < end; ++i) out[i] = bench_action(i, tick, n);
 }
 
 }  // namespace

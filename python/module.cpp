@@ -10,6 +10,7 @@
 #include <string>
 
 #include "batch_envs/registry.h"
+#include "bench/throughput.h"
 #include "kernels/error.h"
 
 namespace py = pybind11;
@@ -191,19 +192,9 @@ py::dict spec_dict(const EnvSpec& spec) {
   return d;
 }
 
-// The benchmark policy's hash (bench/throughput.cpp), for reproducing a rollout in numpy.
-int32_t hashed_action(int64_t i, uint32_t t, uint32_t n) {
-  uint32_t x = static_cast<uint32_t>(i) * 0x9E3779B9u ^ t * 0x85EBCA6Bu;
-  x ^= x >> 16;
-  x *= 0x7FEB352Du;
-  x ^= x >> 15;
-  x *= 0x846CA68Bu;
-  x ^= x >> 16;
-  return static_cast<int32_t>(((x >> 16) * n) >> 16);
-}
-
 // A rollout computed entirely in C++ (one thread), to check the Python path against: actions
-// at step t (1-based) are hashed_action(i, t). Returns stacked observations, rewards and flags.
+// at step t (1-based) are bench_action(i, t) of the benchmark policy. Returns stacked observations,
+// rewards and flags.
 py::dict reference_rollout(const std::string& id, int64_t num_envs, uint64_t seed, int steps,
                            const std::string& autoreset, const std::string& config_json) {
   MakeOptions options;
@@ -223,7 +214,7 @@ py::dict reference_rollout(const std::string& id, int64_t num_envs, uint64_t see
   std::vector<int32_t> actions(num_envs);
   for (int t = 0; t < steps; ++t) {
     for (int64_t i = 0; i < num_envs; ++i)
-      actions[i] = hashed_action(i, static_cast<uint32_t>(t + 1), spec.num_actions);
+      actions[i] = bench_action(i, static_cast<uint32_t>(t + 1), spec.num_actions);
     env->step(actions);
     std::memcpy(static_cast<char*>(obs.mutable_data()) + t * num_envs * row,
                 env->observation_bytes().data(), num_envs * row);
