@@ -145,6 +145,8 @@ KongLayout build_kong_layout(const KongMap& map, bool mirror) {
       l.flags[(r + 1) * stride + c + 1] = f;
     }
 
+  kong_build_lookup(l);
+
   // RPP candidates: the start and every free cell of its row standing on a wall.
   const int32_t row = l.player_cell / l.cols;
   for (int32_t c = 0; c < l.cols; ++c) {

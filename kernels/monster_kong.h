@@ -93,6 +93,19 @@ struct KongLayout {
     c = std::clamp(c, -1, cols);
     return monster_index[(r + 1) * (cols + 2) + (c + 1)];
   }
+
+  // Pixel -> padded cell lookups (built by kong_build_lookup), so that a box's cells cost a
+  // clamp and a load each instead of a signed division. Floor division is monotonic, so
+  // clamping the pixel to [-15, size * 15] gives the same cell as clamping the cell to
+  // [-1, size]. col_of_px[x + 15] = padded column; row_of_px[y + 15] = padded row * stride.
+  std::vector<int32_t> col_of_px, row_of_px;
+
+  int32_t col_px(int32_t x) const {
+    return col_of_px[std::clamp(x, -kKongCell, cols * kKongCell) + kKongCell];
+  }
+  int32_t row_px(int32_t y) const {
+    return row_of_px[std::clamp(y, -kKongCell, rows * kKongCell) + kKongCell];
+  }
 };
 
 // Centre of a cell coordinate (the reference game places every tile at cell * 15 + 7.5).
@@ -118,31 +131,73 @@ struct KongBody {
   int32_t princess_left = 0, princess_top = 0;
 };
 
+// Fills a layout's pixel -> cell lookups from its size (call after setting rows and cols).
+inline void kong_build_lookup(KongLayout& l) {
+  const int32_t stride = l.cols + 2;
+  l.col_of_px.resize(static_cast<std::size_t>(l.cols + 1) * kKongCell + 1);
+  l.row_of_px.resize(static_cast<std::size_t>(l.rows + 1) * kKongCell + 1);
+  for (std::size_t k = 0; k < l.col_of_px.size(); ++k)
+    l.col_of_px[k] = kong_cell_of(static_cast<int32_t>(k) - kKongCell) + 1;
+  for (std::size_t k = 0; k < l.row_of_px.size(); ++k)
+    l.row_of_px[k] = (kong_cell_of(static_cast<int32_t>(k) - kKongCell) + 1) * stride;
+}
+
+// The padded cells a box covers: flat offsets of its first/last row and column. With
+// kSmall (box at most one cell wide and high) it spans at most 2 x 2 cells.
+struct KongSpan {
+  int32_t r0, r1, c0, c1;
+};
+
+inline KongSpan kong_span(const KongLayout& l, int32_t left, int32_t top, int32_t w, int32_t h) {
+  return {l.row_px(top), l.row_px(top + h - 1), l.col_px(left), l.col_px(left + w - 1)};
+}
+
+// Union of the flags of a span's cells; kSmall reads the four corners (which may coincide).
+template <bool kSmall>
+inline uint8_t kong_span_flags(const KongLayout& l, const KongSpan& s) {
+  const uint8_t* f = l.flags.data();
+  if constexpr (kSmall) {
+    return f[s.r0 + s.c0] | f[s.r0 + s.c1] | f[s.r1 + s.c0] | f[s.r1 + s.c1];
+  } else {
+    const int32_t stride = l.cols + 2;
+    uint8_t u = 0;
+    for (int32_t r = s.r0; r <= s.r1; r += stride)
+      for (int32_t c = s.c0; c <= s.c1; ++c) u |= f[r + c];
+    return u;
+  }
+}
+
 // Union of the flags of the cells a (w x h) box at (left, top) overlaps.
 inline uint8_t kong_box_flags(const KongLayout& l, int32_t left, int32_t top, int32_t w,
                               int32_t h) {
-  const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + w - 1);
-  const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + h - 1);
-  uint8_t f = 0;
-  for (int32_t r = r0; r <= r1; ++r)
-    for (int32_t c = c0; c <= c1; ++c) f |= l.flag(r, c);
-  return f;
+  return kong_span_flags<false>(l, kong_span(l, left, top, w, h));
 }
 
-// Advances one frame. Returns a KongCause: non-zero when the frame ends the episode.
-inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b, int32_t action) {
+// Advances one frame. Returns a KongCause: non-zero when the frame ends the episode. kSmall:
+// the player box is at most one cell in each direction (the presets), see kong_frame.
+//
+// The common frame (on a floor, nothing special around) costs a few box lookups; the rare
+// cases (a ladder below, a wall to resolve in flight, a monster touched) take the cell loops.
+// The box flags at the player's current position are computed once and reused until it moves.
+template <bool kSmall>
+[[gnu::always_inline]] inline int32_t kong_frame_t(const KongLayout& l, const KongParams& p,
+                                                   KongBody& b, int32_t action) {
   const int32_t pw = p.player_w, ph = p.player_h;
+  const auto box = [&](float x, float y, int32_t dy) {
+    return kong_span_flags<kSmall>(
+        l, kong_span(l, kong_box_origin(x, pw), kong_box_origin(y, ph) + dy, pw, ph));
+  };
 
-  // 1. Probes 2 px below and above the box at the frame's start.
+  // 1. Probes 2 px below (and, only where the ladder check needs it, above) the box.
   const int32_t left0 = kong_box_origin(b.x, pw), top0 = kong_box_origin(b.y, ph);
-  const uint8_t below = kong_box_flags(l, left0, top0 + p.probe_px, pw, ph);
-  const bool walls_above = kong_box_flags(l, left0, top0 - p.probe_px, pw, ph) & kKongWallBit;
+  const uint8_t below = box(b.x, b.y, p.probe_px);
   const bool walls_below = below & kKongWallBit;
 
   // 2. Ladder check. Each ladder in the probe below whose centre is not above the player's
   // centre grabs it; the player is compared after the pushes of earlier ladders, as in the
   // reference's loop.
-  if ((below & kKongLadderBit) && !walls_below) {
+  if ((below & kKongLadderBit) && !walls_below) [[unlikely]] {
+    const bool walls_above = box(b.x, b.y, -p.probe_px) & kKongWallBit;
     const int32_t t = top0 + p.probe_px;
     const int32_t c0 = kong_cell_of(left0), c1 = kong_cell_of(left0 + pw - 1);
     const int32_t r0 = kong_cell_of(t), r1 = kong_cell_of(t + ph - 1);
@@ -157,68 +212,82 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
     b.on_ladder = 0;
   }
 
-  // 3. The action. Sideways moves are undone when they end inside a wall.
-  const auto box_has = [&](uint8_t bit) {
-    return (kong_box_flags(l, kong_box_origin(b.x, pw), kong_box_origin(b.y, ph), pw, ph) & bit) !=
-           0;
-  };
+  // 3. The action. Sideways moves are undone when they end inside a wall. `here` holds the
+  // flags of the box at (b.x, b.y) while `have_here` is set.
+  uint8_t here = 0;
+  bool have_here = false;
   if (action == kKongLeft || action == kKongRight) {
     const float dx = action == kKongLeft ? -p.move_speed : p.move_speed;
     b.x += dx;
-    if (box_has(kKongWallBit)) b.x -= dx;
+    here = box(b.x, b.y, 0);
+    have_here = true;
+    if (here & kKongWallBit) {
+      b.x -= dx;
+      have_here = false;
+    }
+  } else if (action == kKongUp) {
+    here = box(b.x, b.y, 0);
+    have_here = true;
   }
   const bool wants_jump =
-      (action == kKongJump && !b.on_ladder) || (action == kKongUp && box_has(kKongLadderBit));
+      (action == kKongJump && !b.on_ladder) || (action == kKongUp && (here & kKongLadderBit));
   if (wants_jump && !b.jumping && walls_below) {
     b.jumping = 1;
     b.speed = p.jump_speed;
   }
   if (action == kKongUp && b.on_ladder) {
     b.y -= p.climb_speed;
-    if (!box_has(kKongLadderBit) || box_has(kKongWallBit)) b.y += p.climb_speed;
+    const uint8_t f = box(b.x, b.y, 0);
+    have_here = false;
+    if (!(f & kKongLadderBit) || (f & kKongWallBit)) b.y += p.climb_speed;
   }
-  if (action == kKongDown && b.on_ladder) b.y += p.climb_speed;
+  if (action == kKongDown && b.on_ladder) {
+    b.y += p.climb_speed;
+    have_here = false;
+  }
 
   // 4. Gravity. An airborne player first resolves the first wall its box overlaps (row-major):
   // one below lands it, one above bumps its head; then it moves by its speed.
   if (b.jumping && !b.on_ladder) {
-    const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
-    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
-    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);
-    bool found = false;
-    for (int32_t r = r0; r <= r1 && !found; ++r)
-      for (int32_t c = c0; c <= c1 && !found; ++c) {
-        if (!(l.flag(r, c) & kKongWallBit)) continue;
-        found = true;
-        const float wall_y = kong_cell_centre(r);
-        if (wall_y > b.y) {
-          b.jumping = 0;
-          b.y = wall_y - p.land_offset;
-        } else if (wall_y < b.y) {
-          b.speed = 0.0f;
-          b.y = wall_y + p.land_offset;
+    if (!have_here) here = box(b.x, b.y, 0);
+    if (here & kKongWallBit) [[unlikely]] {
+      const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
+      const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
+      const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);
+      bool found = false;
+      for (int32_t r = r0; r <= r1 && !found; ++r)
+        for (int32_t c = c0; c <= c1 && !found; ++c) {
+          if (!(l.flag(r, c) & kKongWallBit)) continue;
+          found = true;
+          const float wall_y = kong_cell_centre(r);
+          if (wall_y > b.y) {
+            b.jumping = 0;
+            b.y = wall_y - p.land_offset;
+          } else if (wall_y < b.y) {
+            b.speed = 0.0f;
+            b.y = wall_y + p.land_offset;
+          }
         }
-      }
+    }
     if (b.jumping) {
       b.y -= b.speed;
       b.speed = std::max(b.speed - p.gravity, -p.max_fall_speed);
     }
+    have_here = false;
   }
   // A grounded player with neither a wall nor a ladder 2 px below its new position falls.
   if (!b.jumping && !b.on_ladder) {
-    const uint8_t f =
-        kong_box_flags(l, kong_box_origin(b.x, pw), kong_box_origin(b.y, ph) + p.probe_px, pw, ph);
-    if (!(f & (kKongWallBit | kKongLadderBit))) {
+    if (!(box(b.x, b.y, p.probe_px) & (kKongWallBit | kKongLadderBit))) {
       b.jumping = 1;
       b.speed = 0.0f;
     }
   }
 
   // 5. Contacts: fire kills; a monster is stomped from above or kills; the princess wins.
+  if (!have_here) here = box(b.x, b.y, 0);
   const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
-  const uint8_t f = kong_box_flags(l, left, top, pw, ph);
-  if (f & kKongFireBit) return kKongBurnt;
-  if (f & kKongMonsterBit) {
+  if (here & kKongFireBit) return kKongBurnt;
+  if (here & kKongMonsterBit) [[unlikely]] {
     const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
     const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);
     for (int32_t r = r0; r <= r1; ++r)
@@ -236,19 +305,36 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
   return princess ? kKongWin : kKongRunning;
 }
 
+// True when the player box spans at most 2 x 2 cells, so kong_frame_t<true> applies.
+inline bool kong_small_box(const KongParams& p) {
+  return p.player_w <= kKongCell && p.player_h <= kKongCell;
+}
+
+// Advances one frame (see kong_frame_t). The layout needs its lookups (kong_build_lookup).
+inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b, int32_t action) {
+  return kong_small_box(p) ? kong_frame_t<true>(l, p, b, action)
+                           : kong_frame_t<false>(l, p, b, action);
+}
+
 // One agent step: action_repeat frames (fewer if the episode ends), rewards summed.
-inline StepResult kong_agent_step(const KongLayout& l, const KongParams& p, KongBody& b,
-                                  int32_t action, int32_t& cause) {
-  float reward = 0.0f;
+template <bool kSmall>
+[[gnu::always_inline]] inline StepResult kong_agent_step_t(const KongLayout& l,
+                                                           const KongParams& p, KongBody& b,
+                                                           int32_t action, int32_t& cause) {
   for (int32_t f = 0; f < p.action_repeat; ++f) {
-    const int32_t c = kong_frame(l, p, b, action);
-    if (c != kKongRunning) {
+    const int32_t c = kong_frame_t<kSmall>(l, p, b, action);
+    if (c != kKongRunning) [[unlikely]] {
       cause = c;
-      reward += c == kKongWin ? p.win_reward : p.death_reward;
-      return {reward, true};
+      return {0.0f + (c == kKongWin ? p.win_reward : p.death_reward), true};  // as a sum
     }
   }
-  return {reward, false};
+  return {0.0f, false};
+}
+
+inline StepResult kong_agent_step(const KongLayout& l, const KongParams& p, KongBody& b,
+                                  int32_t action, int32_t& cause) {
+  return kong_small_box(p) ? kong_agent_step_t<true>(l, p, b, action, cause)
+                           : kong_agent_step_t<false>(l, p, b, action, cause);
 }
 
 }  // namespace shoal

@@ -92,9 +92,13 @@ struct MonsterKongState {
 };
 
 // The cell a player centre is in, clamped to the map (rows may be left by falling).
+// Clamping the pixel first is the same (floor division is monotonic) and leaves a division of a
+// non-negative number, which the compiler turns into a multiply.
 inline void kong_player_cell(const KongLayout& l, const KongBody& b, uint8_t& row, uint8_t& col) {
-  row = static_cast<uint8_t>(std::clamp(kong_cell_of(static_cast<int32_t>(b.y)), 0, l.rows - 1));
-  col = static_cast<uint8_t>(std::clamp(kong_cell_of(static_cast<int32_t>(b.x)), 0, l.cols - 1));
+  const int32_t py = std::clamp(static_cast<int32_t>(b.y), 0, l.rows * kKongCell - 1);
+  const int32_t px = std::clamp(static_cast<int32_t>(b.x), 0, l.cols * kKongCell - 1);
+  row = static_cast<uint8_t>(py / kKongCell);
+  col = static_cast<uint8_t>(px / kKongCell);
 }
 
 // Writes the whole observation row of env state b (at reset, and for Rgb every step).
@@ -160,22 +164,53 @@ inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, i
 
 // The step of a chunk: loads row i into a KongBody, runs the frames, stores it back and updates
 // the observation (Grid: only the bytes that changed; Pixels: shift the stack, draw one frame).
+// The constants are copied and the columns held as raw pointers, so that the stores into
+// byte columns (which may alias anything) do not force the compiler to reload them.
 class MonsterKongStepper {
  public:
-  MonsterKongStepper(const MonsterKongModel& m, MonsterKongState& s) : m_(m), s_(s) {}
+  MonsterKongStepper(const MonsterKongModel& m, MonsterKongState& s)
+      : m_(m),
+        p_(m.params),
+        layouts_(m.layouts.data()),
+        small_(kong_small_box(m.params)),
+        obs_kind_(m.obs),
+        x_(s.x.data()),
+        y_(s.y.data()),
+        speed_(s.speed.data()),
+        jumping_(s.jumping.data()),
+        on_ladder_(s.on_ladder.data()),
+        alive_(s.alive.data()),
+        princess_left_(s.princess_left.data()),
+        princess_top_(s.princess_top.data()),
+        layout_(s.layout.data()),
+        cause_(s.cause.data()),
+        obs_(s.obs.data()),
+        row_bytes_(s.row_bytes) {}
 
   StepResult step(int64_t i, int32_t action) const {
-    const int32_t layout = s_.layout[i];
-    const KongLayout& l = m_.layouts[layout];
-    KongBody b = s_.body(i);
+    return small_ ? step_t<true>(i, action) : step_t<false>(i, action);
+  }
+
+ private:
+  template <bool kSmall>
+  [[gnu::always_inline]] StepResult step_t(int64_t i, int32_t action) const {
+    const int32_t layout = layout_[i];
+    const KongLayout& l = layouts_[layout];
+    KongBody b{x_[i],         y_[i],     speed_[i],         jumping_[i],
+               on_ladder_[i], alive_[i], princess_left_[i], princess_top_[i]};
     const uint32_t alive_before = b.alive;
     int32_t cause = kKongRunning;
-    const StepResult r = kong_agent_step(l, m_.params, b, action, cause);
-    s_.set_body(i, b);
-    if (r.terminated) s_.cause[i] = cause;
+    const StepResult r = kong_agent_step_t<kSmall>(l, p_, b, action, cause);
+    x_[i] = b.x;
+    y_[i] = b.y;
+    speed_[i] = b.speed;
+    jumping_[i] = b.jumping;
+    on_ladder_[i] = b.on_ladder;
+    alive_[i] = b.alive;
+    if (r.terminated) cause_[i] = cause;
 
-    uint8_t* row = s_.obs.data() + i * s_.row_bytes;
-    switch (m_.obs) {
+    uint8_t* row = obs_ + i * row_bytes_;
+    switch (obs_kind_) {
       case KongObs::Grid: {
         for (uint32_t gone = alive_before & ~b.alive; gone != 0; gone &= gone - 1)
           row[l.monster_cells[__builtin_ctz(gone)]] = kKongEmpty;
@@ -186,20 +221,29 @@ class MonsterKongStepper {
       case KongObs::Pixels: {
         const std::size_t frame = static_cast<std::size_t>(m_.sampler.size) * m_.sampler.size;
         std::memmove(row, row + frame, (m_.frame_stack - 1) * frame);
-        kong_render_gray(l, m_.params, m_.sampler, m_.backgrounds[layout].data(), b,
+        kong_render_gray(l, p_, m_.sampler, m_.backgrounds[layout].data(), b,
                          row + (m_.frame_stack - 1) * frame);
         break;
       }
       case KongObs::Rgb:
-        kong_render_rgb(l, m_.params, b, row);
+        kong_render_rgb(l, p_, b, row);
         break;
     }
     return r;
   }
 
- private:
   const MonsterKongModel& m_;
-  MonsterKongState& s_;
+  const KongParams p_;
+  const KongLayout* layouts_;
+  bool small_;
+  KongObs obs_kind_;
+  float *x_, *y_, *speed_;
+  uint8_t *jumping_, *on_ladder_;
+  uint32_t* alive_;
+  const int32_t *princess_left_, *princess_top_, *layout_;
+  int32_t* cause_;
+  uint8_t* obs_;
+  std::size_t row_bytes_;
 };
 
 }  // namespace shoal
