@@ -28,7 +28,9 @@ struct MonsterKongEnv {
   static void clear_stats(State&, int64_t) {}
   struct Stepper {
     Stepper(const Model& m, State& s) : kernel(m, s) {}
-    StepResult step(int64_t i, int32_t a, CounterRng&) const { return kernel.step(i, a); }
+    [[gnu::always_inline]] StepResult step(int64_t i, int32_t a, CounterRng&) const {
+      return kernel.step(i, a);
+    }
     MonsterKongStepper kernel;
   };
   static const std::byte* observation(const State& s) {

@@ -148,13 +148,13 @@ struct KongSpan {
   int32_t r0, r1, c0, c1;
 };
 
-inline KongSpan kong_span(const KongLayout& l, int32_t left, int32_t top, int32_t w, int32_t h) {
+[[gnu::always_inline]] inline KongSpan kong_span(const KongLayout& l, int32_t left, int32_t top, int32_t w, int32_t h) {
   return {l.row_px(top), l.row_px(top + h - 1), l.col_px(left), l.col_px(left + w - 1)};
 }
 
 // Union of the flags of a span's cells; kSmall reads the four corners (which may coincide).
 template <bool kSmall>
-inline uint8_t kong_span_flags(const KongLayout& l, const KongSpan& s) {
+[[gnu::always_inline]] inline uint8_t kong_span_flags(const KongLayout& l, const KongSpan& s) {
   const uint8_t* f = l.flags.data();
   if constexpr (kSmall) {
     return f[s.r0 + s.c0] | f[s.r0 + s.c1] | f[s.r1 + s.c0] | f[s.r1 + s.c1];
@@ -183,21 +183,40 @@ template <bool kSmall>
 [[gnu::always_inline]] inline int32_t kong_frame_t(const KongLayout& l, const KongParams& p,
                                                    KongBody& b, int32_t action) {
   const int32_t pw = p.player_w, ph = p.player_h;
-  const auto box = [&](float x, float y, int32_t dy) {
-    return kong_span_flags<kSmall>(
-        l, kong_span(l, kong_box_origin(x, pw), kong_box_origin(y, ph) + dy, pw, ph));
+  // A box's columns depend on x only and its rows on y only, and most boxes of a frame share
+  // one of them, so each is computed once per position of the player and reused.
+  struct Cols {
+    int32_t c0, c1;
+  };
+  struct Rows {
+    int32_t r0, r1;
+  };
+  const auto cols_at = [&](float x) __attribute__((always_inline)) {
+    const int32_t left = kong_box_origin(x, pw);
+    return Cols{l.col_px(left), l.col_px(left + pw - 1)};
+  };
+  const auto rows_at = [&](float y, int32_t dy) __attribute__((always_inline)) {
+    const int32_t top = kong_box_origin(y, ph) + dy;
+    return Rows{l.row_px(top), l.row_px(top + ph - 1)};
+  };
+  const auto flags = [&](const Rows& r, const Cols& c) __attribute__((always_inline)) {
+    return kong_span_flags<kSmall>(l, KongSpan{r.r0, r.r1, c.c0, c.c1});
   };
 
   // 1. Probes 2 px below (and, only where the ladder check needs it, above) the box.
   const int32_t left0 = kong_box_origin(b.x, pw), top0 = kong_box_origin(b.y, ph);
-  const uint8_t below = box(b.x, b.y, p.probe_px);
+  Cols cx = cols_at(b.x);
+  Rows ry_probe = rows_at(b.y, p.probe_px);  // rows of the probe below, while y is unchanged
+  const uint8_t below = flags(ry_probe, cx);
   const bool walls_below = below & kKongWallBit;
+  bool y_moved = false;  // y differs from the one ry_probe was computed at
 
   // 2. Ladder check. Each ladder in the probe below whose centre is not above the player's
   // centre grabs it; the player is compared after the pushes of earlier ladders, as in the
   // reference's loop.
   if ((below & kKongLadderBit) && !walls_below) [[unlikely]] {
-    const bool walls_above = box(b.x, b.y, -p.probe_px) & kKongWallBit;
+    const bool walls_above = flags(rows_at(b.y, -p.probe_px), cx) & kKongWallBit;
+    const float y_before = b.y;
     const int32_t t = top0 + p.probe_px;
     const int32_t c0 = kong_cell_of(left0), c1 = kong_cell_of(left0 + pw - 1);
     const int32_t r0 = kong_cell_of(t), r1 = kong_cell_of(t + ph - 1);
@@ -208,9 +227,11 @@ template <bool kSmall>
         b.jumping = 0;
         if (walls_above) b.y += p.ladder_push;
       }
+    y_moved = b.y != y_before;
   } else {
     b.on_ladder = 0;
   }
+  Rows ry = rows_at(b.y, 0);  // rows of the box itself at the current y
 
   // 3. The action. Sideways moves are undone when they end inside a wall. `here` holds the
   // flags of the box at (b.x, b.y) while `have_here` is set.
@@ -218,15 +239,18 @@ template <bool kSmall>
   bool have_here = false;
   if (action == kKongLeft || action == kKongRight) {
     const float dx = action == kKongLeft ? -p.move_speed : p.move_speed;
+    const Cols before = cx;
     b.x += dx;
-    here = box(b.x, b.y, 0);
+    cx = cols_at(b.x);
+    here = flags(ry, cx);
     have_here = true;
     if (here & kKongWallBit) {
       b.x -= dx;
+      cx = before;
       have_here = false;
     }
   } else if (action == kKongUp) {
-    here = box(b.x, b.y, 0);
+    here = flags(ry, cx);
     have_here = true;
   }
   const bool wants_jump =
@@ -237,19 +261,26 @@ template <bool kSmall>
   }
   if (action == kKongUp && b.on_ladder) {
     b.y -= p.climb_speed;
-    const uint8_t f = box(b.x, b.y, 0);
-    have_here = false;
-    if (!(f & kKongLadderBit) || (f & kKongWallBit)) b.y += p.climb_speed;
+    ry = rows_at(b.y, 0);
+    here = flags(ry, cx);
+    if (!(here & kKongLadderBit) || (here & kKongWallBit)) {
+      b.y += p.climb_speed;
+      ry = rows_at(b.y, 0);
+      have_here = false;
+    }
+    y_moved = true;
   }
   if (action == kKongDown && b.on_ladder) {
     b.y += p.climb_speed;
+    ry = rows_at(b.y, 0);
     have_here = false;
+    y_moved = true;
   }
 
   // 4. Gravity. An airborne player first resolves the first wall its box overlaps (row-major):
   // one below lands it, one above bumps its head; then it moves by its speed.
   if (b.jumping && !b.on_ladder) {
-    if (!have_here) here = box(b.x, b.y, 0);
+    if (!have_here) here = flags(ry, cx);
     if (here & kKongWallBit) [[unlikely]] {
       const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
       const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
@@ -273,20 +304,23 @@ template <bool kSmall>
       b.y -= b.speed;
       b.speed = std::max(b.speed - p.gravity, -p.max_fall_speed);
     }
+    ry = rows_at(b.y, 0);
     have_here = false;
+    y_moved = true;
   }
   // A grounded player with neither a wall nor a ladder 2 px below its new position falls.
   if (!b.jumping && !b.on_ladder) {
-    if (!(box(b.x, b.y, p.probe_px) & (kKongWallBit | kKongLadderBit))) {
+    if (y_moved) ry_probe = rows_at(b.y, p.probe_px);
+    if (!(flags(ry_probe, cx) & (kKongWallBit | kKongLadderBit))) {
       b.jumping = 1;
       b.speed = 0.0f;
     }
   }
 
   // 5. Contacts: fire kills; a monster is stomped from above or kills; the princess wins.
-  if (!have_here) here = box(b.x, b.y, 0);
-  const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
+  if (!have_here) here = flags(ry, cx);
   if (here & kKongFireBit) return kKongBurnt;
+  const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
   if (here & kKongMonsterBit) [[unlikely]] {
     const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
     const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);

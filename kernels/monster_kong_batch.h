@@ -187,7 +187,7 @@ class MonsterKongStepper {
         obs_(s.obs.data()),
         row_bytes_(s.row_bytes) {}
 
-  StepResult step(int64_t i, int32_t action) const {
+  [[gnu::always_inline]] StepResult step(int64_t i, int32_t action) const {
     return small_ ? step_t<true>(i, action) : step_t<false>(i, action);
   }
 
