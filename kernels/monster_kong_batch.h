@@ -61,7 +61,11 @@ struct MonsterKongState {
         map(n),
         cause(n),
         row_bytes(m.obs_row_bytes()),
-        obs(static_cast<std::size_t>(n) * row_bytes) {}
+        obs(static_cast<std::size_t>(n) * row_bytes),
+        history(m.obs == KongObs::Pixels ? m.frame_stack - 1 : 0),
+        hist_left(static_cast<std::size_t>(n) * history),
+        hist_top(static_cast<std::size_t>(n) * history),
+        hist_alive(static_cast<std::size_t>(n) * history) {}
   AlignedBuffer<float> x, y;             // (N) player centre, px
   AlignedBuffer<float> speed;            // (N) upward speed, px per frame
   AlignedBuffer<uint8_t> jumping;        // (N) airborne flag
@@ -74,6 +78,12 @@ struct MonsterKongState {
   AlignedBuffer<int32_t> cause;          // (N) info "cause": KongCause of the episode's end
   std::size_t row_bytes;                 // observation bytes per env
   AlignedBuffer<uint8_t> obs;            // (N x row_bytes) observations
+  // Pixels: what the older frames of the stack show (oldest first), so that a step renders
+  // the whole stack from the background instead of reading the old frames back from memory.
+  int32_t history;                     // frame_stack - 1 (Pixels), else 0
+  AlignedBuffer<int32_t> hist_left;    // (N x history) player box left of each older frame
+  AlignedBuffer<int32_t> hist_top;     // (N x history) player box top
+  AlignedBuffer<uint32_t> hist_alive;  // (N x history) monsters alive
 
   KongBody body(int64_t i) const {
     return {x[i],         y[i],     speed[i],         jumping[i],
@@ -160,6 +170,11 @@ inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, i
   s.map[i] = map;
   s.cause[i] = kKongRunning;
   kong_write_full_obs(m, l, layout, b, s.obs.data() + i * s.row_bytes);
+  for (int32_t k = 0; k < s.history; ++k) {
+    s.hist_left[i * s.history + k] = kong_box_origin(b.x, m.params.player_w);
+    s.hist_top[i * s.history + k] = kong_box_origin(b.y, m.params.player_h);
+    s.hist_alive[i * s.history + k] = b.alive;
+  }
 }
 
 // The step of a chunk: loads row i into a KongBody, runs the frames, stores it back and updates
@@ -185,7 +200,17 @@ class MonsterKongStepper {
         layout_(s.layout.data()),
         cause_(s.cause.data()),
         obs_(s.obs.data()),
-        row_bytes_(s.row_bytes) {}
+        row_bytes_(s.row_bytes),
+        history_(s.history),
+        hist_left_(s.hist_left.data()),
+        hist_top_(s.hist_top.data()),
+        hist_alive_(s.hist_alive.data()),
+        scratch_(m.obs == KongObs::Pixels ? s.row_bytes : 0) {}
+
+  // Streaming stores are weakly ordered: fence them before another thread reads the rows.
+  ~MonsterKongStepper() { kong_stream_fence(); }
+  MonsterKongStepper(const MonsterKongStepper&) = delete;
+  MonsterKongStepper& operator=(const MonsterKongStepper&) = delete;
 
   [[gnu::always_inline]] StepResult step(int64_t i, int32_t action) const {
     return small_ ? step_t<true>(i, action) : step_t<false>(i, action);
@@ -218,18 +243,56 @@ class MonsterKongStepper {
         kong_player_cell(l, b, row[cells], row[cells + 1]);
         break;
       }
-      case KongObs::Pixels: {
-        const std::size_t frame = static_cast<std::size_t>(m_.sampler.size) * m_.sampler.size;
-        std::memmove(row, row + frame, (m_.frame_stack - 1) * frame);
-        kong_render_gray(l, p_, m_.sampler, m_.backgrounds[layout].data(), b,
-                         row + (m_.frame_stack - 1) * frame);
+      case KongObs::Pixels:
+        write_stack(i, l, m_.backgrounds[layout].data(), b, row);
         break;
-      }
       case KongObs::Rgb:
         kong_render_rgb(l, p_, b, row);
         break;
     }
     return r;
+  }
+
+  // Pixels: composes every frame of the stack in a scratch buffer (older frames from the
+  // history, the newest from b), shifts the history, and copies the stack out with streaming
+  // stores. The row is only written, never read: a memmove of the old frames would read and
+  // write them and pull the row into the cache first.
+  void write_stack(int64_t i, const KongLayout& l, const uint8_t* background, const KongBody& b,
+                   uint8_t* row) const {
+    const std::size_t frame = static_cast<std::size_t>(m_.sampler.size) * m_.sampler.size;
+    const int32_t h = history_;
+    uint8_t* out = scratch_.data();
+    int32_t* left = hist_left_ + i * h;
+    int32_t* top = hist_top_ + i * h;
+    uint32_t* alive = hist_alive_ + i * h;
+    // The newest frame first; an older frame with the same monsters is a copy of its static
+    // part (kept in the first slot's place until then) plus its player box.
+    uint8_t* newest = out + h * frame;
+    kong_render_gray_at(l, p_, m_.sampler, background, b, 0, 0, newest, false);
+    KongBody old = b;
+    for (int32_t k = 0; k < h; ++k) {
+      old.alive = alive[k];
+      if (alive[k] == b.alive)
+        std::memcpy(out + k * frame, newest, frame);
+      else
+        kong_render_gray_at(l, p_, m_.sampler, background, old, 0, 0, out + k * frame, false);
+      m_.sampler.fill_box(out + k * frame, left[k], top[k], p_.player_w, p_.player_h,
+                          kKongGrayPlayer);
+    }
+    m_.sampler.fill_box(newest, kong_box_origin(b.x, p_.player_w),
+                        kong_box_origin(b.y, p_.player_h), p_.player_w, p_.player_h,
+                        kKongGrayPlayer);
+    for (int32_t k = 0; k + 1 < h; ++k) {
+      left[k] = left[k + 1];
+      top[k] = top[k + 1];
+      alive[k] = alive[k + 1];
+    }
+    if (h > 0) {
+      left[h - 1] = kong_box_origin(b.x, p_.player_w);
+      top[h - 1] = kong_box_origin(b.y, p_.player_h);
+      alive[h - 1] = b.alive;
+    }
+    kong_stream_copy(row, out, row_bytes_);
   }
 
   const MonsterKongModel& m_;
@@ -244,6 +307,10 @@ class MonsterKongStepper {
   int32_t* cause_;
   uint8_t* obs_;
   std::size_t row_bytes_;
+  int32_t history_;
+  int32_t *hist_left_, *hist_top_;
+  uint32_t* hist_alive_;
+  mutable std::vector<uint8_t> scratch_;  // Pixels: one stack, composed before the copy out
 };
 
 }  // namespace shoal

@@ -16,6 +16,10 @@
 
 #include "kernels/monster_kong.h"
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 namespace shoal {
 
 // Gray levels of the observation, one per kind of thing (distinct, far apart).
@@ -83,9 +87,11 @@ inline std::vector<uint8_t> kong_background(const KongLayout& l, const KongSampl
   return bg;
 }
 
-// One S x S frame of a state: background, alive monsters, princess, player.
-inline void kong_render_gray(const KongLayout& l, const KongParams& p, const KongSampler& s,
-                             const uint8_t* background, const KongBody& b, uint8_t* frame) {
+// One S x S frame: background, b's alive monsters and princess, and (if with_player) the player
+// box at (player_left, player_top).
+inline void kong_render_gray_at(const KongLayout& l, const KongParams& p, const KongSampler& s,
+                                const uint8_t* background, const KongBody& b, int32_t player_left,
+                                int32_t player_top, uint8_t* frame, bool with_player = true) {
   std::memcpy(frame, background, static_cast<std::size_t>(s.size) * s.size);
   for (std::size_t k = 0; k < l.monster_cells.size(); ++k) {
     if (!((b.alive >> k) & 1u)) continue;
@@ -94,8 +100,47 @@ inline void kong_render_gray(const KongLayout& l, const KongParams& p, const Kon
                kKongCell, kKongGrayMonster);
   }
   s.fill_box(frame, b.princess_left, b.princess_top, p.princess_w, p.princess_h, kKongGrayPrincess);
-  s.fill_box(frame, kong_box_origin(b.x, p.player_w), kong_box_origin(b.y, p.player_h), p.player_w,
-             p.player_h, kKongGrayPlayer);
+  if (with_player) s.fill_box(frame, player_left, player_top, p.player_w, p.player_h, kKongGrayPlayer);
+}
+
+// One S x S frame of a state: background, alive monsters, princess, player.
+inline void kong_render_gray(const KongLayout& l, const KongParams& p, const KongSampler& s,
+                             const uint8_t* background, const KongBody& b, uint8_t* frame) {
+  kong_render_gray_at(l, p, s, background, b, kong_box_origin(b.x, p.player_w),
+                      kong_box_origin(b.y, p.player_h), frame);
+}
+
+// Copies n bytes to dst with non-temporal stores where dst and n are 16-byte multiples (the
+// observation rows of a 42 x 42 x 4 stack are), else with memcpy. Call kong_stream_fence
+// before other threads read dst.
+inline void kong_stream_copy(uint8_t* dst, const uint8_t* src, std::size_t n) {
+#if defined(__SSE2__)
+  if ((reinterpret_cast<std::uintptr_t>(dst) % 16) == 0 && n % 16 == 0) {
+    std::size_t k = 0;
+#if defined(__AVX__)
+    // 32-byte stores need 32-byte alignment: one 16-byte store first where dst is off by 16.
+    if ((reinterpret_cast<std::uintptr_t>(dst) % 32) != 0) {
+      _mm_stream_si128(reinterpret_cast<__m128i*>(dst), _mm_loadu_si128(
+                                                            reinterpret_cast<const __m128i*>(src)));
+      k = 16;
+    }
+    for (; k + 32 <= n; k += 32)
+      _mm256_stream_si256(reinterpret_cast<__m256i*>(dst + k),
+                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + k)));
+#endif
+    for (; k < n; k += 16)
+      _mm_stream_si128(reinterpret_cast<__m128i*>(dst + k),
+                       _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + k)));
+    return;
+  }
+#endif
+  std::memcpy(dst, src, n);
+}
+
+inline void kong_stream_fence() {
+#if defined(__SSE2__)
+  _mm_sfence();
+#endif
 }
 
 // Full-resolution RGB screen (W x H x 3) of a state, drawn for people: textured tiles and
