@@ -210,6 +210,10 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
     w[k] = weights[k].get<double>();
   }
   for (double v : w) total += v;
+  if (!std::isfinite(total))
+    throw ConfigError(std::string(kId) +
+                      ": config key 'map_weights' sums to infinity; the weights need a finite "
+                      "sum");
   if (!(total > 0))
     throw ConfigError(std::string(kId) +
                       ": config key 'map_weights' sums to 0; at least one "

@@ -148,7 +148,8 @@ struct KongSpan {
   int32_t r0, r1, c0, c1;
 };
 
-[[gnu::always_inline]] inline KongSpan kong_span(const KongLayout& l, int32_t left, int32_t top, int32_t w, int32_t h) {
+[[gnu::always_inline]] inline KongSpan kong_span(const KongLayout& l, int32_t left, int32_t top,
+                                                 int32_t w, int32_t h) {
   return {l.row_px(top), l.row_px(top + h - 1), l.col_px(left), l.col_px(left + w - 1)};
 }
 
@@ -352,9 +353,9 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
 
 // One agent step: action_repeat frames (fewer if the episode ends), rewards summed.
 template <bool kSmall>
-[[gnu::always_inline]] inline StepResult kong_agent_step_t(const KongLayout& l,
-                                                           const KongParams& p, KongBody& b,
-                                                           int32_t action, int32_t& cause) {
+[[gnu::always_inline]] inline StepResult kong_agent_step_t(const KongLayout& l, const KongParams& p,
+                                                           KongBody& b, int32_t action,
+                                                           int32_t& cause) {
   for (int32_t f = 0; f < p.action_repeat; ++f) {
     const int32_t c = kong_frame_t<kSmall>(l, p, b, action);
     if (c != kKongRunning) [[unlikely]] {

@@ -100,7 +100,8 @@ inline void kong_render_gray_at(const KongLayout& l, const KongParams& p, const 
                kKongCell, kKongGrayMonster);
   }
   s.fill_box(frame, b.princess_left, b.princess_top, p.princess_w, p.princess_h, kKongGrayPrincess);
-  if (with_player) s.fill_box(frame, player_left, player_top, p.player_w, p.player_h, kKongGrayPlayer);
+  if (with_player)
+    s.fill_box(frame, player_left, player_top, p.player_w, p.player_h, kKongGrayPlayer);
 }
 
 // One S x S frame of a state: background, alive monsters, princess, player.
@@ -120,8 +121,8 @@ inline void kong_stream_copy(uint8_t* dst, const uint8_t* src, std::size_t n) {
 #if defined(__AVX__)
     // 32-byte stores need 32-byte alignment: one 16-byte store first where dst is off by 16.
     if ((reinterpret_cast<std::uintptr_t>(dst) % 32) != 0) {
-      _mm_stream_si128(reinterpret_cast<__m128i*>(dst), _mm_loadu_si128(
-                                                            reinterpret_cast<const __m128i*>(src)));
+      _mm_stream_si128(reinterpret_cast<__m128i*>(dst),
+                       _mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));
       k = 16;
     }
     for (; k + 32 <= n; k += 32)

@@ -18,7 +18,8 @@ add_executable(shoal_tests
   batch_envs/monster_kong_test.cpp
   batch_envs/monster_kong_scenario_test.cpp
   batch_envs/monster_kong_maps_test.cpp
-  batch_envs/monster_kong_render_test.cpp)
+  batch_envs/monster_kong_render_test.cpp
+  batch_envs/monster_kong_config_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)

@@ -6,6 +6,7 @@
 
 #include "batch_envs/kong_env_util.h"
 #include "io/png.h"
+#include "kernels/rng.h"
 
 namespace shoal {
 namespace {
@@ -85,6 +86,56 @@ TEST(MonsterKongRender, FrameStackShiftsOldestFirst) {
   // Env 1 stood still: its newest frame equals the old one.
   EXPECT_TRUE(
       std::equal(after.begin() + row + 3 * frame, after.begin() + 2 * row, before.begin() + row));
+}
+
+TEST(MonsterKongRender, StackIsTheLastFourRendersOfTheState) {
+  // The step composes the whole stack from a history of older states; check it against the
+  // plain definition on every step: the previous stack shifted by one frame, then a render of
+  // the new state (after an autoreset: four renders of the new state). Random actions over
+  // every shipped map with all randomizations, so stomps, deaths, wins and resets occur.
+  const int64_t n = 48;
+  auto env = make_kong(n,
+                       {{"maps", shipped_kong_maps()},
+                        {"obs", "pixels"},
+                        {"rpp", true},
+                        {"spr", true},
+                        {"fm", true},
+                        {"max_episode_steps", 40}},
+                       {2, 0});
+  const auto& venv = dynamic_cast<const VectorEnv<MonsterKongEnv>&>(*env);
+  const MonsterKongModel& m = venv.model();
+  const std::size_t frame = kS * kS, row = 4 * frame;
+  env->reset(uint64_t{17});
+  std::vector<uint8_t> prev(env->observation<uint8_t>().begin(), env->observation<uint8_t>().end());
+  std::vector<uint8_t> ended(n, 0), want(frame);
+  std::vector<int32_t> actions(n);
+  int64_t stomps = 0;
+  for (int t = 1; t <= 120; ++t) {
+    for (int64_t i = 0; i < n; ++i) {
+      CounterRng rng(static_cast<uint64_t>(i), 2, static_cast<uint32_t>(t), RngStream::Policy);
+      actions[i] = static_cast<int32_t>(rng.uniform_int(kKongNumActions));
+    }
+    env->step(actions);
+    const auto obs = env->observation<uint8_t>();
+    const auto& s = kong_state(*env);
+    for (int64_t i = 0; i < n; ++i) {
+      const int32_t layout = s.layout[i];
+      kong_render_gray(m.layouts[layout], m.params, m.sampler, m.backgrounds[layout].data(),
+                       s.body(i), want.data());
+      const uint8_t* got = obs.data() + i * row;
+      const uint8_t* old = prev.data() + i * row;
+      for (int k = 0; k < 3; ++k)
+        ASSERT_TRUE(std::equal(got + k * frame, got + (k + 1) * frame,
+                               ended[i] ? want.data() : old + (k + 1) * frame))
+            << "step " << t << " env " << i << " frame " << k;
+      ASSERT_TRUE(std::equal(got + 3 * frame, got + row, want.data()))
+          << "step " << t << " env " << i;
+      stomps += s.alive[i] != (1u << m.layouts[layout].monster_cells.size()) - 1u;
+      ended[i] = env->terminated()[i] || env->truncated()[i];
+    }
+    prev.assign(obs.begin(), obs.end());
+  }
+  EXPECT_GT(stomps, 0);  // some frames show a stomped monster
 }
 
 }  // namespace
