@@ -6,6 +6,7 @@
 #include "batch_envs/kong_env_util.h"
 #include "batch_envs/monster_kong_reference.h"
 #include "kernels/rng.h"
+#include "test_util.h"
 
 namespace shoal {
 namespace {
@@ -121,6 +122,32 @@ TEST(MonsterKong, PlePresetMatchesReference) {
                             {"max_episode_steps", 100}},
                            32, 300, exploring_action, ends);
   EXPECT_GT(ends.truncations + ends.wins + ends.deaths, 32);
+}
+
+TEST(MonsterKong, OtherBoxSizesMatchReference) {
+  // A box larger than a cell takes the kernel's general cell loops, a smaller one the 2 x 2
+  // fast path with corners that coincide more often; both against the reference.
+  // An open map with room around the start for the larger box.
+  const std::string map = write_temp_file(
+      "open.csv",
+      "9,9,9,9,9,9,9,9,9,9,9,9,9,9,9,9\n9,0,0,0,0,0,0,0,0,0,0,0,0,0,0,9\n9,0,0,0,0,0,0,0,0,0,0,20,"
+      "0,0,0,9\n9,0,0,0,0,0,1,1,1,1,2,2,1,1,1,1\n9,0,0,0,0,0,0,0,0,0,2,2,0,0,0,9\n9,0,0,0,11,0,0,0,"
+      "0,0,2,2,0,0,0,9\n9,1,1,1,1,1,1,1,1,1,1,2,2,0,0,9\n9,0,0,0,0,0,0,0,0,0,0,2,2,0,0,9\n9,0,0,0,"
+      "0,12,0,0,0,0,0,2,2,0,0,9\n9,1,1,1,1,1,1,1,0,1,1,1,2,2,1,9\n9,0,0,0,0,0,0,0,0,0,0,0,0,2,2,"
+      "9\n9,0,0,0,0,0,11,0,0,0,0,0,0,2,2,9\n9,1,1,1,0,0,1,1,1,1,1,1,1,1,1,9\n9,0,0,0,0,0,0,0,0,0,0,"
+      "0,0,0,0,9\n9,0,0,21,0,0,0,0,0,12,0,0,0,0,0,9\n9,9,9,9,9,9,9,9,9,9,9,9,9,9,9,9\n");
+  for (const auto& [w, h] : {std::pair{17, 16}, std::pair{10, 12}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+    EndCounts ends;
+    expect_matches_reference({{"maps", {map}},
+                              {"obs", "grid"},
+                              {"player_width", w},
+                              {"player_height", h},
+                              {"fm", true},
+                              {"max_episode_steps", 60}},
+                             32, 200, exploring_action, ends);
+    EXPECT_GT(ends.truncations + ends.wins + ends.deaths, 32);
+  }
 }
 
 // Every output byte of a run, for the thread comparison.
