@@ -255,7 +255,10 @@ std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, i
     case KongObs::Pixels: {
       const int64_t s = model.sampler.size;
       spec.observation = {"pixels", DType::UInt8, {model.frame_stack, s, s}, 0, 255};
-      obs_bytes = static_cast<double>(s * s) * (2.0 * (model.frame_stack - 1) + 2.0);
+      // The whole stack is written with streaming stores and never read; the history of the
+      // older frames (12 B each) is read and written.
+      obs_bytes =
+          static_cast<double>(s * s * model.frame_stack) + 2.0 * 12 * (model.frame_stack - 1);
       break;
     }
     case KongObs::Rgb: {
