@@ -112,26 +112,32 @@ inline void kong_render_gray(const KongLayout& l, const KongParams& p, const Kon
 }
 
 // Copies n bytes to dst with non-temporal stores where dst and n are 16-byte multiples (the
-// observation rows of a 42 x 42 x 4 stack are), else with memcpy. Call kong_stream_fence
-// before other threads read dst.
+// observation rows of a 42 x 42 x 4 stack are), else with memcpy: 16-byte stores up to a cache
+// line boundary, then whole lines, then the rest. Call kong_stream_fence before other threads
+// read dst.
 inline void kong_stream_copy(uint8_t* dst, const uint8_t* src, std::size_t n) {
 #if defined(__SSE2__)
   if ((reinterpret_cast<std::uintptr_t>(dst) % 16) == 0 && n % 16 == 0) {
-    std::size_t k = 0;
-#if defined(__AVX__)
-    // 32-byte stores need 32-byte alignment: one 16-byte store first where dst is off by 16.
-    if ((reinterpret_cast<std::uintptr_t>(dst) % 32) != 0) {
-      _mm_stream_si128(reinterpret_cast<__m128i*>(dst),
-                       _mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));
-      k = 16;
-    }
-    for (; k + 32 <= n; k += 32)
-      _mm256_stream_si256(reinterpret_cast<__m256i*>(dst + k),
-                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + k)));
-#endif
-    for (; k < n; k += 16)
+    const auto stream16 = [&](std::size_t k) {
       _mm_stream_si128(reinterpret_cast<__m128i*>(dst + k),
                        _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + k)));
+    };
+    std::size_t k = 0;
+    for (; k < n && (reinterpret_cast<std::uintptr_t>(dst + k) % 64) != 0; k += 16) stream16(k);
+    for (; k + 64 <= n; k += 64) {
+#if defined(__AVX512F__)
+      _mm512_stream_si512(reinterpret_cast<__m512i*>(dst + k),
+                          _mm512_loadu_si512(reinterpret_cast<const void*>(src + k)));
+#elif defined(__AVX__)
+      _mm256_stream_si256(reinterpret_cast<__m256i*>(dst + k),
+                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + k)));
+      _mm256_stream_si256(reinterpret_cast<__m256i*>(dst + k + 32),
+                          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src + k + 32)));
+#else
+      for (std::size_t q = 0; q < 64; q += 16) stream16(k + q);
+#endif
+    }
+    for (; k < n; k += 16) stream16(k);
     return;
   }
 #endif
