@@ -1,6 +1,9 @@
 # The throughput harness (used by `shoal bench`) and the Google Benchmark micro-benchmarks.
 add_library(shoal_bench_harness throughput.cpp)
 target_link_libraries(shoal_bench_harness PUBLIC shoal_envs PRIVATE shoal_options)
+# Fixed-work driver for instruction counts under callgrind (docs/monster_kong.md).
+add_executable(kong_step_count kong_step_count.cpp)
+target_link_libraries(kong_step_count PRIVATE shoal_envs shoal_options)
 
 if(SHOAL_BUILD_BENCH)
   find_package(benchmark REQUIRED)
