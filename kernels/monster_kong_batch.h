@@ -178,7 +178,7 @@ inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, i
 }
 
 // The step of a chunk: loads row i into a KongBody, runs the frames, stores it back and updates
-// the observation (Grid: only the bytes that changed; Pixels: shift the stack, draw one frame).
+// the observation (Grid: only the bytes that changed; Pixels: the whole stack, see write_stack).
 // The constants are copied and the columns held as raw pointers, so that the stores into
 // byte columns (which may alias anything) do not force the compiler to reload them.
 class MonsterKongStepper {
