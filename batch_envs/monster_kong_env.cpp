@@ -145,6 +145,8 @@ KongLayout build_kong_layout(const KongMap& map, bool mirror) {
       l.flags[(r + 1) * stride + c + 1] = f;
     }
 
+  kong_build_lookup(l);
+
   // RPP candidates: the start and every free cell of its row standing on a wall.
   const int32_t row = l.player_cell / l.cols;
   for (int32_t c = 0; c < l.cols; ++c) {
@@ -208,6 +210,10 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
     w[k] = weights[k].get<double>();
   }
   for (double v : w) total += v;
+  if (!std::isfinite(total))
+    throw ConfigError(std::string(kId) +
+                      ": config key 'map_weights' sums to infinity; the weights need a finite "
+                      "sum");
   if (!(total > 0))
     throw ConfigError(std::string(kId) +
                       ": config key 'map_weights' sums to 0; at least one "
@@ -249,7 +255,10 @@ std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, i
     case KongObs::Pixels: {
       const int64_t s = model.sampler.size;
       spec.observation = {"pixels", DType::UInt8, {model.frame_stack, s, s}, 0, 255};
-      obs_bytes = static_cast<double>(s * s) * (2.0 * (model.frame_stack - 1) + 2.0);
+      // The whole stack is written with streaming stores and never read; the history of the
+      // older frames (12 B each) is read and written.
+      obs_bytes =
+          static_cast<double>(s * s * model.frame_stack) + 2.0 * 12 * (model.frame_stack - 1);
       break;
     }
     case KongObs::Rgb: {

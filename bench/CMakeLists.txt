@@ -4,6 +4,10 @@ target_link_libraries(shoal_bench_harness PUBLIC shoal_envs PRIVATE shoal_option
 add_library(shoal_nexting_bench nexting_bench.cpp)
 target_link_libraries(shoal_nexting_bench PUBLIC shoal_learners PRIVATE shoal_bench_harness shoal_options)
 
+# Fixed-work driver for instruction counts under callgrind (docs/monster_kong.md).
+add_executable(kong_step_count kong_step_count.cpp)
+target_link_libraries(kong_step_count PRIVATE shoal_envs shoal_options)
+
 if(SHOAL_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(shoal_micro_bench micro_kernels.cpp micro_td.cpp)
