@@ -235,6 +235,10 @@ py::dict reference_rollout(const std::string& id, int64_t num_envs, uint64_t see
 }  // namespace
 }  // namespace shoal
 
+namespace shoal {
+void bind_td(py::module_& m);  // td_binding.cpp
+}  // namespace shoal
+
 PYBIND11_MODULE(_shoal, m) {
   using shoal::PyBatchEnv;
   m.doc() = "shoal's native batch environments (use the `shoal` package, not this module)";
@@ -253,6 +257,7 @@ PYBIND11_MODULE(_shoal, m) {
   m.def("reference_rollout", &shoal::reference_rollout, py::arg("env_id"), py::arg("num_envs"),
         py::arg("seed"), py::arg("steps"), py::arg("autoreset") = "NextStep",
         py::arg("config_json") = "", "A hashed-action rollout computed in C++ (for tests)");
+  shoal::bind_td(m);
   py::class_<PyBatchEnv>(m, "BatchEnv")
       .def(py::init<const std::string&, int64_t, const std::string&, int, int64_t,
                     const std::string&>(),

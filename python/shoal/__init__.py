@@ -7,10 +7,10 @@
 """
 
 from . import _shoal
-from ._shoal import ConfigError, FileError, InvalidArgument, registered_envs
+from ._shoal import ConfigError, FileError, InvalidArgument, TdAgents, registered_envs
 from .vector import AsyncVectorEnv, VectorEnv, make_async, make_vec
 
-__all__ = ["AsyncVectorEnv", "ConfigError", "FileError", "InvalidArgument", "VectorEnv",
+__all__ = ["AsyncVectorEnv", "ConfigError", "FileError", "InvalidArgument", "TdAgents", "VectorEnv",
            "make_async", "make_vec", "registered_envs"]
 
 
