@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "batch_envs/monster_kong_env.h"
+#include "bench/throughput.h"
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
@@ -17,21 +18,6 @@
 #define CALLGRIND_START_INSTRUMENTATION
 #define CALLGRIND_STOP_INSTRUMENTATION
 #endif
-
-namespace {
-
-// The random policy of bench/throughput.cpp.
-int32_t random_action(int64_t i, uint32_t tick) {
-  uint32_t x = static_cast<uint32_t>(i) * 0x9E3779B9u ^ tick * 0x85EBCA6Bu;
-  x ^= x >> 16;
-  x *= 0x7FEB352Du;
-  x ^= x >> 15;
-  x *= 0x846CA68Bu;
-  x ^= x >> 16;
-  return static_cast<int32_t>(((x >> 16) * 6u) >> 16);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 4) {
@@ -45,7 +31,8 @@ int main(int argc, char** argv) {
   env->reset(uint64_t{1});
   std::vector<std::vector<int32_t>> actions(steps, std::vector<int32_t>(n));
   for (int t = 0; t < steps; ++t)
-    for (int64_t i = 0; i < n; ++i) actions[t][i] = random_action(i, static_cast<uint32_t>(t));
+    for (int64_t i = 0; i < n; ++i)
+      actions[t][i] = shoal::bench_action(i, static_cast<uint32_t>(t), 6);
   // A few unmeasured steps first, so that the measured ones are not the first of an episode.
   for (int t = 0; t < 5 && t < steps; ++t) env->step(actions[t]);
   CALLGRIND_START_INSTRUMENTATION;
