@@ -91,7 +91,8 @@ class BatchEnv {
   // SameStep only (empty otherwise): terminal observations, valid where final_mask is set.
   std::span<const std::byte> final_observation_bytes() const { return final_obs_.span(); }
   std::span<const uint8_t> final_mask() const { return columns_.final_mask.span(); }
-  // Env-specific int32 episode statistics named in spec().info_keys (e.g. "errors").
+  // Env-specific int32 per-env values named in spec().info_keys: episode statistics (the fish
+  // maze's "errors", final on the ending step) or state (the MNIST game's "digit").
   std::span<const int32_t> info(const std::string& key) const;
   // Env-specific output arrays named in spec().outputs, (N x row) bytes each.
   std::span<const std::byte> output_bytes(const std::string& name) const;
