@@ -2,6 +2,10 @@
 // tools/compare.py rather than against fixed times.
 #include <benchmark/benchmark.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "batch_envs/registry.h"
 #include "kernels/aligned_buffer.h"
 #include "kernels/rng.h"
@@ -9,21 +13,43 @@
 namespace shoal {
 namespace {
 
-// Fish maze step, actions fixed per call so that only the step is timed. Args: envs, threads.
-void BM_FishMazeStep(benchmark::State& state) {
+// One batch step of an env, actions fixed per call so that only the step is timed (the
+// throughput harness behind `shoal bench` adds a policy). Args: envs, threads.
+void env_step(benchmark::State& state, const std::string& id, const nlohmann::json& config) {
   MakeOptions options;
   options.num_envs = state.range(0);
   options.parallel = {static_cast<int>(state.range(1)), 0};
-  auto env = make_env("FishMaze-v0", options);
+  options.config = config;
+  auto env = make_env(id, options);
   env->reset(uint64_t{1});
+  const auto n = static_cast<int64_t>(env->spec().num_actions);
   AlignedBuffer<int32_t> actions(options.num_envs);
-  for (int64_t i = 0; i < options.num_envs; ++i) actions[i] = static_cast<int32_t>((i * 7) % 4);
+  for (int64_t i = 0; i < options.num_envs; ++i) actions[i] = static_cast<int32_t>((i * 7) % n);
   for (auto _ : state) env->step(actions.span());
   state.SetItemsProcessed(state.iterations() * options.num_envs);
   state.SetBytesProcessed(
       static_cast<int64_t>(state.iterations() * options.num_envs * env->spec().bytes_per_step));
 }
-BENCHMARK(BM_FishMazeStep)->Args({16384, 1})->Args({16384, 2})->Args({65536, 1})->Args({65536, 2});
+
+// The kernel of every env (and each observation mode that changes the work).
+const int kRegistered = [] {
+  const std::vector<std::pair<std::string, nlohmann::json>> cases = {
+      {"FishMaze-v0", {}},
+      {"CartPole-v1", {}},
+      {"MonsterKong-v0", {{"obs", "grid"}, {"action_repeat", 1}}},
+      {"MonsterKong-v0", {{"obs", "pixels"}}},
+      {"MnistGame-v0", {{"obs", "index"}}},
+      {"MnistGame-v0", {{"obs", "pixels"}}},
+  };
+  for (const auto& [id, config] : cases) {
+    const std::string name = "BM_Step/" + id + (config.empty() ? "" : "/" + config.dump());
+    benchmark::RegisterBenchmark(name.c_str(), env_step, id, config)
+        ->Args({16384, 1})
+        ->Args({16384, 2})
+        ->Args({65536, 2});
+  }
+  return 0;
+}();
 
 // Philox draws: 4 words per call.
 void BM_PhiloxDraw(benchmark::State& state) {
