@@ -1,0 +1,53 @@
+#pragma once
+// A GRU cell over a batch, TensorFlow's GRUCell form:
+//   [r, u] = sigmoid(W_gx x + W_gh h_prev + b_g),  c = tanh(W_cx x + W_ch (r * h_prev) + b_c),
+//   h = u * h_prev + (1 - u) * c.
+// The gate bias starts at 1, as TensorFlow's does.
+
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "learners/nn/tensor.h"
+
+namespace shoal::nn {
+
+// What one forward step keeps for backward. x (in x B); h_prev, r, u, c, rh (= r * h_prev), h
+// (H x B).
+struct GruStep {
+  Matrix x, h_prev, r, u, c, rh, h;
+};
+
+class GruCell {
+ public:
+  // Registers "<name>.wgx" (2H x in), "<name>.wgh" (2H x H), "<name>.bg" (2H x 1),
+  // "<name>.wcx" (H x in), "<name>.wch" (H x H), "<name>.bc" (H x 1).
+  GruCell(ParamLayout& layout, const std::string& name, std::int64_t in, std::int64_t hidden);
+
+  std::int64_t in() const { return in_; }
+  std::int64_t hidden() const { return hidden_; }
+  const TensorInfo& wgx() const { return wgx_; }
+  const TensorInfo& wgh() const { return wgh_; }
+  const TensorInfo& bg() const { return bg_; }
+  const TensorInfo& wcx() const { return wcx_; }
+  const TensorInfo& wch() const { return wch_; }
+  const TensorInfo& bc() const { return bc_; }
+
+  // One step for the whole batch; fills `step` (step.h is the output).
+  void forward(const float* params, const ConstRef& x, const ConstRef& h_prev,
+               GruStep& step) const;
+  // Back through one step from dh (gradient reaching step.h). Accumulates parameter gradients;
+  // writes dx (when not null) and dh_prev (resized).
+  void backward(const float* params, const GruStep& step, const ConstRef& dh, float* grads,
+                Matrix* dx, Matrix& dh_prev) const;
+
+  // Glorot-uniform weights, gate bias 1, candidate bias 0.
+  void init(std::span<float> params, std::uint64_t seed) const;
+
+ private:
+  std::int64_t in_, hidden_;
+  TensorInfo wgx_, wgh_, bg_, wcx_, wch_, bc_;
+  std::uint32_t wgx_index_, wgh_index_, wcx_index_, wch_index_;
+};
+
+}  // namespace shoal::nn
