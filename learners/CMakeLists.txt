@@ -20,3 +20,31 @@ target_link_libraries(shoal_learners PUBLIC shoal_envs
 # The TD kernels promise a fixed float recipe (kernels/td_lambda.h): no fused multiply-adds.
 install(TARGETS shoal_learners EXPORT shoalTargets)
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/learners FILES_MATCHING PATTERN "*.h")
+
+# shoal::nn — the neural-network core shared by the A3C and world-model learners. Eigen's own
+# OpenMP threading is off: the learners choose their threads (A3C workers, batch chunks), and
+# nested teams inside worker threads would oversubscribe two cores.
+find_package(ZLIB REQUIRED)
+add_library(shoal_nn
+  nn/tensor.cpp
+  nn/init.cpp
+  nn/linear.cpp
+  nn/conv2d.cpp
+  nn/activations.cpp
+  nn/losses.cpp
+  nn/lstm.cpp
+  nn/gru.cpp
+  nn/optimizers.cpp
+  nn/checkpoint.cpp
+  nn/grad_check.cpp
+  nn/gemm_peak.cpp)
+add_library(shoal::nn ALIAS shoal_nn)
+set_target_properties(shoal_nn PROPERTIES EXPORT_NAME nn)
+target_compile_definitions(shoal_nn PUBLIC EIGEN_DONT_PARALLELIZE)
+# GCC 12 reports false positives inside Eigen's AVX-512 GEMM kernels and std::string concatenation
+# (GCC bugs 105329 and friends); silence those two in every target that builds on the nn core.
+target_compile_options(shoal_nn PUBLIC
+  $<BUILD_INTERFACE:$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized -Wno-restrict>>)
+target_link_libraries(shoal_nn PUBLIC shoal_kernels Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE ZLIB::ZLIB shoal_options)
+install(TARGETS shoal_nn EXPORT shoalTargets)

@@ -8,7 +8,7 @@
 namespace shoal::nn {
 
 struct GradCheckResult {
-  double max_error = 0;      // max over checked indices of |analytic - numeric| / scale
+  double max_error = 0;  // max over checked indices of |analytic - numeric| / scale
   std::int64_t worst_index = -1;
   std::int64_t checked = 0;
 };

@@ -34,8 +34,7 @@ class GruCell {
   const TensorInfo& bc() const { return bc_; }
 
   // One step for the whole batch; fills `step` (step.h is the output).
-  void forward(const float* params, const ConstRef& x, const ConstRef& h_prev,
-               GruStep& step) const;
+  void forward(const float* params, const ConstRef& x, const ConstRef& h_prev, GruStep& step) const;
   // Back through one step from dh (gradient reaching step.h). Accumulates parameter gradients;
   // writes dx (when not null) and dh_prev (resized).
   void backward(const float* params, const GruStep& step, const ConstRef& dh, float* grads,

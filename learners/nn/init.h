@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <span>
 
+#include "kernels/rng.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::nn {
@@ -18,17 +19,15 @@ class InitRng {
   float normal();   // standard normal (Box-Muller)
 
  private:
-  std::uint64_t seed_;
-  std::uint32_t tensor_;
-  std::uint32_t counter_ = 0;
+  CounterRng rng_;
 };
 
 // All zeros (biases).
 void init_zeros(std::span<float> params, const TensorInfo& t);
 // A constant (e.g. a GRU gate bias of 1).
 void init_constant(std::span<float> params, const TensorInfo& t, float value);
-// "normc" of the A3C reference: Gaussian columns... here rows, since a Linear weight is
-// (out x in): each output unit's incoming weight vector is drawn N(0,1) and scaled to norm `std`.
+// "normc" of the A3C reference: each output unit's incoming weights (a row of the out x in
+// weight) drawn N(0, 1) and scaled to norm `std`.
 void init_normc(std::span<float> params, const TensorInfo& t, float std, std::uint64_t seed,
                 std::uint32_t tensor_index);
 // Glorot/Xavier uniform: U(-a, a), a = sqrt(6 / (fan_in + fan_out)).

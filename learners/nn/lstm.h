@@ -30,9 +30,8 @@ class LstmCell {
                const ConstRef& c_prev, LstmStep& step) const;
   // Back through one step: dh, dc are the gradients reaching step.h and step.c. Accumulates the
   // parameter gradients into `grads`; writes dx (when not null), dh_prev and dc_prev (resized).
-  void backward(const float* params, const LstmStep& step, const ConstRef& dh,
-                const ConstRef& dc, float* grads, Matrix* dx, Matrix& dh_prev,
-                Matrix& dc_prev) const;
+  void backward(const float* params, const LstmStep& step, const ConstRef& dh, const ConstRef& dc,
+                float* grads, Matrix* dx, Matrix& dh_prev, Matrix& dc_prev) const;
 
   // Glorot-uniform weights, zero bias except forget gate = 1.
   void init(std::span<float> params, std::uint64_t seed) const;

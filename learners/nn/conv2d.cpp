@@ -1,0 +1,150 @@
+#include "learners/nn/conv2d.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "kernels/error.h"
+#include "learners/nn/init.h"
+
+namespace shoal::nn {
+namespace {
+
+std::int64_t same_out(std::int64_t in, std::int64_t stride) { return (in + stride - 1) / stride; }
+
+std::int64_t same_pad_before(std::int64_t in, std::int64_t out, std::int64_t kernel,
+                             std::int64_t stride) {
+  return std::max<std::int64_t>((out - 1) * stride + kernel - in, 0) / 2;
+}
+
+}  // namespace
+
+Conv2d::Conv2d(ParamLayout& layout, const std::string& name, ImageShape in,
+               std::int64_t out_channels, std::int64_t kernel, std::int64_t stride)
+    : in_(in), kernel_(kernel), stride_(stride) {
+  if (in.height <= 0 || in.width <= 0 || in.channels <= 0 || out_channels <= 0 || kernel <= 0 ||
+      stride <= 0) {
+    throw InvalidArgument("conv '" + name + "': input " + std::to_string(in.height) + "x" +
+                          std::to_string(in.width) + "x" + std::to_string(in.channels) +
+                          ", out_channels " + std::to_string(out_channels) + ", kernel " +
+                          std::to_string(kernel) + ", stride " + std::to_string(stride) +
+                          ": every size must be positive");
+  }
+  out_ = {same_out(in.height, stride), same_out(in.width, stride), out_channels};
+  pad_top_ = same_pad_before(in.height, out_.height, kernel, stride);
+  pad_left_ = same_pad_before(in.width, out_.width, kernel, stride);
+  w_index_ = static_cast<std::uint32_t>(
+      layout.add(name + ".w", out_channels, kernel * kernel * in.channels));
+  w_ = layout.tensor(w_index_);
+  b_ = layout.tensor(layout.add(name + ".b", out_channels, 1));
+}
+
+void Conv2d::forward(const float* params, const ConstRef& x, Matrix& y, Matrix& cols) const {
+  if (x.rows() != in_.size()) {
+    throw InvalidArgument("conv input has " + std::to_string(x.rows()) + " rows, expected " +
+                          std::to_string(in_.size()) + " (" + std::to_string(in_.height) + "x" +
+                          std::to_string(in_.width) + "x" + std::to_string(in_.channels) + ")");
+  }
+  const std::int64_t batch = x.cols();
+  const std::int64_t pixels = out_.height * out_.width;
+  const std::int64_t c = in_.channels;
+  const std::int64_t patch = kernel_ * kernel_ * c;
+  cols.resize(patch, pixels * batch);
+
+  // im2col: one patch column per output pixel of every sample; taps outside the image are zero.
+  for (std::int64_t b = 0; b < batch; ++b) {
+    const float* image = x.col(b).data();
+    for (std::int64_t oy = 0; oy < out_.height; ++oy) {
+      for (std::int64_t ox = 0; ox < out_.width; ++ox) {
+        float* dst = cols.col(b * pixels + oy * out_.width + ox).data();
+        for (std::int64_t ky = 0; ky < kernel_; ++ky) {
+          const std::int64_t iy = oy * stride_ - pad_top_ + ky;
+          for (std::int64_t kx = 0; kx < kernel_; ++kx) {
+            const std::int64_t ix = ox * stride_ - pad_left_ + kx;
+            float* tap = dst + (ky * kernel_ + kx) * c;
+            if (iy < 0 || iy >= in_.height || ix < 0 || ix >= in_.width) {
+              std::fill(tap, tap + c, 0.0f);
+            } else {
+              std::memcpy(tap, image + (iy * in_.width + ix) * c, sizeof(float) * c);
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // One GEMM for the batch; its (out_channels x pixels*batch) result is the HWC output columns.
+  y.resize(out_.size(), batch);
+  MatrixMap out(y.data(), out_.channels, pixels * batch);
+  out.noalias() = view(params, w_) * cols;
+  out.colwise() += view(params, b_).col(0);
+}
+
+void Conv2d::backward(const float* params, const Matrix& cols, const ConstRef& dy, float* grads,
+                      Matrix* dx, Matrix& dcols) const {
+  const std::int64_t batch = dy.cols();
+  const std::int64_t pixels = out_.height * out_.width;
+  const std::int64_t c = in_.channels;
+  if (dy.rows() != out_.size() || cols.cols() != pixels * batch) {
+    throw InvalidArgument(
+        "conv backward: dy is " + std::to_string(dy.rows()) + " x " + std::to_string(dy.cols()) +
+        " with an im2col of " + std::to_string(cols.cols()) + " columns, expected " +
+        std::to_string(out_.size()) + " rows and " + std::to_string(pixels * batch) + " columns");
+  }
+  // The gradient as (out_channels x pixels*batch); a strided dy is made contiguous first.
+  Matrix dy_copy;
+  const float* dy_data = dy.data();
+  if (dy.outerStride() != dy.rows()) {
+    dy_copy = dy;
+    dy_data = dy_copy.data();
+  }
+  ConstMatrixMap g(dy_data, out_.channels, pixels * batch);
+  view(grads, w_).noalias() += g * cols.transpose();
+  view(grads, b_).col(0) += g.rowwise().sum();
+  if (dx == nullptr) return;
+
+  // col2im: every patch entry adds its gradient back to the input pixel it was copied from.
+  dcols.resize(cols.rows(), cols.cols());
+  dcols.noalias() = view(params, w_).transpose() * g;
+  dx->setZero(in_.size(), batch);
+  for (std::int64_t b = 0; b < batch; ++b) {
+    float* image = dx->col(b).data();
+    for (std::int64_t oy = 0; oy < out_.height; ++oy) {
+      for (std::int64_t ox = 0; ox < out_.width; ++ox) {
+        const float* src = dcols.col(b * pixels + oy * out_.width + ox).data();
+        for (std::int64_t ky = 0; ky < kernel_; ++ky) {
+          const std::int64_t iy = oy * stride_ - pad_top_ + ky;
+          if (iy < 0 || iy >= in_.height) continue;
+          for (std::int64_t kx = 0; kx < kernel_; ++kx) {
+            const std::int64_t ix = ox * stride_ - pad_left_ + kx;
+            if (ix < 0 || ix >= in_.width) continue;
+            const float* tap = src + (ky * kernel_ + kx) * c;
+            float* pixel = image + (iy * in_.width + ix) * c;
+            for (std::int64_t k = 0; k < c; ++k) pixel[k] += tap[k];
+          }
+        }
+      }
+    }
+  }
+}
+
+void Conv2d::init_glorot(std::span<float> params, std::uint64_t seed) const {
+  const std::int64_t area = kernel_ * kernel_;
+  init_glorot_uniform(params, w_, area * in_.channels, area * out_.channels, seed, w_index_);
+  init_zeros(params, b_);
+}
+
+void chw_to_hwc(const float* chw, ImageShape shape, std::int64_t batch, Matrix& hwc) {
+  const std::int64_t plane = shape.height * shape.width;
+  hwc.resize(shape.size(), batch);
+  for (std::int64_t b = 0; b < batch; ++b) {
+    const float* src = chw + b * shape.size();
+    float* dst = hwc.col(b).data();
+    for (std::int64_t p = 0; p < plane; ++p) {
+      for (std::int64_t ch = 0; ch < shape.channels; ++ch) {
+        dst[p * shape.channels + ch] = src[ch * plane + p];
+      }
+    }
+  }
+}
+
+}  // namespace shoal::nn

@@ -1,0 +1,106 @@
+#include "learners/nn/optimizers.h"
+
+#include <atomic>
+#include <cmath>
+
+#include "kernels/error.h"
+
+namespace shoal::nn {
+namespace {
+
+void check_size(std::int64_t expected, std::size_t got, const char* what) {
+  if (static_cast<std::int64_t>(got) != expected) {
+    throw InvalidArgument(std::string(what) + " has " + std::to_string(got) +
+                          " values, the optimizer was made for " + std::to_string(expected));
+  }
+}
+
+float load_relaxed(const float* p) {
+  return std::atomic_ref<float>(*const_cast<float*>(p)).load(std::memory_order_relaxed);
+}
+
+void store_relaxed(float* p, float value) {
+  std::atomic_ref<float>(*p).store(value, std::memory_order_relaxed);
+}
+
+}  // namespace
+
+float global_norm(std::span<const float> grads) {
+  double sum = 0;
+  for (float g : grads) sum += static_cast<double>(g) * g;
+  return static_cast<float>(std::sqrt(sum));
+}
+
+float clip_global_norm(std::span<float> grads, float max_norm) {
+  const float norm = global_norm(grads);
+  if (norm > max_norm && norm > 0) {
+    const float scale = max_norm / norm;
+    for (float& g : grads) g *= scale;
+  }
+  return norm;
+}
+
+Adam::Adam(std::int64_t size, AdamConfig config)
+    : config_(config),
+      m_(static_cast<std::size_t>(size), 0.0f),
+      v_(static_cast<std::size_t>(size), 0.0f) {}
+
+float Adam::step_size() {
+  ++t_;
+  const double t = static_cast<double>(t_);
+  return static_cast<float>(config_.lr * std::sqrt(1.0 - std::pow(config_.beta2, t)) /
+                            (1.0 - std::pow(config_.beta1, t)));
+}
+
+void Adam::step(std::span<float> params, std::span<const float> grads) {
+  check_size(static_cast<std::int64_t>(m_.size()), params.size(), "Adam params");
+  check_size(static_cast<std::int64_t>(m_.size()), grads.size(), "Adam grads");
+  const float lr_t = step_size();
+  const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    m_[i] = b1 * m_[i] + (1.0f - b1) * grads[i];
+    v_[i] = b2 * v_[i] + (1.0f - b2) * grads[i] * grads[i];
+    params[i] -= lr_t * m_[i] / (std::sqrt(v_[i]) + eps);
+  }
+}
+
+void Adam::step_shared(float* shared_params, std::span<const float> grads) {
+  check_size(static_cast<std::int64_t>(m_.size()), grads.size(), "Adam grads");
+  const float lr_t = step_size();
+  const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
+  for (std::size_t i = 0; i < grads.size(); ++i) {
+    m_[i] = b1 * m_[i] + (1.0f - b1) * grads[i];
+    v_[i] = b2 * v_[i] + (1.0f - b2) * grads[i] * grads[i];
+    const float p = load_relaxed(shared_params + i);
+    store_relaxed(shared_params + i, p - lr_t * m_[i] / (std::sqrt(v_[i]) + eps));
+  }
+}
+
+RmsProp::RmsProp(std::int64_t size, RmsPropConfig config)
+    : config_(config), ms_(static_cast<std::size_t>(size), 0.0f) {}
+
+void RmsProp::step(std::span<float> params, std::span<const float> grads) {
+  check_size(static_cast<std::int64_t>(ms_.size()), params.size(), "RMSProp params");
+  check_size(static_cast<std::int64_t>(ms_.size()), grads.size(), "RMSProp grads");
+  const float d = config_.decay;
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    ms_[i] = d * ms_[i] + (1.0f - d) * grads[i] * grads[i];
+    params[i] -= config_.lr * grads[i] / std::sqrt(ms_[i] + config_.eps);
+  }
+}
+
+void RmsProp::step_shared(float* shared_params, std::span<const float> grads) {
+  check_size(static_cast<std::int64_t>(ms_.size()), grads.size(), "RMSProp grads");
+  const float d = config_.decay;
+  for (std::size_t i = 0; i < grads.size(); ++i) {
+    ms_[i] = d * ms_[i] + (1.0f - d) * grads[i] * grads[i];
+    const float p = load_relaxed(shared_params + i);
+    store_relaxed(shared_params + i, p - config_.lr * grads[i] / std::sqrt(ms_[i] + config_.eps));
+  }
+}
+
+void load_shared(const float* shared_params, std::span<float> local) {
+  for (std::size_t i = 0; i < local.size(); ++i) local[i] = load_relaxed(shared_params + i);
+}
+
+}  // namespace shoal::nn
