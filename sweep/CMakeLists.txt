@@ -1,0 +1,17 @@
+# shoal::sweep — grid sweeps over run kinds (env rollouts, learners): expansion, the resumable
+# result store, aggregation with Student-t confidence intervals, plots, and (SHOAL_WITH_MPI)
+# sharding across MPI ranks.
+option(SHOAL_WITH_MPI "Run sweeps across MPI ranks (OpenMPI)" OFF)
+add_library(shoal_sweep aggregate.cpp grid.cpp nexting_runner.cpp progress.cpp rollout_runner.cpp
+  runner.cpp stats.cpp store.cpp sweep.cpp)
+add_library(shoal::sweep ALIAS shoal_sweep)
+target_link_libraries(shoal_sweep PUBLIC shoal_learners shoal_envs PRIVATE shoal_options)
+if(SHOAL_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_sources(shoal_sweep PRIVATE sweep_mpi.cpp)
+  target_link_libraries(shoal_sweep PRIVATE MPI::MPI_C)
+  # The C API only: no deprecated C++ bindings.
+  target_compile_definitions(shoal_sweep PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+else()
+  target_sources(shoal_sweep PRIVATE sweep_no_mpi.cpp)
+endif()

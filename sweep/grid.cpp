@@ -1,0 +1,228 @@
+#include "sweep/grid.h"
+
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "batch_envs/config.h"
+#include "kernels/error.h"
+#include "sweep/runner.h"
+
+namespace shoal::sweep {
+namespace {
+
+using nlohmann::json;
+
+const char* const kTopKeys[] = {"name", "description", "runner", "grid",   "fixed",
+                                "seeds", "out",         "num_threads", "plots"};
+
+std::string valid_top_keys() {
+  std::string s;
+  for (const char* k : kTopKeys) s += (s.empty() ? "" : ", ") + std::string(k);
+  return s;
+}
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw ConfigError("sweep config " + where + ": " + what);
+}
+
+uint64_t seed_value(const json& v, const std::string& where, const std::string& key) {
+  if (!v.is_number_integer() || (!v.is_number_unsigned() && v.get<int64_t>() < 0))
+    fail(where, "'" + key + "' = " + v.dump() + " must be a non-negative integer");
+  return v.get<uint64_t>();
+}
+
+std::vector<uint64_t> parse_seeds(const json& s, const std::string& where) {
+  std::vector<uint64_t> seeds;
+  if (s.is_array()) {
+    for (std::size_t i = 0; i < s.size(); ++i)
+      seeds.push_back(seed_value(s[i], where, "seeds[" + std::to_string(i) + "]"));
+  } else if (s.is_object()) {
+    for (const auto& [k, v] : s.items())
+      if (k != "count" && k != "start")
+        fail(where, "unknown key 'seeds." + k + "'; valid keys: count, start");
+    if (!s.contains("count")) fail(where, "'seeds' needs a 'count'");
+    const uint64_t count = seed_value(s["count"], where, "seeds.count");
+    const uint64_t start = s.contains("start") ? seed_value(s["start"], where, "seeds.start") : 0;
+    if (count > 1000000) fail(where, "'seeds.count' = " + std::to_string(count) + " is over 1000000");
+    for (uint64_t k = 0; k < count; ++k) seeds.push_back(start + k);
+  } else {
+    fail(where, "'seeds' = " + s.dump() +
+                    " must be a list of seeds or {\"count\": n, \"start\": s}");
+  }
+  if (seeds.empty()) fail(where, "'seeds' is empty: a sweep needs at least one seed");
+  std::set<uint64_t> seen;
+  for (uint64_t x : seeds)
+    if (!seen.insert(x).second) fail(where, "seed " + std::to_string(x) + " is listed twice");
+  return seeds;
+}
+
+std::vector<PlotSpec> parse_plots(const json& p, const SweepConfig& c, const std::string& where) {
+  if (!p.is_array()) fail(where, "'plots' must be a list of {\"x\": grid key, \"y\": metric}");
+  std::vector<PlotSpec> plots;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::string at = "plots[" + std::to_string(i) + "]";
+    const json& e = p[i];
+    if (!e.is_object() || !e.contains("x") || !e.contains("y") || !e["x"].is_string() ||
+        !e["y"].is_string() || e.size() != 2)
+      fail(where, "'" + at + "' = " + e.dump() + " must be {\"x\": grid key, \"y\": metric}");
+    PlotSpec s{e["x"].get<std::string>(), e["y"].get<std::string>()};
+    bool numeric = false, found = false;
+    for (const auto& [key, values] : c.grid)
+      if (key == s.x) {
+        found = true;
+        numeric = true;
+        for (const auto& v : values) numeric = numeric && v.is_number();
+      }
+    if (!found) fail(where, "'" + at + ".x' = \"" + s.x + "\" is not a grid key");
+    if (!numeric) fail(where, "'" + at + ".x' = \"" + s.x + "\": its grid values must be numbers");
+    plots.push_back(s);
+  }
+  return plots;
+}
+
+}  // namespace
+
+std::string stable_hash(const std::string& text) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char ch : text) {
+    h ^= ch;
+    h *= 0x100000001b3ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+SweepConfig parse_sweep_config(const json& j, const std::string& where) {
+  if (!j.is_object()) fail(where, "must be a JSON object, got " + j.type_name());
+  for (const auto& [k, v] : j.items()) {
+    bool known = false;
+    for (const char* name : kTopKeys) known = known || k == name;
+    if (!known) fail(where, "unknown key '" + k + "'; valid keys: " + valid_top_keys());
+  }
+  auto string_key = [&](const char* key, bool required) {
+    if (!j.contains(key)) {
+      if (required) fail(where, std::string("missing key '") + key + "'");
+      return std::string();
+    }
+    if (!j[key].is_string())
+      fail(where, std::string("'") + key + "' = " + j[key].dump() + " must be a string");
+    return j[key].get<std::string>();
+  };
+  SweepConfig c;
+  c.source = j;
+  c.name = string_key("name", true);
+  if (c.name.empty() || c.name.find('/') != std::string::npos)
+    fail(where, "'name' = \"" + c.name + "\" must be a non-empty name without '/'");
+  string_key("description", false);
+  c.runner = string_key("runner", true);
+  c.out = string_key("out", false);
+  const RunnerKind& runner = find_runner(c.runner);  // ConfigError listing the kinds
+
+  if (j.contains("grid")) {
+    const json& g = j["grid"];
+    if (!g.is_object()) fail(where, "'grid' must be an object of key: [values]");
+    for (const auto& [k, v] : g.items()) {
+      if (!v.is_array())
+        fail(where, "'grid." + k + "' = " + v.dump() + " must be a list of values");
+      if (v.empty()) fail(where, "'grid." + k + "' is empty: give at least one value");
+      std::set<std::string> seen;
+      for (const auto& x : v)
+        if (!seen.insert(x.dump()).second)
+          fail(where, "'grid." + k + "' lists " + x.dump() + " twice");
+      c.grid.emplace_back(k, std::vector<json>(v.begin(), v.end()));
+    }
+  }
+  if (j.contains("fixed")) {
+    if (!j["fixed"].is_object()) fail(where, "'fixed' must be an object of key: value");
+    c.fixed = j["fixed"];
+    for (const auto& [k, v] : c.grid)
+      if (c.fixed.contains(k)) fail(where, "'" + k + "' is both in 'grid' and in 'fixed'");
+  }
+  if (!j.contains("seeds")) fail(where, "missing key 'seeds'");
+  c.seeds = parse_seeds(j["seeds"], where);
+  if (j.contains("num_threads")) {
+    const json& t = j["num_threads"];
+    if (!t.is_number_integer() || t.get<int64_t>() < 0 || t.get<int64_t>() > 1024)
+      fail(where, "'num_threads' = " + t.dump() + " must be an integer in [0, 1024] (0: auto)");
+    c.threads = t.get<int>();
+  }
+  if (j.contains("plots")) {
+    c.plots = parse_plots(j["plots"], c, where);
+    c.plots_given = true;
+  }
+
+  // Every configuration's parameters must be ones the runner accepts, before anything runs.
+  json probe = c.fixed;
+  for (const auto& [k, values] : c.grid)
+    for (const auto& v : values) {
+      json p = c.fixed;
+      p[k] = v;
+      try {
+        merge_config(c.runner, runner.defaults, p);
+      } catch (const ConfigError& e) {
+        fail(where, "run parameters ('fixed' and 'grid." + k + "'): " + e.what());
+      }
+    }
+  try {
+    merge_config(c.runner, runner.defaults, probe);
+  } catch (const ConfigError& e) {
+    fail(where, std::string("run parameters ('fixed'): ") + e.what());
+  }
+  return c;
+}
+
+json read_json_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    throw FileError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+SweepConfig load_sweep_config(const std::string& path) {
+  return parse_sweep_config(read_json_file(path), path);
+}
+
+std::vector<SweepRun> expand(const SweepConfig& config) {
+  std::vector<SweepRun> runs;
+  std::vector<std::size_t> digit(config.grid.size(), 0);
+  for (;;) {
+    json params = config.fixed;
+    for (std::size_t k = 0; k < config.grid.size(); ++k)
+      params[config.grid[k].first] = config.grid[k].second[digit[k]];
+    // json objects keep their keys sorted, so dump() is a canonical form of the parameters.
+    const std::string canonical = config.runner + "\n" + params.dump();
+    const std::string config_id = stable_hash(canonical);
+    for (uint64_t seed : config.seeds) {
+      SweepRun r;
+      r.index = static_cast<int64_t>(runs.size());
+      r.params = params;
+      r.seed = seed;
+      r.id = stable_hash(canonical + "\nseed " + std::to_string(seed));
+      r.config_id = config_id;
+      runs.push_back(std::move(r));
+    }
+    // Odometer step, last key fastest.
+    std::size_t k = config.grid.size();
+    while (k > 0) {
+      --k;
+      if (++digit[k] < config.grid[k].second.size()) break;
+      digit[k] = 0;
+      if (k == 0) return runs;
+    }
+    if (config.grid.empty()) return runs;
+  }
+}
+
+std::string output_dir(const SweepConfig& config) {
+  return config.out.empty() ? "sweep_out/" + config.name : config.out;
+}
+
+}  // namespace shoal::sweep

@@ -1,0 +1,135 @@
+#include "sweep/sweep.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "batch_envs/config.h"
+#include "kernels/error.h"
+#include "kernels/parallel_for.h"
+#include "sweep/aggregate.h"
+#include "sweep/progress.h"
+#include "sweep/store.h"
+
+namespace shoal::sweep {
+
+nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const RunContext& ctx,
+                           int rank) {
+  const RunnerKind& runner = find_runner(config.runner);
+  const auto t0 = std::chrono::steady_clock::now();
+  RunOutput out;
+  try {
+    out = runner.run(merge_config(config.runner, runner.defaults, run.params), run.seed, ctx);
+  } catch (const std::exception& e) {
+    return {{"id", run.id}, {"error", e.what()}};
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json timing = out.timing;
+  timing["wall_s"] = wall;
+  timing["threads"] = ctx.threads;
+  timing["rank"] = rank;
+  return {{"id", run.id},          {"config_id", run.config_id}, {"runner", config.runner},
+          {"params", run.params},  {"seed", run.seed},           {"metrics", out.metrics},
+          {"timing", timing}};
+}
+
+int threads_per_run(const SweepConfig& config, const SweepOptions& options, int ranks_here) {
+  if (options.threads > 0) return options.threads;
+  if (config.threads > 0) return config.threads;
+  return std::max(1, max_threads() / std::max(1, ranks_here));
+}
+
+std::vector<std::string> finish_sweep(const SweepConfig& config, const std::vector<SweepRun>& runs,
+                                      const ResultStore& store) {
+  const auto records = store.load();
+  std::vector<std::string> files;
+  files.push_back(store.write_results(runs, records));
+  const auto aggregates = aggregate(runs, records);
+  const std::string csv = (std::filesystem::path(store.dir()) / "aggregate.csv").string();
+  write_aggregate_csv(csv, config, aggregates);
+  files.push_back(csv);
+  const std::string cfg = (std::filesystem::path(store.dir()) / "sweep.json").string();
+  write_file_atomically(cfg, config.source.dump(2) + "\n");
+  files.push_back(cfg);
+  for (auto& f : write_plots((std::filesystem::path(store.dir()) / "plots").string(), config,
+                             aggregates))
+    files.push_back(f);
+  return files;
+}
+
+void print_dry_run(const SweepConfig& config, const SweepOptions& options) {
+  const std::string out = options.out.empty() ? output_dir(config) : options.out;
+  const auto runs = expand(config);
+  // Only read what is stored: a dry run creates nothing.
+  std::map<std::string, bool> stored;
+  const auto runs_dir = std::filesystem::path(out) / "runs";
+  if (std::filesystem::is_directory(runs_dir))
+    for (const auto& e : std::filesystem::directory_iterator(runs_dir))
+      if (e.path().extension() == ".json") stored[e.path().stem().string()] = true;
+  std::printf("%6s %-16s %-7s %6s  %s\n", "index", "id", "stored", "seed", "params");
+  for (const auto& r : runs)
+    std::printf("%6lld %-16s %-7s %6llu  %s\n", static_cast<long long>(r.index), r.id.c_str(),
+                stored.count(r.id) ? "yes" : "no", static_cast<unsigned long long>(r.seed),
+                r.params.dump().c_str());
+  std::printf("sweep %s: %zu runs (%zu configurations x %zu seeds), runner %s, out %s\n",
+              config.name.c_str(), runs.size(), runs.size() / config.seeds.size(),
+              config.seeds.size(), config.runner.c_str(), out.c_str());
+}
+
+SweepReport run_sweep(const SweepConfig& config, const SweepOptions& options) {
+  SweepReport report;
+  report.out_dir = options.out.empty() ? output_dir(config) : options.out;
+  const auto runs = expand(config);
+  report.total = static_cast<int64_t>(runs.size());
+  if (options.dry_run) {
+    print_dry_run(config, options);
+    return report;
+  }
+  ResultStore store(report.out_dir);
+  const auto records = store.load();
+  std::vector<const SweepRun*> pending;
+  for (const auto& r : runs)
+    if (!records.count(r.id)) pending.push_back(&r);
+  report.skipped = report.total - static_cast<int64_t>(pending.size());
+
+  const RunContext ctx{threads_per_run(config, options, 1)};
+  Progress progress(report.total, report.skipped, options.progress);
+  for (const SweepRun* run : pending) {
+    const auto record = execute_run(config, *run, ctx, 0);
+    const bool ok = !record.contains("error");
+    if (ok)
+      store.put(record);
+    else
+      std::fprintf(stderr, "\n[sweep] run %lld (%s, seed %llu, %s) failed: %s\n",
+                   static_cast<long long>(run->index), run->id.c_str(),
+                   static_cast<unsigned long long>(run->seed), run->params.dump().c_str(),
+                   record["error"].get<std::string>().c_str());
+    progress.finished(ok);
+  }
+  progress.close();
+  report.executed = progress.executed();
+  report.failed = progress.failed();
+  report.files = finish_sweep(config, runs, store);
+  report.wall_s = progress.elapsed_s();
+  return report;
+}
+
+namespace {
+const char* const kLauncherVars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"};
+}  // namespace
+
+bool launched_by_mpi() {
+  for (const char* var : kLauncherVars)
+    if (std::getenv(var)) return true;
+  return false;
+}
+
+int launcher_world_size() {
+  for (const char* var : kLauncherVars)
+    if (const char* v = std::getenv(var)) return std::max(1, std::atoi(v));
+  return 1;
+}
+
+}  // namespace shoal::sweep
