@@ -22,14 +22,15 @@ void run_sweep_command(SweepArgs& a) {
   // (each would run the whole sweep) and runs a 1-rank launch locally.
   const int world = sweep::launcher_world_size();
   const bool use_mpi = world > 1 || (sweep::mpi_built() && sweep::launched_by_mpi());
-  const sweep::SweepReport r = use_mpi ? sweep::run_sweep_mpi(a.config, a.options)
-                                       : sweep::run_sweep(sweep::load_sweep_config(a.config),
-                                                          a.options);
+  const sweep::SweepReport r =
+      use_mpi ? sweep::run_sweep_mpi(a.config, a.options)
+              : sweep::run_sweep(sweep::load_sweep_config(a.config), a.options);
   if (!r.root || a.options.dry_run) return;
-  std::printf("sweep: %lld runs: %lld stored before, %lld executed (%lld failed), %.2f s, %d rank%s\n",
-              static_cast<long long>(r.total), static_cast<long long>(r.skipped),
-              static_cast<long long>(r.executed), static_cast<long long>(r.failed), r.wall_s,
-              r.ranks, r.ranks == 1 ? "" : "s");
+  std::printf(
+      "sweep: %lld runs: %lld stored before, %lld executed (%lld failed), %.2f s, %d rank%s\n",
+      static_cast<long long>(r.total), static_cast<long long>(r.skipped),
+      static_cast<long long>(r.executed), static_cast<long long>(r.failed), r.wall_s, r.ranks,
+      r.ranks == 1 ? "" : "s");
   for (const auto& f : r.files) std::printf("  %s\n", f.c_str());
   if (r.failed > 0)
     throw Error(std::to_string(r.failed) + " run(s) failed (see above); rerun to retry them");

@@ -7,10 +7,10 @@ add_library(shoal_sweep aggregate.cpp grid.cpp nexting_runner.cpp progress.cpp r
 add_library(shoal::sweep ALIAS shoal_sweep)
 target_link_libraries(shoal_sweep PUBLIC shoal_learners shoal_envs PRIVATE shoal_options)
 if(SHOAL_WITH_MPI)
-  find_package(MPI REQUIRED COMPONENTS C)
+  find_package(MPI REQUIRED COMPONENTS CXX)
   target_sources(shoal_sweep PRIVATE sweep_mpi.cpp)
-  target_link_libraries(shoal_sweep PRIVATE MPI::MPI_C)
-  # The C API only: no deprecated C++ bindings.
+  target_link_libraries(shoal_sweep PRIVATE MPI::MPI_CXX)
+  # The C API (from C++) only: not the deprecated C++ bindings.
   target_compile_definitions(shoal_sweep PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 else()
   target_sources(shoal_sweep PRIVATE sweep_no_mpi.cpp)

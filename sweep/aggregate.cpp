@@ -34,7 +34,8 @@ std::string value_text(const nlohmann::json& v) {
 
 std::string file_safe(const std::string& s) {
   std::string out;
-  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
+  for (char c : s)
+    out += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
   return out;
 }
 
@@ -92,11 +93,13 @@ void write_aggregate_csv(const std::string& path, const SweepConfig& config,
   for (const auto& [key, values] : config.grid) text += "," + csv_field(key);
   text += ",runs";
   for (const auto& n : names)
-    text += "," + csv_field(n + "_mean") + "," + csv_field(n + "_std") + "," + csv_field(n + "_ci95");
+    text +=
+        "," + csv_field(n + "_mean") + "," + csv_field(n + "_std") + "," + csv_field(n + "_ci95");
   text += "\n";
   for (const auto& a : aggregates) {
     text += a.config_id;
-    for (const auto& [key, values] : config.grid) text += "," + csv_field(value_text(a.params[key]));
+    for (const auto& [key, values] : config.grid)
+      text += "," + csv_field(value_text(a.params[key]));
     text += "," + std::to_string(a.runs);
     for (const auto& n : names) {
       const auto it = a.metrics.find(n);
@@ -166,7 +169,8 @@ std::vector<std::string> write_plots(const std::string& dir, const SweepConfig& 
     }
     if (!found) {
       std::string valid;
-      for (const auto& [k, s] : aggregates.front().metrics) valid += (valid.empty() ? "" : ", ") + k;
+      for (const auto& [k, s] : aggregates.front().metrics)
+        valid += (valid.empty() ? "" : ", ") + k;
       throw ConfigError("sweep config: plot y = \"" + spec.y +
                         "\" is not a metric of the records; metrics: " + valid);
     }

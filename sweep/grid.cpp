@@ -14,7 +14,7 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kTopKeys[] = {"name", "description", "runner", "grid",   "fixed",
+const char* const kTopKeys[] = {"name",  "description", "runner",      "grid", "fixed",
                                 "seeds", "out",         "num_threads", "plots"};
 
 std::string valid_top_keys() {
@@ -45,11 +45,12 @@ std::vector<uint64_t> parse_seeds(const json& s, const std::string& where) {
     if (!s.contains("count")) fail(where, "'seeds' needs a 'count'");
     const uint64_t count = seed_value(s["count"], where, "seeds.count");
     const uint64_t start = s.contains("start") ? seed_value(s["start"], where, "seeds.start") : 0;
-    if (count > 1000000) fail(where, "'seeds.count' = " + std::to_string(count) + " is over 1000000");
+    if (count > 1000000)
+      fail(where, "'seeds.count' = " + std::to_string(count) + " is over 1000000");
     for (uint64_t k = 0; k < count; ++k) seeds.push_back(start + k);
   } else {
-    fail(where, "'seeds' = " + s.dump() +
-                    " must be a list of seeds or {\"count\": n, \"start\": s}");
+    fail(where,
+         "'seeds' = " + s.dump() + " must be a list of seeds or {\"count\": n, \"start\": s}");
   }
   if (seeds.empty()) fail(where, "'seeds' is empty: a sweep needs at least one seed");
   std::set<uint64_t> seen;
@@ -96,7 +97,7 @@ std::string stable_hash(const std::string& text) {
 }
 
 SweepConfig parse_sweep_config(const json& j, const std::string& where) {
-  if (!j.is_object()) fail(where, "must be a JSON object, got " + j.type_name());
+  if (!j.is_object()) fail(where, std::string("must be a JSON object, got ") + j.type_name());
   for (const auto& [k, v] : j.items()) {
     bool known = false;
     for (const char* name : kTopKeys) known = known || k == name;

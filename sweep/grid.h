@@ -22,8 +22,8 @@ struct SweepConfig {
   std::vector<std::pair<std::string, std::vector<nlohmann::json>>> grid;
   nlohmann::json fixed = nlohmann::json::object();  // parameters shared by every run
   std::vector<uint64_t> seeds;
-  std::string out;  // output folder ("" -> "sweep_out/<name>")
-  int threads = 0;  // engine threads per run; 0: the cores available to this process
+  std::string out;              // output folder ("" -> "sweep_out/<name>")
+  int threads = 0;              // engine threads per run; 0: the cores available to this process
   std::vector<PlotSpec> plots;  // empty: the defaults of aggregate.h
   bool plots_given = false;     // "plots" was in the file (an empty list means no plots)
   nlohmann::json source;        // the config as read, kept beside the results
@@ -31,7 +31,7 @@ struct SweepConfig {
 
 // One run: a point of the grid and a seed.
 struct SweepRun {
-  int64_t index = 0;  // position in the expansion order
+  int64_t index = 0;      // position in the expansion order
   nlohmann::json params;  // fixed ∪ grid point, as the user wrote them (runner defaults apart)
   uint64_t seed = 0;
   std::string id;         // hash of (runner, params, seed): names the run's record

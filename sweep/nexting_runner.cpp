@@ -67,9 +67,9 @@ RunOutput run_nexting(const nlohmann::json& p, uint64_t seed, const RunContext& 
     m["mean_errors"] = sum / c.trials;
   }
   out.timing["fish_per_s"] =
-      seconds > 0 ? static_cast<double>(c.repeats * r.start_cells.size() * c.methods.size()) /
-                        seconds
-                  : 0.0;
+      seconds > 0
+          ? static_cast<double>(c.repeats * r.start_cells.size() * c.methods.size()) / seconds
+          : 0.0;
   return out;
 }
 

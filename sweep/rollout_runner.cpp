@@ -35,8 +35,7 @@ RunOutput run_rollout(const nlohmann::json& p, uint64_t seed, const RunContext& 
     // Action of env i at step t: a pure function of (seed, i, t), on the policy stream.
     parallel_for(n, make.parallel, [&](int64_t b, int64_t e) {
       for (int64_t i = b; i < e; ++i) {
-        CounterRng rng(base, static_cast<uint32_t>(i), static_cast<uint32_t>(t),
-                       RngStream::Policy);
+        CounterRng rng(base, static_cast<uint32_t>(i), static_cast<uint32_t>(t), RngStream::Policy);
         actions[i] = static_cast<int32_t>(rng.uniform_int(num_actions));
       }
     });

@@ -54,15 +54,16 @@ double incomplete_beta(double a, double b, double x) {
 }
 
 double student_t_cdf(double t, double df) {
-  if (!(df > 0)) throw InvalidArgument("student_t_cdf: df = " + std::to_string(df) + " must be > 0");
+  if (!(df > 0))
+    throw InvalidArgument("student_t_cdf: df = " + std::to_string(df) + " must be > 0");
   const double tail = 0.5 * incomplete_beta(df / 2, 0.5, df / (df + t * t));
   return t > 0 ? 1 - tail : tail;
 }
 
 double student_t_quantile(double p, double df) {
   if (!(p > 0 && p < 1) || !(df > 0))
-    throw InvalidArgument("student_t_quantile(p=" + std::to_string(p) + ", df=" +
-                          std::to_string(df) + "): need p in (0, 1) and df > 0");
+    throw InvalidArgument("student_t_quantile(p=" + std::to_string(p) +
+                          ", df=" + std::to_string(df) + "): need p in (0, 1) and df > 0");
   if (p < 0.5) return -student_t_quantile(1 - p, df);
   if (p == 0.5) return 0;
   // Bracket, then bisect: the CDF is monotone, so this cannot fail to converge.

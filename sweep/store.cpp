@@ -120,8 +120,7 @@ std::map<std::string, nlohmann::json> ResultStore::load() const {
 
 void ResultStore::put(const nlohmann::json& record) const {
   const std::string id = record.at("id").get<std::string>();
-  write_file_atomically((fs::path(dir_) / "runs" / (id + ".json")).string(),
-                        record.dump(1) + "\n");
+  write_file_atomically((fs::path(dir_) / "runs" / (id + ".json")).string(), record.dump(1) + "\n");
 }
 
 std::string ResultStore::write_results(const std::vector<SweepRun>& runs,

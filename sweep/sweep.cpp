@@ -24,14 +24,13 @@ nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const
   } catch (const std::exception& e) {
     return {{"id", run.id}, {"error", e.what()}};
   }
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json timing = out.timing;
   timing["wall_s"] = wall;
   timing["threads"] = ctx.threads;
   timing["rank"] = rank;
-  return {{"id", run.id},          {"config_id", run.config_id}, {"runner", config.runner},
-          {"params", run.params},  {"seed", run.seed},           {"metrics", out.metrics},
+  return {{"id", run.id},         {"config_id", run.config_id}, {"runner", config.runner},
+          {"params", run.params}, {"seed", run.seed},           {"metrics", out.metrics},
           {"timing", timing}};
 }
 
@@ -53,8 +52,8 @@ std::vector<std::string> finish_sweep(const SweepConfig& config, const std::vect
   const std::string cfg = (std::filesystem::path(store.dir()) / "sweep.json").string();
   write_file_atomically(cfg, config.source.dump(2) + "\n");
   files.push_back(cfg);
-  for (auto& f : write_plots((std::filesystem::path(store.dir()) / "plots").string(), config,
-                             aggregates))
+  for (auto& f :
+       write_plots((std::filesystem::path(store.dir()) / "plots").string(), config, aggregates))
     files.push_back(f);
   return files;
 }
@@ -102,7 +101,7 @@ SweepReport run_sweep(const SweepConfig& config, const SweepOptions& options) {
     if (ok)
       store.put(record);
     else
-      std::fprintf(stderr, "\n[sweep] run %lld (%s, seed %llu, %s) failed: %s\n",
+      std::fprintf(stderr, "[sweep] run %lld (%s, seed %llu, %s) failed: %s\n",
                    static_cast<long long>(run->index), run->id.c_str(),
                    static_cast<unsigned long long>(run->seed), run->params.dump().c_str(),
                    record["error"].get<std::string>().c_str());

@@ -25,7 +25,7 @@ struct SweepReport {
   double wall_s = 0;
   std::string out_dir;
   std::vector<std::string> files;  // results, aggregate, plots
-  bool root = true;  // false on MPI ranks other than 0 (they write and print nothing)
+  bool root = true;                // false on MPI ranks other than 0 (they write and print nothing)
 };
 
 // Runs one run and returns its record: id, config_id, runner, params, seed, metrics, and

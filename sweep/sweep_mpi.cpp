@@ -68,7 +68,7 @@ void serve(const SweepConfig& config, const std::vector<SweepRun>& runs,
     if (ok)
       store.put(record);
     else
-      std::fprintf(stderr, "\n[sweep] run %s failed: %s\n", record["id"].get<std::string>().c_str(),
+      std::fprintf(stderr, "[sweep] run %s failed: %s\n", record["id"].get<std::string>().c_str(),
                    record["error"].get<std::string>().c_str());
     progress.finished(ok);
   };

@@ -40,8 +40,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 target_link_libraries(shoal_tests PRIVATE shoal_learners Eigen3::Eigen)
 # The sweep tests also drive the real `shoal sweep` binary (and mpirun with SHOAL_WITH_MPI).
 target_link_libraries(shoal_tests PRIVATE shoal_sweep)
-target_compile_definitions(shoal_tests PRIVATE SHOAL_CLI="$<TARGET_FILE:shoal>"
-  $<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC="${MPIEXEC_EXECUTABLE}">)
+set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
 add_dependencies(shoal_tests shoal)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 

@@ -1,10 +1,11 @@
 // Aggregation of records per configuration: flattening, summaries, the CSV and the plots.
+#include "sweep/aggregate.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "kernels/error.h"
-#include "sweep/aggregate.h"
 #include "sweep_test_util.h"
 #include "test_util.h"
 
@@ -52,7 +53,7 @@ TEST(SweepAggregate, PerConfigurationSummariesAndCsv) {
       "config_id,a,runs,timing.wall_s_mean,timing.wall_s_std,timing.wall_s_ci95,y_mean,y_std,"
       "y_ci95\n";
   EXPECT_EQ(csv.substr(0, header.size()), header);
-  EXPECT_NE(csv.find(agg[0].config_id + ",1.0,3,0.5,0,0,2,1,2.484138169\n"), std::string::npos)
+  EXPECT_NE(csv.find(agg[0].config_id + ",1.0,3,0.5,0,0,2,1,2.484137712\n"), std::string::npos)
       << csv;
 
   // Default plots: every metric against the numeric grid key a.

@@ -1,8 +1,9 @@
 // Sweep config parsing and expansion: order, ids, and errors that name the key.
+#include "sweep/grid.h"
+
 #include <gtest/gtest.h>
 
 #include "kernels/error.h"
-#include "sweep/grid.h"
 #include "sweep_test_util.h"
 #include "test_util.h"
 
@@ -92,9 +93,10 @@ TEST(SweepGrid, BadConfigsNameTheKey) {
   EXPECT_NE(message(with("seeds", {1, 1})).find("seed 1 is listed twice"), std::string::npos);
   EXPECT_NE(message(with("seeds", json{{"cnt", 2}})).find("'seeds.cnt'"), std::string::npos);
   EXPECT_NE(message(with("num_threads", "2")).find("'num_threads'"), std::string::npos);
-  EXPECT_NE(message(with("plots", json::array({{{"x", "b"}, {"y", "y"}}, {{"x", "q"}, {"y", "y"}}})))
-                .find("'plots[1].x' = \"q\" is not a grid key"),
-            std::string::npos);
+  EXPECT_NE(
+      message(with("plots", json::array({{{"x", "b"}, {"y", "y"}}, {{"x", "q"}, {"y", "y"}}})))
+          .find("'plots[1].x' = \"q\" is not a grid key"),
+      std::string::npos);
   // Run parameters are checked against the runner's defaults before anything runs.
   EXPECT_NE(message(with("fixed", json{{"c", 1}})).find("unknown config key 'c'"),
             std::string::npos);

@@ -1,21 +1,22 @@
 // Student's t quantiles and summaries against published table values.
+#include "sweep/stats.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "kernels/error.h"
-#include "sweep/stats.h"
 
 namespace shoal::sweep {
 namespace {
 
 TEST(SweepStats, TQuantileMatchesTables) {
   // Two-sided 95% critical values t(0.975, df) (e.g. NIST/SEMATECH e-Handbook, table 1.3.6.7.2).
-  const std::pair<double, double> table[] = {
-      {1, 12.7062047361747}, {2, 4.30265272974946}, {3, 3.18244630528371},
-      {4, 2.77644510519779}, {5, 2.57058183661474}, {9, 2.26215716279820},
-      {10, 2.22813885198627}, {29, 2.04522964213270}, {30, 2.04227245630124},
-      {100, 1.98397151852355}};
+  const std::pair<double, double> table[] = {{1, 12.7062047361747},  {2, 4.30265272974946},
+                                             {3, 3.18244630528371},  {4, 2.77644510519779},
+                                             {5, 2.57058183661474},  {9, 2.26215716279820},
+                                             {10, 2.22813885198627}, {29, 2.04522964213270},
+                                             {30, 2.04227245630124}, {100, 1.98397151852355}};
   for (auto [df, t] : table) EXPECT_NEAR(student_t_quantile(0.975, df), t, 1e-9 * t) << df;
   // Other levels: t(0.995, 4), t(0.9, 1) = tan(0.4 pi), t(0.75, 2) = 1/sqrt(2) * ... closed form.
   EXPECT_NEAR(student_t_quantile(0.995, 4), 4.60409487134999, 1e-9);

@@ -1,10 +1,11 @@
 // The result store: atomic record files, leftovers of a killed write, corrupt records, the lock.
+#include "sweep/store.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "kernels/error.h"
-#include "sweep/store.h"
 #include "sweep_test_util.h"
 #include "test_util.h"
 

@@ -1,10 +1,11 @@
 // Whole sweeps in process: resume after lost records, failed runs, and the built-in run kinds
 // (deterministic in their seed, independent of the thread count).
+#include "sweep/sweep.h"
+
 #include <gtest/gtest.h>
 
 #include "kernels/error.h"
 #include "sweep/store.h"
-#include "sweep/sweep.h"
 #include "sweep_test_util.h"
 #include "test_util.h"
 
@@ -15,8 +16,11 @@ using nlohmann::json;
 
 SweepConfig poly_config(const std::filesystem::path& out, json grid_b) {
   testing::register_test_runner();
-  json c = {{"name", "poly"}, {"runner", "test_poly"}, {"grid", {{"a", {1.0, 2.0}}, {"b", grid_b}}},
-            {"seeds", {{"count", 3}}}, {"out", out.string()}};
+  json c = {{"name", "poly"},
+            {"runner", "test_poly"},
+            {"grid", {{"a", {1.0, 2.0}}, {"b", grid_b}}},
+            {"seeds", {{"count", 3}}},
+            {"out", out.string()}};
   return parse_sweep_config(c, "poly.json");
 }
 
@@ -85,7 +89,8 @@ TEST(SweepRunners, RolloutIsDeterministicAndThreadIndependent) {
   EXPECT_EQ(m1["env_steps"], 300 * 200);
   EXPECT_GT(m1["episodes"].get<int64_t>(), 0);
   EXPECT_GT(m1["mean_length"].get<double>(), 0);
-  const json cart = metrics_of("rollout", {{"env", "CartPole-v1"}, {"num_envs", 64}, {"steps", 100}}, 0, 2);
+  const json cart =
+      metrics_of("rollout", {{"env", "CartPole-v1"}, {"num_envs", 64}, {"steps", 100}}, 0, 2);
   // A random CartPole policy keeps the pole up for about 22 steps.
   EXPECT_GT(cart["mean_length"].get<double>(), 10);
   EXPECT_LT(cart["mean_length"].get<double>(), 40);
@@ -100,8 +105,9 @@ TEST(SweepRunners, NextingReportsEveryLearner) {
   EXPECT_EQ(m["nexting"]["errors_per_trial"].size(), 2u);
   EXPECT_DOUBLE_EQ(m["TD(0)"]["final_errors"].get<double>(),
                    m["TD(0)"]["errors_per_trial"][1].get<double>());
-  const auto msg = shoal::testing::error_message<ConfigError>(
-      [&] { metrics_of("nexting", {{"methods", {"TD(2)"}}}, 1, 1); });
+  const auto msg = shoal::testing::error_message<ConfigError>([&] {
+    metrics_of("nexting", {{"methods", {"TD(2)"}}}, 1, 1);
+  });
   EXPECT_NE(msg.find("'methods' lists \"TD(2)\""), std::string::npos) << msg;
 }
 
