@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <deque>
 #include <mutex>
@@ -48,14 +49,19 @@ void worker_loop(const SweepConfig& config, const std::vector<SweepRun>& runs,
   }
 }
 
-// Rank 0: serves the queue to the other ranks from the main thread (the only MPI caller, so
-// MPI_THREAD_FUNNELED suffices) while a second thread executes runs from the same queue.
+// Rank 0 runs three threads: the main one serves the queue to the other ranks (the only MPI
+// caller, so MPI_THREAD_FUNNELED suffices), one executes runs from the same queue, and one
+// writes records to the store. Writing apart keeps a record's fsync from delaying the answer
+// to the next rank that asks for work.
 void serve(const SweepConfig& config, const std::vector<SweepRun>& runs,
            std::deque<long long> queue, const RunContext& ctx, int world, const ResultStore& store,
            Progress& progress) {
   std::mutex mutex;
-  std::vector<nlohmann::json> local_done;
-  std::atomic<bool> local_finished{false};
+  std::condition_variable wake_writer;
+  std::deque<nlohmann::json> to_write;
+  bool closing = false;
+  std::string write_error;
+  std::atomic<bool> local_finished{false}, write_failed{false};
   auto take = [&]() -> long long {
     std::lock_guard lock(mutex);
     if (queue.empty()) return -1;
@@ -63,34 +69,47 @@ void serve(const SweepConfig& config, const std::vector<SweepRun>& runs,
     queue.pop_front();
     return i;
   };
-  auto keep = [&](const nlohmann::json& record) {
-    const bool ok = !record.contains("error");
-    if (ok)
-      store.put(record);
-    else
-      std::fprintf(stderr, "[sweep] run %s failed: %s\n", record["id"].get<std::string>().c_str(),
-                   record["error"].get<std::string>().c_str());
-    progress.finished(ok);
+  auto hand_to_writer = [&](nlohmann::json record) {
+    std::lock_guard lock(mutex);
+    to_write.push_back(std::move(record));
+    wake_writer.notify_one();
   };
-  std::thread local([&] {
-    for (long long i; (i = take()) >= 0;) {
-      auto record = execute_run(config, runs[static_cast<std::size_t>(i)], ctx, 0);
-      std::lock_guard lock(mutex);
-      local_done.push_back(std::move(record));
+  std::thread writer([&] {
+    for (;;) {
+      std::unique_lock lock(mutex);
+      wake_writer.wait(lock, [&] { return closing || !to_write.empty(); });
+      if (to_write.empty()) return;
+      const nlohmann::json record = std::move(to_write.front());
+      to_write.pop_front();
+      lock.unlock();
+      const bool ok = !record.contains("error");
+      try {
+        if (ok) store.put(record);
+      } catch (const std::exception& e) {
+        lock.lock();
+        write_error = e.what();
+        write_failed = true;
+        return;
+      }
+      if (!ok)
+        std::fprintf(stderr, "[sweep] run %s failed: %s\n", record["id"].get<std::string>().c_str(),
+                     record["error"].get<std::string>().c_str());
+      progress.finished(ok);
     }
+  });
+  std::thread local([&] {
+    for (long long i; (i = take()) >= 0;)
+      hand_to_writer(execute_run(config, runs[static_cast<std::size_t>(i)], ctx, 0));
     local_finished = true;
   });
+
   int active = world - 1;
-  auto drain_local = [&] {
-    std::vector<nlohmann::json> done;
-    {
-      std::lock_guard lock(mutex);
-      done.swap(local_done);
-    }
-    for (const auto& r : done) keep(r);
-  };
   while (active > 0 || !local_finished) {
-    drain_local();
+    if (write_failed) {
+      // The other ranks wait on this one: stop them all rather than lose records silently.
+      std::fprintf(stderr, "shoal: %s\n", write_error.c_str());
+      MPI_Abort(MPI_COMM_WORLD, 2);
+    }
     int flag = 0;
     MPI_Status status;
     MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &status);
@@ -104,13 +123,20 @@ void serve(const SweepConfig& config, const std::vector<SweepRun>& runs,
     std::string text(static_cast<std::size_t>(length), '\0');
     MPI_Recv(text.data(), length, MPI_CHAR, status.MPI_SOURCE, kTagResult, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
-    if (!text.empty()) keep(nlohmann::json::parse(text));
-    long long next = take();
+    // Answer first, then hand the record on.
+    const long long next = take();
     MPI_Send(&next, 1, MPI_LONG_LONG, status.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
     if (next < 0) --active;
+    if (!text.empty()) hand_to_writer(nlohmann::json::parse(text));
   }
   local.join();
-  drain_local();
+  {
+    std::lock_guard lock(mutex);
+    closing = true;
+    wake_writer.notify_one();
+  }
+  writer.join();
+  if (write_failed) throw FileError(write_error);
 }
 
 }  // namespace
