@@ -155,8 +155,13 @@ SweepConfig parse_sweep_config(const json& j, const std::string& where) {
     c.plots_given = true;
   }
 
-  // Every configuration's parameters must be ones the runner accepts, before anything runs.
-  json probe = c.fixed;
+  // Every configuration's parameters must be ones the runner accepts, before anything runs:
+  // the fixed ones first, then each grid value on top of them.
+  try {
+    merge_config(c.runner, runner.defaults, c.fixed);
+  } catch (const ConfigError& e) {
+    fail(where, std::string("run parameters in 'fixed': ") + e.what());
+  }
   for (const auto& [k, values] : c.grid)
     for (const auto& v : values) {
       json p = c.fixed;
@@ -164,14 +169,9 @@ SweepConfig parse_sweep_config(const json& j, const std::string& where) {
       try {
         merge_config(c.runner, runner.defaults, p);
       } catch (const ConfigError& e) {
-        fail(where, "run parameters ('fixed' and 'grid." + k + "'): " + e.what());
+        fail(where, "run parameter 'grid." + k + "': " + e.what());
       }
     }
-  try {
-    merge_config(c.runner, runner.defaults, probe);
-  } catch (const ConfigError& e) {
-    fail(where, std::string("run parameters ('fixed'): ") + e.what());
-  }
   return c;
 }
 
