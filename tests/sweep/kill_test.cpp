@@ -23,7 +23,7 @@ fs::path write_config(const fs::path& dir) {
   const json c = {{"name", "kill"},
                   {"runner", "rollout"},
                   {"grid", {{"env", {"FishMaze-v0", "CartPole-v1"}}, {"num_envs", {512, 1024}}}},
-                  {"fixed", {{"steps", 600}}},
+                  {"fixed", {{"steps", 2000}}},
                   {"seeds", {{"count", 4}}},
                   {"num_threads", 1}};
   const fs::path path = dir / "kill.json";
