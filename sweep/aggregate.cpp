@@ -1,6 +1,7 @@
 #include "sweep/aggregate.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
