@@ -43,7 +43,6 @@ target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_opt
 # The nexting tests need the learners and Eigen (shoal_options turns off FMA contraction).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 target_link_libraries(shoal_tests PRIVATE shoal_learners shoal_nn Eigen3::Eigen)
-target_link_libraries(shoal_tests PRIVATE shoal_learners Eigen3::Eigen)
 # The sweep tests also drive the real `shoal sweep` binary (and mpirun with SHOAL_WITH_MPI).
 target_link_libraries(shoal_tests PRIVATE shoal_sweep)
 set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
