@@ -6,6 +6,8 @@ option(SHOAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SHOAL_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(SHOAL_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 option(SHOAL_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
+option(SHOAL_BUILD_GATE "Register the perf gate's self-tests (the gate preset)" OFF)
+option(SHOAL_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 option(SHOAL_LLVM_OPENMP "Use LLVM's OpenMP runtime (libomp) instead of libgomp when found" ON)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -68,7 +70,7 @@ set(SHOAL_INSTALL_MAPS_DIR "${CMAKE_INSTALL_FULL_DATADIR}/shoal/maps")
 # The MNIST set that scripts/fetch_mnist.sh fetches (git-ignored).
 set(SHOAL_SOURCE_MNIST_DIR "${PROJECT_SOURCE_DIR}/data/mnist")
 
-if(SHOAL_BUILD_TESTS)
+if(SHOAL_BUILD_TESTS OR SHOAL_BUILD_GATE OR SHOAL_BUILD_FUZZ)
   enable_testing()
 endif()
 add_subdirectory(kernels)
@@ -83,6 +85,9 @@ endif()
 
 if(SHOAL_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SHOAL_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Package config so that `find_package(shoal)` works for outside projects.

@@ -14,3 +14,6 @@ if(SHOAL_BUILD_BENCH)
   target_link_libraries(shoal_micro_bench PRIVATE shoal_envs benchmark::benchmark shoal_options)
   target_link_libraries(shoal_micro_bench PRIVATE shoal_learners)
 endif()
+
+# The CI perf gate's fixed-work driver and its self-tests (docs/perf_gate.md).
+include(gate.cmake)

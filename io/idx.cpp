@@ -52,7 +52,7 @@ std::string hex32(uint32_t v) {
 
 // Checks the header of an IDX file of unsigned bytes with `dims` dimensions and returns the
 // dimensions; the data must be exactly their product.
-std::vector<uint32_t> parse_header(const std::string& path, const std::vector<uint8_t>& bytes,
+std::vector<uint32_t> parse_header(const std::string& path, std::span<const uint8_t> bytes,
                                    uint32_t dims, const char* what) {
   const uint32_t expected_magic = kUByte << 8 | dims;
   if (bytes.size() < 4)
@@ -66,15 +66,18 @@ std::vector<uint32_t> parse_header(const std::string& path, const std::vector<ui
   if (bytes.size() < header)
     throw FileError(path + ": truncated: " + std::to_string(bytes.size()) +
                     " bytes, the header alone needs " + std::to_string(header));
+  // The product of the dimensions saturates: a header whose sizes overflow 64 bits must not
+  // wrap around to a small number that happens to match the data.
   std::vector<uint32_t> shape(dims);
   uint64_t total = 1;
   for (uint32_t d = 0; d < dims; ++d) {
     shape[d] = be32(bytes.data() + 4 + 4 * d);
-    total *= shape[d];
+    if (__builtin_mul_overflow(total, uint64_t{shape[d]}, &total)) total = UINT64_MAX;
   }
   const uint64_t have = bytes.size() - header;
   if (have < total)
-    throw FileError(path + ": truncated: the header promises " + std::to_string(total) +
+    throw FileError(path + ": truncated: the header promises " +
+                    (total == UINT64_MAX ? std::string("over 2^64") : std::to_string(total)) +
                     " data bytes, the file holds " + std::to_string(have));
   if (have > total)
     throw FileError(path + ": " + std::to_string(have - total) +
@@ -94,7 +97,14 @@ void write_all(const std::string& path, const std::vector<uint8_t>& bytes, bool 
 }  // namespace
 
 IdxImages read_idx_images(const std::string& path) {
-  auto bytes = read_all(path);
+  return parse_idx_images(read_all(path), path);
+}
+
+std::vector<uint8_t> read_idx_labels(const std::string& path) {
+  return parse_idx_labels(read_all(path), path);
+}
+
+IdxImages parse_idx_images(std::span<const uint8_t> bytes, const std::string& path) {
   const auto shape = parse_header(path, bytes, 3, "idx3-ubyte images");
   constexpr uint32_t kMax = 1u << 30;
   if (shape[0] >= kMax || shape[1] >= kMax || shape[2] >= kMax)
@@ -107,8 +117,7 @@ IdxImages read_idx_images(const std::string& path) {
   return img;
 }
 
-std::vector<uint8_t> read_idx_labels(const std::string& path) {
-  auto bytes = read_all(path);
+std::vector<uint8_t> parse_idx_labels(std::span<const uint8_t> bytes, const std::string& path) {
   parse_header(path, bytes, 1, "idx1-ubyte labels");
   return {bytes.begin() + 8, bytes.end()};
 }

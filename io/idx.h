@@ -24,6 +24,11 @@ IdxImages read_idx_images(const std::string& path);
 // Reads an idx1-ubyte label file (plain or gzip), with the same errors as read_idx_images.
 std::vector<uint8_t> read_idx_labels(const std::string& path);
 
+// The same checks on bytes already in memory (not compressed); `source` names them in errors.
+// The file readers above decompress and then call these.
+IdxImages parse_idx_images(std::span<const uint8_t> bytes, const std::string& source);
+std::vector<uint8_t> parse_idx_labels(std::span<const uint8_t> bytes, const std::string& source);
+
 // Writers (used by the MNIST converter and by tests to make fixtures). gzip = true writes a
 // gzip stream. FileError naming the path when the file cannot be written or the image stack is
 // inconsistent.

@@ -1,0 +1,126 @@
+// The perf gate's fixed-work driver (docs/perf_gate.md): steps a batch of one env type for a
+// fixed number of steps on one thread (the bench's random actions, NextStep autoreset) and marks
+// the measured steps with callgrind's start/stop requests, so that
+//   valgrind --tool=callgrind --instr-atstart=no gate_step_count ENV CONFIG NUM_ENVS STEPS
+// reports the instructions of exactly STEPS x NUM_ENVS agent steps, the same count every run.
+// Prints one JSON line (what was run and a hash of the final observations and rewards).
+//
+// SHOAL_GATE_INJECT_SLOWDOWN=F (F >= 1) adds (F - 1) x STEPS batch steps of a second, identical
+// env inside the measured region: an artificial slow-down of exactly the kind the gate must
+// catch, used by the gate's own tests. `gate_step_count --info` prints the compiler and flags.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "batch_envs/registry.h"
+#include "bench/throughput.h"
+#include "io/mnist_files.h"
+
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
+
+namespace {
+
+// A small synthetic MNIST set (100 images per digit, deterministic pixels), so that the
+// MnistGame case does not depend on the downloaded data. The kernel's work per step does not
+// depend on pixel values.
+std::string write_synthetic_mnist() {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("shoal_gate_mnist_" + std::to_string(getpid()));
+  shoal::MnistSet set;
+  set.images.count = 1000;
+  set.images.rows = 28;
+  set.images.cols = 28;
+  set.images.pixels.resize(std::size_t{1000} * 28 * 28);
+  for (std::size_t k = 0; k < set.images.pixels.size(); ++k)
+    set.images.pixels[k] = static_cast<uint8_t>((k * 2654435761u) >> 24);
+  for (int32_t i = 0; i < 1000; ++i) set.labels.push_back(static_cast<uint8_t>(i % 10));
+  shoal::write_mnist(dir.string(), "train", set);
+  return dir.string();
+}
+
+double inject_factor() {
+  const char* env = std::getenv("SHOAL_GATE_INJECT_SLOWDOWN");
+  if (env == nullptr || *env == '\0') return 1.0;
+  const double f = std::atof(env);
+  if (!(f >= 1.0) || f > 10.0) {
+    std::fprintf(stderr, "SHOAL_GATE_INJECT_SLOWDOWN=%s: expected a factor in [1, 10]\n", env);
+    std::exit(2);
+  }
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--info") {
+    const nlohmann::json info = {{"compiler", SHOAL_GATE_COMPILER}, {"flags", SHOAL_GATE_FLAGS}};
+    std::printf("%s\n", info.dump().c_str());
+    return 0;
+  }
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: %s ENV CONFIG_JSON NUM_ENVS STEPS | --info\n", argv[0]);
+    return 2;
+  }
+  shoal::MakeOptions options;
+  options.num_envs = std::atoll(argv[3]);
+  options.config = nlohmann::json::parse(argv[2]);
+  options.parallel = {1, 0};
+  const std::string id = argv[1];
+  const std::string config_text = argv[2];
+  const int steps = std::atoi(argv[4]);
+  const double inject = inject_factor();
+  std::string mnist_dir;
+  if (id == "MnistGame-v0" && !options.config.contains("data_dir")) {
+    mnist_dir = write_synthetic_mnist();
+    options.config["data_dir"] = mnist_dir;
+  }
+
+  auto env = shoal::make_env(id, options);
+  auto shadow = shoal::make_env(id, options);
+  env->reset(uint64_t{1});
+  shadow->reset(uint64_t{1});
+  const auto num_actions = static_cast<uint32_t>(env->spec().num_actions);
+  std::vector<std::vector<int32_t>> actions(steps, std::vector<int32_t>(options.num_envs));
+  for (int t = 0; t < steps; ++t)
+    for (int64_t i = 0; i < options.num_envs; ++i)
+      actions[t][i] = shoal::bench_action(i, static_cast<uint32_t>(t), num_actions);
+
+  // A few unmeasured steps first, so that the measured ones are not the first of an episode.
+  for (int t = 0; t < 5 && t < steps; ++t) {
+    env->step(actions[t]);
+    shadow->step(actions[t]);
+  }
+  // The injected work is spread over the run: after each step, as many shadow steps as the
+  // accumulated (F - 1) allows.
+  double debt = 0;
+  int extra = 0;
+  CALLGRIND_START_INSTRUMENTATION;
+  for (int t = 0; t < steps; ++t) {
+    env->step(actions[t]);
+    for (debt += inject - 1.0; debt >= 1.0 - 1e-9; debt -= 1.0, ++extra) shadow->step(actions[t]);
+  }
+  CALLGRIND_STOP_INSTRUMENTATION;
+
+  uint64_t h = 0;
+  for (auto b : env->observation_bytes()) h = h * 131 + static_cast<uint8_t>(b);
+  for (float r : env->reward()) h = h * 7 + static_cast<uint64_t>(std::lround(r * 10));
+  char hash[32];
+  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(h));
+  const nlohmann::json out = {
+      {"env", id},      {"config", config_text}, {"num_envs", options.num_envs},
+      {"steps", steps}, {"extra_steps", extra},  {"hash", hash}};
+  std::printf("%s\n", out.dump().c_str());
+  if (!mnist_dir.empty()) std::filesystem::remove_all(mnist_dir);
+  return 0;
+}

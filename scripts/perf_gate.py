@@ -1,0 +1,356 @@
+#!/usr/bin/env python3
+"""The CI perf-regression gate (docs/perf_gate.md). Python 3 standard library only.
+
+Primary, enforced: instruction counts (callgrind "Ir") of fixed-work drivers, one per env kernel,
+compared with the committed baseline; a case fails when it executes more than (1 + tolerance)
+times its baseline instructions. Callgrind counts do not depend on the machine's load, so the
+gate passes on a noisy shared machine and fails on real extra work.
+
+Secondary, informational only: Google Benchmark medians of the env-step benchmarks divided by a
+yardstick benchmark measured in the same run, next to the baseline's ratios.
+
+Exit status: 0 pass (or not enforced), 1 regression, 2 the gate could not run.
+"""
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import unittest
+
+# Used when a baseline is first written; afterwards the baseline's own case list is the source.
+DEFAULT_CASES = [
+    {"name": "fish_maze", "env": "FishMaze-v0", "config": {}, "num_envs": 4096, "steps": 20},
+    {"name": "mnist_pixels", "env": "MnistGame-v0", "config": {"obs": "pixels"},
+     "num_envs": 2048, "steps": 20},
+    {"name": "mnist_index", "env": "MnistGame-v0", "config": {"obs": "index"},
+     "num_envs": 4096, "steps": 20},
+    {"name": "kong_grid", "env": "MonsterKong-v0", "config": {"obs": "grid", "action_repeat": 1},
+     "num_envs": 4096, "steps": 20},
+    {"name": "kong_pixels", "env": "MonsterKong-v0", "config": {"obs": "pixels"},
+     "num_envs": 1024, "steps": 20},
+]
+DEFAULT_TOLERANCE = 0.15
+# Two runs of the same build must agree this closely (callgrind is deterministic up to a few
+# allocator and libc start-up effects outside the measured region).
+REPEAT_TOLERANCE = 0.002
+YARDSTICK = "BM_PhiloxDraw"
+TIMING_FILTER = "^(BM_PhiloxDraw|BM_Step/.*/16384/1)$"
+
+
+class GateError(Exception):
+    """The gate could not measure (missing tool, driver failure): exit status 2."""
+
+
+# ----------------------------------------------------------------------------------------------
+# Measuring
+
+def parse_callgrind_total(text):
+    """Total Ir of a callgrind output file ("totals:" or, in older files, "summary:")."""
+    for key in ("totals:", "summary:"):
+        m = re.search(r"^" + key + r"\s+(\d+)", text, re.MULTILINE)
+        if m:
+            return int(m.group(1))
+    raise GateError("no totals/summary line in the callgrind output")
+
+
+def driver_info(driver):
+    out = subprocess.run([driver, "--info"], capture_output=True, text=True, check=False)
+    if out.returncode != 0:
+        raise GateError(f"{driver} --info failed: {out.stderr.strip()}")
+    info = json.loads(out.stdout)
+    vg = subprocess.run(["valgrind", "--version"], capture_output=True, text=True, check=False)
+    info["valgrind"] = vg.stdout.strip()
+    return info
+
+
+def run_case(driver, case):
+    """Ir of one case's measured region, plus the driver's report (hash, extra steps)."""
+    with tempfile.TemporaryDirectory(prefix="shoal_gate_") as tmp:
+        out_file = os.path.join(tmp, "callgrind.out")
+        cmd = ["valgrind", "--tool=callgrind", "--instr-atstart=no",
+               f"--callgrind-out-file={out_file}", driver, case["env"],
+               json.dumps(case["config"]), str(case["num_envs"]), str(case["steps"])]
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+        except FileNotFoundError as e:
+            raise GateError("valgrind is not installed (scripts/install_deps.sh installs it)") from e
+        if proc.returncode != 0:
+            raise GateError(f"case {case['name']}: driver failed ({proc.returncode}):\n"
+                            + proc.stderr[-2000:])
+        with open(out_file, encoding="utf-8") as f:
+            ir = parse_callgrind_total(f.read())
+    report = json.loads(proc.stdout.strip().splitlines()[-1])
+    return ir, report
+
+
+def run_timing(bench, repetitions):
+    """Medians of the env-step benchmarks as ratios to the yardstick, all from one run."""
+    cmd = [bench, f"--benchmark_filter={TIMING_FILTER}", f"--benchmark_repetitions={repetitions}",
+           "--benchmark_min_time=0.05", "--benchmark_format=json"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        raise GateError(f"{bench} failed: {proc.stderr[-1000:]}")
+    runs = {}
+    for b in json.loads(proc.stdout)["benchmarks"]:
+        if b.get("run_type") == "iteration" and "items_per_second" in b:
+            runs.setdefault(b["run_name"], []).append(b["items_per_second"])
+    if YARDSTICK not in runs:
+        raise GateError(f"the yardstick {YARDSTICK} did not run")
+    yard = statistics.median(runs[YARDSTICK])
+    return {name: statistics.median(v) / yard for name, v in runs.items() if name != YARDSTICK}
+
+
+# ----------------------------------------------------------------------------------------------
+# Comparing (pure functions, covered by --self-test)
+
+def build_mismatch(baseline_build, info):
+    """Descriptions of how this build differs from the baseline's (empty when it matches)."""
+    diffs = []
+    for key in ("compiler", "flags", "valgrind"):
+        if baseline_build.get(key) != info.get(key):
+            diffs.append(f"{key}: baseline '{baseline_build.get(key)}', this build '{info.get(key)}'")
+    return diffs
+
+
+def compare(baseline_cases, measured, tolerance):
+    """Per-case verdicts: list of (name, base_ir, ir, ratio, verdict)."""
+    rows = []
+    for case in baseline_cases:
+        name = case["name"]
+        if name not in measured:
+            continue
+        ratio = measured[name] / case["ir"]
+        if ratio > 1 + tolerance:
+            verdict = "REGRESSION"
+        elif ratio < 1 - tolerance:
+            verdict = "faster (consider --update-baseline)"
+        else:
+            verdict = "ok"
+        rows.append((name, case["ir"], measured[name], ratio, verdict))
+    return rows
+
+
+def decide(rows, mismatch, strict):
+    """Exit status from the verdicts: a regression fails unless the build differs (not enforced
+    then, unless strict)."""
+    regressed = any(r[4] == "REGRESSION" for r in rows)
+    if not regressed:
+        return 0
+    return 1 if (strict or not mismatch) else 0
+
+
+# ----------------------------------------------------------------------------------------------
+# Reporting
+
+def per_agent_step(ir, case):
+    return ir / (case["num_envs"] * case["steps"])
+
+
+def print_table(rows, cases_by_name, tolerance):
+    print(f"{'case':<14} {'baseline Ir/step':>17} {'Ir/step':>10} {'ratio':>7}  verdict "
+          f"(fail above {1 + tolerance:.2f})")
+    for name, base, ir, ratio, verdict in rows:
+        c = cases_by_name[name]
+        print(f"{name:<14} {per_agent_step(base, c):>17.1f} {per_agent_step(ir, c):>10.1f} "
+              f"{ratio:>7.4f}  {verdict}")
+
+
+def loud(lines):
+    bar = "!" * 78
+    print(bar)
+    for line in lines:
+        print("!! " + line)
+    print(bar)
+
+
+def print_timing(ratios, base_ratios):
+    print(f"\ntiming (informational, not enforced): median items/s relative to {YARDSTICK} "
+          "in the same run")
+    for name in sorted(ratios):
+        base = base_ratios.get(name)
+        rel = f"{ratios[name] / base:6.2f}x baseline" if base else "(no baseline)"
+        print(f"  {name:<60} {ratios[name]:9.5f}  {rel}")
+
+
+# ----------------------------------------------------------------------------------------------
+
+def measure_all(driver, cases):
+    measured, reports = {}, {}
+    for case in cases:
+        measured[case["name"]], reports[case["name"]] = run_case(driver, case)
+    return measured, reports
+
+
+def update_baseline(args, old):
+    cases = [dict((k, c[k]) for k in ("name", "env", "config", "num_envs", "steps"))
+             for c in (old.get("cases") if old else DEFAULT_CASES)]
+    if args.case:
+        raise GateError("--update-baseline rewrites every case; drop --case")
+    if os.environ.get("SHOAL_GATE_INJECT_SLOWDOWN"):
+        raise GateError("refusing to write a baseline with SHOAL_GATE_INJECT_SLOWDOWN set")
+    info = driver_info(args.driver)
+    measured, reports = measure_all(args.driver, cases)
+    for c in cases:
+        c["ir"] = measured[c["name"]]
+        c["ir_per_agent_step"] = round(per_agent_step(c["ir"], c), 2)
+        c["hash"] = reports[c["name"]]["hash"]
+    new = {
+        "about": "Perf gate baseline (docs/perf_gate.md); rewrite with scripts/perf_gate.sh "
+                 "--update-baseline",
+        "tolerance": old.get("tolerance", DEFAULT_TOLERANCE) if old else DEFAULT_TOLERANCE,
+        "build": info,
+        "cases": cases,
+    }
+    if args.bench:
+        new["timing"] = {"yardstick": YARDSTICK, "ratios": run_timing(args.bench, args.repetitions)}
+    elif old and "timing" in old:
+        new["timing"] = old["timing"]
+    with open(args.baseline, "w", encoding="utf-8") as f:
+        json.dump(new, f, indent=2, sort_keys=False)
+        f.write("\n")
+    print(f"wrote {args.baseline}")
+    print_table([(c["name"], c["ir"], c["ir"], 1.0, "new") for c in cases],
+                {c["name"]: c for c in cases}, new["tolerance"])
+    return 0
+
+
+def gate(args):
+    with open(args.baseline, encoding="utf-8") as f:
+        baseline = json.load(f)
+    tolerance = args.tolerance if args.tolerance is not None else baseline["tolerance"]
+    cases = [c for c in baseline["cases"] if not args.case or c["name"] in args.case]
+    if not cases:
+        raise GateError(f"no baseline case named {args.case}")
+    info = driver_info(args.driver)
+    mismatch = build_mismatch(baseline["build"], info)
+    if mismatch:
+        loud(["The baseline was recorded with a different build; instruction counts depend on",
+              "the compiler and flags, so the comparison below is NOT ENFORCED"
+              + (" (--strict: enforced anyway)." if args.strict else "."),
+              *mismatch,
+              "Rerun scripts/perf_gate.sh --update-baseline on the new toolchain and commit it."])
+    inject = os.environ.get("SHOAL_GATE_INJECT_SLOWDOWN")
+    if inject:
+        print(f"note: SHOAL_GATE_INJECT_SLOWDOWN={inject} (artificial slow-down injected)")
+
+    measured, reports = measure_all(args.driver, cases)
+    rows = compare(cases, measured, tolerance)
+    by_name = {c["name"]: c for c in cases}
+    print_table(rows, by_name, tolerance)
+    for c in cases:
+        if reports[c["name"]]["hash"] != c.get("hash"):
+            print(f"note: {c['name']}: result hash {reports[c['name']]['hash']} differs from the "
+                  f"baseline's {c.get('hash')} (the kernel computes something else now)")
+    status = decide(rows, mismatch, args.strict)
+
+    if args.repeat_check:
+        again, _ = measure_all(args.driver, cases)
+        print("repeat run:")
+        rows2 = compare(cases, again, tolerance)
+        print_table(rows2, by_name, tolerance)
+        for name in measured:
+            drift = abs(again[name] - measured[name]) / measured[name]
+            print(f"  {name}: run-to-run difference {drift:.2e} (allowed {REPEAT_TOLERANCE})")
+            if drift > REPEAT_TOLERANCE:
+                print(f"FAIL: {name} is not reproducible between two runs")
+                status = max(status, 1)
+        status = max(status, decide(rows2, mismatch, args.strict))
+
+    if args.bench and not args.no_timing:
+        try:
+            print_timing(run_timing(args.bench, args.repetitions),
+                         baseline.get("timing", {}).get("ratios", {}))
+        except GateError as e:
+            print(f"timing skipped: {e}")
+
+    print("perf gate: " + ("PASS" if status == 0 else "FAIL: instruction counts regressed"))
+    if args.expect_fail:
+        print("(--expect-fail: " + ("the gate caught the slow-down, as it must)" if status == 1
+                                   else "the gate did NOT catch the slow-down)"))
+        return 0 if status == 1 else 1
+    return status
+
+
+# ----------------------------------------------------------------------------------------------
+# Self-test of the comparator on synthetic figures.
+
+class ComparatorTest(unittest.TestCase):
+    CASES = [{"name": "a", "ir": 1000, "num_envs": 10, "steps": 10}]
+
+    def verdict(self, ir, tol=0.15):
+        return compare(self.CASES, {"a": ir}, tol)[0][4]
+
+    def test_within_tolerance_passes(self):
+        self.assertEqual(self.verdict(1000), "ok")
+        self.assertEqual(self.verdict(1149), "ok")
+        self.assertEqual(decide(compare(self.CASES, {"a": 1149}, 0.15), [], False), 0)
+
+    def test_above_tolerance_fails(self):
+        self.assertEqual(self.verdict(1151), "REGRESSION")
+        self.assertEqual(decide(compare(self.CASES, {"a": 1300}, 0.15), [], False), 1)
+
+    def test_faster_passes_with_a_note(self):
+        self.assertTrue(self.verdict(500).startswith("faster"))
+        self.assertEqual(decide(compare(self.CASES, {"a": 500}, 0.15), [], False), 0)
+
+    def test_build_mismatch_is_not_enforced_unless_strict(self):
+        base = {"compiler": "GNU 12.2.0", "flags": "x", "valgrind": "valgrind-3.19.0"}
+        info = dict(base, compiler="GNU 13.1.0")
+        mismatch = build_mismatch(base, info)
+        self.assertEqual(len(mismatch), 1)
+        self.assertIn("GNU 13.1.0", mismatch[0])
+        rows = compare(self.CASES, {"a": 2000}, 0.15)
+        self.assertEqual(decide(rows, mismatch, False), 0)
+        self.assertEqual(decide(rows, mismatch, True), 1)
+        self.assertEqual(build_mismatch(base, dict(base)), [])
+
+    def test_parse_callgrind_totals(self):
+        text = "version: 1\ncmd: x\nevents: Ir\nfl=a.cpp\nfn=f\n3 100\nsummary: 4242\ntotals: 4242\n"
+        self.assertEqual(parse_callgrind_total(text), 4242)
+        with self.assertRaises(GateError):
+            parse_callgrind_total("events: Ir\n")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--driver", help="the gate preset's gate_step_count")
+    p.add_argument("--baseline", help="bench/baseline/perf_gate.json")
+    p.add_argument("--bench", help="shoal_micro_bench for the informational timing part")
+    p.add_argument("--repetitions", type=int, default=5, help="timing repetitions (median)")
+    p.add_argument("--case", action="append", help="run only this case (repeatable)")
+    p.add_argument("--tolerance", type=float, help="relative tolerance (default: baseline's)")
+    p.add_argument("--no-timing", action="store_true", help="skip the timing part")
+    p.add_argument("--update-baseline", action="store_true", help="rewrite the baseline")
+    p.add_argument("--strict", action="store_true", help="enforce even when the build differs")
+    p.add_argument("--repeat-check", action="store_true",
+                   help="measure twice; both must pass and agree")
+    p.add_argument("--expect-fail", action="store_true",
+                   help="succeed only if the gate reports a regression (its own test)")
+    p.add_argument("--self-test", action="store_true", help="test the comparator and exit")
+    args = p.parse_args()
+    if args.self_test:
+        suite = unittest.defaultTestLoader.loadTestsFromTestCase(ComparatorTest)
+        return 0 if unittest.TextTestRunner(verbosity=2).run(suite).wasSuccessful() else 1
+    if not args.driver or not args.baseline:
+        p.error("--driver and --baseline are required")
+    try:
+        if args.update_baseline:
+            old = None
+            if os.path.exists(args.baseline):
+                with open(args.baseline, encoding="utf-8") as f:
+                    old = json.load(f)
+            return update_baseline(args, old)
+        return gate(args)
+    except GateError as e:
+        print(f"perf gate: ERROR: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
