@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, then builds and runs ctest under the release
-# preset and under AddressSanitizer + UBSan (the asan preset).
+# preset and under AddressSanitizer + UBSan (the asan preset), then the perf gate
+# (docs/perf_gate.md) and a short fuzz run (docs/fuzzing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,3 +14,9 @@ for preset in release asan; do
   SHOAL="build/${preset}/apps/shoal" scripts/fetch_mnist.sh || echo "MNIST fetch failed: the real-data test will skip"
   ctest --preset "${preset}" -j "${jobs}"
 done
+
+echo "=== perf gate ==="
+scripts/perf_gate.sh
+ctest --preset gate
+echo "=== fuzz ==="
+scripts/fuzz.sh 15
