@@ -89,6 +89,15 @@ def run_case(driver, case):
     return ir, report
 
 
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            m = re.search(r"^model name\s*:\s*(.+)$", f.read(), re.MULTILINE)
+        return f"{m.group(1).strip()}, {os.cpu_count()} CPUs" if m else "unknown"
+    except OSError:
+        return "unknown"
+
+
 def run_timing(bench, repetitions):
     """Medians of the env-step benchmarks as ratios to the yardstick, all from one run."""
     cmd = [bench, f"--benchmark_filter={TIMING_FILTER}", f"--benchmark_repetitions={repetitions}",
@@ -208,7 +217,8 @@ def update_baseline(args, old):
         "cases": cases,
     }
     if args.bench:
-        new["timing"] = {"yardstick": YARDSTICK, "ratios": run_timing(args.bench, args.repetitions)}
+        new["timing"] = {"yardstick": YARDSTICK, "machine": cpu_model(),
+                         "ratios": run_timing(args.bench, args.repetitions)}
     elif old and "timing" in old:
         new["timing"] = old["timing"]
     with open(args.baseline, "w", encoding="utf-8") as f:
