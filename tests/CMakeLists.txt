@@ -10,6 +10,7 @@ add_executable(shoal_tests
   io/kong_map_test.cpp
   io/svg_plot_test.cpp
   io/idx_test.cpp
+  io/fuzz_regressions_test.cpp
   io/mnist_data_test.cpp
   batch_envs/fish_maze_reference.cpp
   batch_envs/fish_maze_test.cpp
