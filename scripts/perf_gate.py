@@ -279,7 +279,12 @@ def gate(args):
         except GateError as e:
             print(f"timing skipped: {e}")
 
-    print("perf gate: " + ("PASS" if status == 0 else "FAIL: instruction counts regressed"))
+    if status != 0:
+        print("perf gate: FAIL: instruction counts regressed")
+    elif mismatch and any(r[4] == "REGRESSION" for r in rows):
+        print("perf gate: NOT ENFORCED (the build differs from the baseline's); it would fail")
+    else:
+        print("perf gate: PASS" + (" (build differs from the baseline's)" if mismatch else ""))
     if args.expect_fail:
         print("(--expect-fail: " + ("the gate caught the slow-down, as it must)" if status == 1
                                    else "the gate did NOT catch the slow-down)"))
