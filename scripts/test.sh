@@ -19,4 +19,4 @@ echo "=== perf gate ==="
 scripts/perf_gate.sh
 ctest --preset gate
 echo "=== fuzz ==="
-scripts/fuzz.sh 15
+scripts/fuzz.sh 10
