@@ -24,7 +24,10 @@
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
+constexpr bool kCallgrindRequests = true;
 #else
+// Without the requests nothing would be counted; --info says so and the gate refuses to run.
+constexpr bool kCallgrindRequests = false;
 #define CALLGRIND_START_INSTRUMENTATION
 #define CALLGRIND_STOP_INSTRUMENTATION
 #endif
@@ -64,7 +67,9 @@ double inject_factor() {
 
 int main(int argc, char** argv) {
   if (argc == 2 && std::string(argv[1]) == "--info") {
-    const nlohmann::json info = {{"compiler", SHOAL_GATE_COMPILER}, {"flags", SHOAL_GATE_FLAGS}};
+    const nlohmann::json info = {{"compiler", SHOAL_GATE_COMPILER},
+                                 {"flags", SHOAL_GATE_FLAGS},
+                                 {"callgrind_requests", kCallgrindRequests}};
     std::printf("%s\n", info.dump().c_str());
     return 0;
   }

@@ -63,6 +63,9 @@ def driver_info(driver):
     if out.returncode != 0:
         raise GateError(f"{driver} --info failed: {out.stderr.strip()}")
     info = json.loads(out.stdout)
+    if not info.pop("callgrind_requests", False):
+        raise GateError(f"{driver} was built without <valgrind/callgrind.h>: it cannot mark the "
+                        "measured region (install valgrind, then rebuild the gate preset)")
     vg = subprocess.run(["valgrind", "--version"], capture_output=True, text=True, check=False)
     info["valgrind"] = vg.stdout.strip()
     return info
@@ -85,6 +88,8 @@ def run_case(driver, case):
                             + proc.stderr[-2000:])
         with open(out_file, encoding="utf-8") as f:
             ir = parse_callgrind_total(f.read())
+    if ir == 0:
+        raise GateError(f"case {case['name']}: callgrind counted nothing in the measured region")
     report = json.loads(proc.stdout.strip().splitlines()[-1])
     return ir, report
 
