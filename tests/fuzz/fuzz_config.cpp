@@ -6,6 +6,7 @@
 // (its "data_dir" is replaced), so that each input is fast.
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "batch_envs/registry.h"
