@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-15}"
-targets=(fuzz_maze_map fuzz_kong_map fuzz_idx fuzz_config)
+targets=(fuzz_maze_map fuzz_kong_map fuzz_idx fuzz_config fuzz_checkpoint)
 
 cmake --preset fuzz > /dev/null
 cmake --build --preset fuzz -j "${JOBS:-$(nproc)}"

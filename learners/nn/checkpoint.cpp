@@ -69,7 +69,8 @@ class Reader {
            std::to_string((bytes_.size() - pos_) / sizeof(float)) + " remain");
     }
     out.resize(n);
-    std::memcpy(out.data(), bytes_.data() + pos_, n * sizeof(float));
+    // An empty vector's data() may be null, and memcpy from or to null is UB even for 0 bytes.
+    if (n > 0) std::memcpy(out.data(), bytes_.data() + pos_, n * sizeof(float));
     pos_ += n * sizeof(float);
   }
 
@@ -142,6 +143,7 @@ void read_parameters(const Checkpoint& ckpt, const std::string& prefix, const Pa
     found.push_back(c);
   }
   for (std::size_t k = 0; k < found.size(); ++k) {
+    if (found[k]->data.empty()) continue;  // memcpy with a null data() is UB even for 0 bytes
     std::memcpy(params.data() + layout.tensors()[k].offset, found[k]->data.data(),
                 found[k]->data.size() * sizeof(float));
   }
@@ -156,7 +158,7 @@ void read_array(const Checkpoint& ckpt, const std::string& name, std::span<float
                     std::to_string(c->data.size()) + " values, expected " +
                     std::to_string(values.size()));
   }
-  std::memcpy(values.data(), c->data.data(), values.size() * sizeof(float));
+  if (!values.empty()) std::memcpy(values.data(), c->data.data(), values.size() * sizeof(float));
 }
 
 std::vector<std::byte> serialize_checkpoint(const Checkpoint& ckpt) {

@@ -18,3 +18,6 @@ shoal_add_fuzzer(fuzz_maze_map shoal_envs)
 shoal_add_fuzzer(fuzz_kong_map shoal_envs)
 shoal_add_fuzzer(fuzz_idx shoal_io)
 shoal_add_fuzzer(fuzz_config shoal_envs)
+# The checkpoint target computes the CRC-32 itself (zlib) to wrap bodies in a valid file.
+find_package(ZLIB REQUIRED)
+shoal_add_fuzzer(fuzz_checkpoint shoal_nn ZLIB::ZLIB)

@@ -8,6 +8,7 @@
 
 #include "io/idx.h"
 #include "kernels/error.h"
+#include "learners/nn/checkpoint.h"
 #include "test_util.h"
 
 namespace shoal {
@@ -56,6 +57,27 @@ TEST(FuzzRegressions, IdxInMemoryParsersCheckTheHeader) {
   EXPECT_TRUE(parse_idx_labels(labels, "mem").empty());
   EXPECT_NE(error_message<FileError>([&] { parse_idx_labels(good, "mem"); }).find("magic"),
             std::string::npos);
+}
+
+// fuzz_checkpoint's first input (tests/fuzz/regressions/fuzz_checkpoint/crash-75b38395...): a
+// tensor of shape 0 x 5. Parsing it called memcpy on an empty vector's null data(), which is UB
+// (UBSan stops there in the asan preset). Empty tensors now parse and read back as empty.
+TEST(FuzzRegressions, CheckpointWithAnEmptyTensorRoundTrips) {
+  nn::Checkpoint ckpt;
+  ckpt.meta = {{"optimizer", "adam"}};
+  ckpt.tensors.push_back({"empty", 0, 5, {}});
+  nn::add_array(ckpt, "none", {});
+  nn::add_array(ckpt, "m", std::vector<float>{1.0f, 2.0f});
+  const auto back = nn::parse_checkpoint(nn::serialize_checkpoint(ckpt), "empty.ckpt");
+  ASSERT_EQ(back.tensors.size(), 3u);
+  EXPECT_EQ(back.tensors[0].rows, 0);
+  EXPECT_EQ(back.tensors[0].cols, 5);
+  EXPECT_TRUE(back.tensors[0].data.empty());
+  std::vector<float> none;
+  nn::read_array(back, "none", none, "empty.ckpt");
+  std::vector<float> m(2);
+  nn::read_array(back, "m", m, "empty.ckpt");
+  EXPECT_EQ(m[1], 2.0f);
 }
 
 }  // namespace
