@@ -5,4 +5,6 @@ add_executable(shoal shoal.cpp cmd_bench.cpp cmd_mnist.cpp cmd_nexting.cpp cmd_r
   cmd_trace.cpp render_mnist.cpp render_monster_kong.cpp)
 target_link_libraries(shoal PRIVATE shoal_bench_harness shoal_envs CLI11::CLI11 shoal_options)
 target_link_libraries(shoal PRIVATE shoal_nexting_bench)
+target_sources(shoal PRIVATE cmd_worldmodel.cpp)
+target_link_libraries(shoal PRIVATE shoal_world_model)
 install(TARGETS shoal)

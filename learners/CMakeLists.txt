@@ -20,3 +20,14 @@ target_link_libraries(shoal_learners PUBLIC shoal_envs
 # The TD kernels promise a fixed float recipe (kernels/td_lambda.h): no fused multiply-adds.
 install(TARGETS shoal_learners EXPORT shoalTargets)
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/learners FILES_MATCHING PATTERN "*.h")
+
+# The seed-000 world model (encoder, GRU transition, goal head), its rollout kernel, BFS planner,
+# k-means/NMI evaluation and trainer.
+add_library(shoal_world_model
+  world_model/config.cpp world_model/fixed_gemm.cpp world_model/rollout.cpp world_model/model.cpp
+  world_model/games.cpp world_model/planner.cpp world_model/cluster.cpp world_model/evaluate.cpp
+  world_model/trainer.cpp world_model/bench.cpp)
+add_library(shoal::world_model ALIAS shoal_world_model)
+target_link_libraries(shoal_world_model PUBLIC shoal_envs shoal::nn Eigen3::Eigen
+  PRIVATE shoal_io shoal_options)
+install(TARGETS shoal_world_model EXPORT shoalTargets)

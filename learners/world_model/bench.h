@@ -1,0 +1,25 @@
+#pragma once
+// Throughput of the world model's kernels (SPEC §3.3 benchmark): latent transitions/s of the
+// rollout kernel, depth-5 BFS plans/s, and an Eigen float GEMM timed in the same run as the
+// machine's achievable peak, so each kernel's GFLOP/s can be given as a fraction of it.
+
+#include <cstdint>
+
+namespace shoal::wm {
+
+struct KernelBench {
+  int threads = 1;
+  double gemm_gflops = 0;          // Eigen 1024^3 float GEMM on `threads` threads
+  double transitions_per_s = 0;    // rollout kernel, latent steps
+  double rollout_gflops = 0;
+  double plans_per_s = 0;          // depth-5 BFS plans
+  double plan_gflops = 0;
+  double encodes_per_s = 0;        // encoder images/s (planning needs two per game)
+};
+
+// Medians over `repetitions` runs of about `seconds` each. Random model parameters (the kernels'
+// cost does not depend on their values).
+KernelBench bench_kernels(int threads, std::int64_t rollout_batch, std::int64_t rollout_steps,
+                          std::int64_t plan_games, double seconds, int repetitions);
+
+}  // namespace shoal::wm

@@ -1,0 +1,49 @@
+#pragma once
+// Evaluations of a trained world model (SPEC §3.3): BFS-planner success in the real game, and the
+// NMI between k-means clusters of simulated latents and the true digits at each simulated step.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "kernels/parallel_for.h"
+#include "learners/world_model/cluster.h"
+#include "learners/world_model/games.h"
+#include "learners/world_model/model.h"
+
+namespace shoal::wm {
+
+struct PlannerEval {
+  std::int64_t games = 0, successes = 0;
+  double success_rate() const { return games ? static_cast<double>(successes) / games : 0.0; }
+  double mean_plan_length = 0;
+  double seconds_planning = 0;  // wall time of the plan() call alone
+};
+
+// `games` fresh games (env seeds first_seed + i): encode o_0 and the goal image, plan once with
+// the depth-`depth` BFS planner, run the plan in the engine without replanning; a success is a
+// game that reaches its goal within the plan.
+PlannerEval evaluate_planner(const WorldModel& model, const float* params, GameSource& source,
+                             std::int64_t games, std::uint64_t first_seed, std::int64_t depth,
+                             const ParallelConfig& parallel);
+
+struct NmiEval {
+  std::vector<double> nmi;  // (steps + 1) NMI at simulated step 0..steps
+  std::int64_t sequences = 0, latent = 0;
+  // Latents (latent x sequences) and true digits for steps 0..3 (fewer if steps < 3), for PCA.
+  std::vector<std::vector<float>> latents;
+  std::vector<std::vector<std::int32_t>> digits;
+};
+
+// `sequences` start images (uniform over the pool, so over all ten digits) and uniformly random
+// action sequences of `steps`; the latents E(o_0) are rolled forward with T, and at each step the
+// latents are clustered (k-means++, `kmeans` settings, k = 10) and compared with the true digits.
+NmiEval evaluate_nmi(const WorldModel& model, const float* params, const GameSource& source,
+                     std::int64_t sequences, std::int64_t steps, const KMeansConfig& kmeans,
+                     NmiNorm norm, std::uint64_t seed, const ParallelConfig& parallel);
+
+// The seed's PCA figure: latents of steps 0..3 projected on the top 3 principal components of
+// the step-0 latents, drawn as four panels (an oblique 3-D view), points coloured by true digit.
+void write_pca_png(const std::string& path, const NmiEval& eval);
+
+}  // namespace shoal::wm

@@ -1,0 +1,232 @@
+#include "learners/world_model/model.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "learners/nn/activations.h"
+#include "learners/nn/losses.h"
+
+namespace shoal::wm {
+namespace {
+
+constexpr std::int64_t kSide = 28;
+constexpr std::int64_t kPixels = kSide * kSide;
+constexpr std::int64_t kKernel = 5;
+constexpr std::int64_t kStride = 2;
+constexpr std::int64_t kEncodeChunk = 64;  // images per encoder call in encode_parallel
+
+nn::ImageShape after_conv(nn::ImageShape in, std::int64_t channels) {
+  return {(in.height + kStride - 1) / kStride, (in.width + kStride - 1) / kStride, channels};
+}
+
+}  // namespace
+
+void SequenceBatch::resize(std::int64_t n, std::int64_t h) {
+  size = n;
+  steps = h;
+  obs.assign(n * (h + 1), -1);
+  goal_image.assign(n, 0);
+  actions.assign(n * h, 0);
+  goal.assign(n * h, 0.0f);
+  weight.assign(n * h, 0.0f);
+}
+
+std::int64_t SequenceBatch::valid_steps() const {
+  std::int64_t v = 0;
+  for (float w : weight) v += w > 0;
+  return v;
+}
+
+// Member initialisers run in declaration order, so each layer registers its tensors in turn:
+// E's, then T's, then G's.
+WorldModel::WorldModel(const ModelShape& s)
+    : shape_(s),
+      c1_(layout_, "enc.conv1", {kSide, kSide, 1}, s.channels, kKernel, kStride),
+      c2_(layout_, "enc.conv2", after_conv({kSide, kSide, 1}, s.channels), s.channels, kKernel,
+          kStride),
+      c3_(layout_, "enc.conv3", after_conv(after_conv({kSide, kSide, 1}, s.channels), s.channels),
+          s.channels, kKernel, kStride),
+      fc_(layout_, "enc.fc", c3_.out_shape().size(), s.latent),
+      encoder_end_(layout_.size()),
+      gru_(layout_, "trans.gru", s.num_actions, s.latent),
+      transition_end_(layout_.size()),
+      g1_(layout_, "goal.fc1", 2 * s.latent, s.goal_hidden),
+      g2_(layout_, "goal.fc2", s.goal_hidden, 1) {}
+
+void WorldModel::init(std::span<float> params, std::uint64_t seed) const {
+  std::fill(params.begin(), params.end(), 0.0f);
+  c1_.init_glorot(params, seed);
+  c2_.init_glorot(params, seed);
+  c3_.init_glorot(params, seed);
+  fc_.init_glorot(params, seed);
+  gru_.init(params, seed);
+  g1_.init_glorot(params, seed);
+  g2_.init_glorot(params, seed);
+}
+
+void WorldModel::encode(const float* params, const std::uint8_t* const* images, std::int64_t n,
+                        float* out, EncoderCache& c) const {
+  c.x.resize(kPixels, n);
+  for (std::int64_t b = 0; b < n; ++b)
+    for (std::int64_t p = 0; p < kPixels; ++p)
+      c.x(p, b) = static_cast<float>(images[b][p]) * (1.0f / 255.0f);
+  c1_.forward(params, c.x, c.a1, c.cols1);
+  nn::activate(nn::Activation::Elu, c.a1);
+  c2_.forward(params, c.a1, c.a2, c.cols2);
+  nn::activate(nn::Activation::Elu, c.a2);
+  c3_.forward(params, c.a2, c.a3, c.cols3);
+  nn::activate(nn::Activation::Elu, c.a3);
+  fc_.forward(params, c.a3, c.z);
+  if (out) std::memcpy(out, c.z.data(), sizeof(float) * shape_.latent * n);
+}
+
+void WorldModel::encode_parallel(const float* params, const std::uint8_t* const* images,
+                                 std::int64_t n, float* out,
+                                 const ParallelConfig& parallel) const {
+  // Chunks of a fixed size, so a latent does not depend on the thread count.
+  const std::int64_t chunks = (n + kEncodeChunk - 1) / kEncodeChunk;
+  parallel_for(chunks, {parallel.threads, 1}, [&](std::int64_t begin, std::int64_t end) {
+    EncoderCache cache;
+    for (std::int64_t c = begin; c < end; ++c) {
+      const std::int64_t b0 = c * kEncodeChunk, m = std::min(kEncodeChunk, n - b0);
+      encode(params, images + b0, m, out + b0 * shape_.latent, cache);
+    }
+  });
+}
+
+void WorldModel::encoder_backward(const float* params, EncoderCache& c, const nn::Matrix& dz,
+                                  float* grads) const {
+  fc_.backward(params, c.a3, dz, grads, &c.d3);
+  nn::activation_backward(nn::Activation::Elu, c.a3, c.d3);
+  c3_.backward(params, c.cols3, c.d3, grads, &c.d2, c.dcols);
+  nn::activation_backward(nn::Activation::Elu, c.a2, c.d2);
+  c2_.backward(params, c.cols2, c.d2, grads, &c.d1, c.dcols);
+  nn::activation_backward(nn::Activation::Elu, c.a1, c.d1);
+  c1_.backward(params, c.cols1, c.d1, grads, nullptr, c.dcols);
+}
+
+LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pixels,
+                                    const SequenceBatch& batch, std::int64_t begin,
+                                    std::int64_t end, float norm, const LossOptions& opt,
+                                    float* grads, LossWorkspace& ws) const {
+  const std::int64_t n = end - begin, hs = batch.steps, lat = shape_.latent;
+  // Steps actually used by this chunk: the longest real prefix among its sequences.
+  std::int64_t h = 0;
+  for (std::int64_t b = begin; b < end; ++b)
+    for (std::int64_t j = 0; j < hs; ++j)
+      if (batch.weight[b * hs + j] > 0) h = std::max(h, j + 1);
+  LossParts parts;
+  if (n <= 0 || h == 0) return parts;
+
+  // Which images to encode: every real observation and each sequence's goal image, once each.
+  std::vector<const std::uint8_t*> rows;
+  ws.obs_col.assign(n * (h + 1), -1);
+  ws.goal_col.assign(n, -1);
+  for (std::int64_t b = 0; b < n; ++b) {
+    for (std::int64_t j = 0; j <= h; ++j) {
+      const bool real = j == 0 || batch.weight[(begin + b) * hs + j - 1] > 0;
+      if (!real) continue;
+      ws.obs_col[b * (h + 1) + j] = static_cast<std::int64_t>(rows.size());
+      rows.push_back(pixels + std::int64_t{batch.obs[(begin + b) * (hs + 1) + j]} * kPixels);
+    }
+    ws.goal_col[b] = static_cast<std::int64_t>(rows.size());
+    rows.push_back(pixels + std::int64_t{batch.goal_image[begin + b]} * kPixels);
+  }
+  encode(params, rows.data(), static_cast<std::int64_t>(rows.size()), nullptr, ws.enc);
+  const nn::Matrix& z = ws.enc.z;
+
+  // T: h steps of the rollout kernel from E(o_t), recording what GruCell::backward needs.
+  const GruKernel kernel = make_gru_kernel(gru_, params);
+  if (static_cast<std::int64_t>(ws.steps.size()) < h) ws.steps.resize(h);
+  std::vector<std::int32_t> acts(n);
+  for (std::int64_t j = 0; j < h; ++j) {
+    nn::GruStep& s = ws.steps[j];
+    if (j == 0) {
+      s.h_prev.resize(lat, n);
+      for (std::int64_t b = 0; b < n; ++b) s.h_prev.col(b) = z.col(ws.obs_col[b * (h + 1)]);
+    } else {
+      s.h_prev = ws.steps[j - 1].h;
+    }
+    s.x.setZero(shape_.num_actions, n);
+    for (std::int64_t b = 0; b < n; ++b) {
+      acts[b] = batch.actions[(begin + b) * hs + j];
+      s.x(acts[b], b) = 1.0f;
+    }
+    s.r.resize(lat, n);
+    s.u.resize(lat, n);
+    s.c.resize(lat, n);
+    s.rh.resize(lat, n);
+    s.h.resize(lat, n);
+    const StepRecord record{s.r.data(), s.u.data(), s.c.data(), s.rh.data()};
+    gru_step(kernel, s.h_prev.data(), acts.data(), n, s.h.data(), ws.rollout, &record);
+  }
+
+  // G on every (step, sequence): column j * n + b holds [T^{j+1}; E(goal)]. Consistency pairs
+  // T^{j+1} with E(o_{t+j+1}) (zero and weight 0 where padded).
+  const std::int64_t cols = h * n;
+  ws.gin.resize(2 * lat, cols);
+  ws.pred.resize(lat, cols);
+  ws.cons_target.setZero(lat, cols);
+  ws.targets.resize(1, cols);
+  ws.weights.assign(cols, 0.0f);
+  ws.cons_weights.assign(cols, 0.0f);
+  for (std::int64_t j = 0; j < h; ++j)
+    for (std::int64_t b = 0; b < n; ++b) {
+      const std::int64_t col = j * n + b, idx = (begin + b) * hs + j;
+      ws.gin.col(col).head(lat) = ws.steps[j].h.col(b);
+      ws.gin.col(col).tail(lat) = z.col(ws.goal_col[b]);
+      ws.pred.col(col) = ws.steps[j].h.col(b);
+      ws.targets(0, col) = batch.goal[idx];
+      const float w = batch.weight[idx] > 0 ? norm : 0.0f;
+      ws.weights[col] = w;
+      ws.cons_weights[col] = w * opt.lambda_c;
+      const std::int64_t oc = ws.obs_col[b * (h + 1) + j + 1];
+      if (oc >= 0) ws.cons_target.col(col) = z.col(oc);
+    }
+  g1_.forward(params, ws.gin, ws.g_hidden);
+  nn::activate(nn::Activation::Elu, ws.g_hidden);
+  g2_.forward(params, ws.g_hidden, ws.logits);
+  const bool want = grads != nullptr;
+  parts.goal_bce =
+      nn::bce_with_logits(ws.logits, ws.targets, ws.weights, want ? &ws.dlogits : nullptr);
+  parts.consistency =
+      opt.lambda_c > 0
+          ? nn::mean_squared_error(ws.pred, ws.cons_target, ws.cons_weights,
+                                   want ? &ws.dpred : nullptr, want ? &ws.dtarget : nullptr)
+          : 0.0;
+  if (!want) return parts;
+  if (opt.lambda_c <= 0) {
+    ws.dpred.setZero(lat, cols);
+    ws.dtarget.setZero(lat, cols);
+  }
+
+  // Back through G.
+  g2_.backward(params, ws.g_hidden, ws.dlogits, grads, &ws.dg_hidden);
+  nn::activation_backward(nn::Activation::Elu, ws.g_hidden, ws.dg_hidden);
+  g1_.backward(params, ws.gin, ws.dg_hidden, grads, &ws.dgin);
+
+  // Gradients reaching the encoder's outputs: goal latents, consistency targets, E(o_t).
+  ws.dz.setZero(lat, z.cols());
+  for (std::int64_t j = 0; j < h; ++j)
+    for (std::int64_t b = 0; b < n; ++b) {
+      const std::int64_t col = j * n + b;
+      ws.dz.col(ws.goal_col[b]) += ws.dgin.col(col).tail(lat);
+      const std::int64_t oc = ws.obs_col[b * (h + 1) + j + 1];
+      if (oc >= 0 && !opt.stop_gradient) ws.dz.col(oc) += ws.dtarget.col(col);
+    }
+
+  // Back through T, last step first.
+  ws.dh.setZero(lat, n);
+  for (std::int64_t j = h - 1; j >= 0; --j) {
+    for (std::int64_t b = 0; b < n; ++b)
+      ws.dh.col(b) += ws.dgin.col(j * n + b).head(lat) + ws.dpred.col(j * n + b);
+    gru_.backward(params, ws.steps[j], ws.dh, grads, nullptr, ws.dh_prev);
+    ws.dh.swap(ws.dh_prev);
+  }
+  for (std::int64_t b = 0; b < n; ++b) ws.dz.col(ws.obs_col[b * (h + 1)]) += ws.dh.col(b);
+
+  encoder_backward(params, ws.enc, ws.dz, grads);
+  return parts;
+}
+
+}  // namespace shoal::wm

@@ -1,0 +1,77 @@
+#pragma once
+// Training of the world model with the author's pipeline (SPEC §3.3): initial random games, a
+// replay buffer of games, rounds of subsequence batches (Adam, global-norm clipping), then more
+// games. Each batch is split into fixed chunks of sequences whose gradients are computed in
+// parallel and summed in chunk order, so training is bit-identical for any thread count.
+// Progress goes to a JSONL log (one object per logged batch, plus evaluations) and stderr.
+
+#include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "learners/nn/checkpoint.h"
+#include "learners/nn/optimizers.h"
+#include "learners/world_model/config.h"
+#include "learners/world_model/games.h"
+#include "learners/world_model/model.h"
+
+namespace shoal::wm {
+
+struct BatchStats {
+  LossParts loss;
+  float grad_norm = 0;
+};
+
+class Trainer {
+ public:
+  explicit Trainer(const WorldModelConfig& config);
+
+  const WorldModelConfig& config() const { return config_; }
+  const WorldModel& model() const { return model_; }
+  std::span<const float> params() const { return params_; }
+  std::span<float> mutable_params() { return params_; }
+  GameSource& source() { return *source_; }
+  const GameBuffer& buffer() const { return buffer_; }
+  std::int64_t samples() const { return samples_; }
+
+  // Loss and gradient of a whole batch (chunks in parallel), without updating.
+  BatchStats loss_and_grad(const SequenceBatch& batch, std::vector<float>& grads);
+  // One optimizer step on one batch.
+  BatchStats train_batch(const SequenceBatch& batch);
+  // Runs the pipeline until config.samples or config.time_budget_s; writes the log and the
+  // checkpoint. Returns the training wall time in seconds.
+  double run();
+
+  nn::Checkpoint checkpoint() const;
+  void save(const std::string& path) const;
+
+ private:
+  void add_games(std::int64_t count);
+
+  WorldModelConfig config_;
+  std::unique_ptr<GameSource> source_;
+  WorldModel model_;
+  std::vector<float> params_;
+  nn::Adam adam_;
+  GameBuffer buffer_;
+  std::vector<LossWorkspace> workspaces_;
+  std::vector<std::vector<float>> chunk_grads_;
+  std::vector<LossParts> chunk_loss_;
+  std::vector<float> grads_;
+  std::int64_t samples_ = 0, batches_ = 0, games_made_ = 0;
+};
+
+// A model restored from a checkpoint written by Trainer::save.
+struct LoadedModel {
+  WorldModelConfig config;
+  std::unique_ptr<WorldModel> model;
+  std::vector<float> params;
+  nlohmann::json meta;
+};
+// FileError naming the path (missing, corrupted, or not a world-model checkpoint).
+LoadedModel load_world_model(const std::string& path);
+
+}  // namespace shoal::wm
