@@ -11,8 +11,9 @@ endif()
 
 set(SHOAL_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
 # NO_EXTRAS: no LTO, which doubled the link time of the module for no measured gain.
-pybind11_add_module(_shoal MODULE NO_EXTRAS module.cpp td_binding.cpp)
+pybind11_add_module(_shoal MODULE NO_EXTRAS module.cpp td_binding.cpp world_model_binding.cpp)
 target_link_libraries(_shoal PRIVATE shoal_learners shoal_envs shoal_options)
+target_link_libraries(_shoal PRIVATE shoal_world_model)
 set_target_properties(_shoal PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/shoal)
 
 file(GLOB SHOAL_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shoal/*.py)

@@ -237,6 +237,7 @@ py::dict reference_rollout(const std::string& id, int64_t num_envs, uint64_t see
 
 namespace shoal {
 void bind_td(py::module_& m);  // td_binding.cpp
+void bind_world_model(py::module_& m);  // world_model_binding.cpp
 }  // namespace shoal
 
 PYBIND11_MODULE(_shoal, m) {
@@ -258,6 +259,7 @@ PYBIND11_MODULE(_shoal, m) {
         py::arg("seed"), py::arg("steps"), py::arg("autoreset") = "NextStep",
         py::arg("config_json") = "", "A hashed-action rollout computed in C++ (for tests)");
   shoal::bind_td(m);
+  shoal::bind_world_model(m);
   py::class_<PyBatchEnv>(m, "BatchEnv")
       .def(py::init<const std::string&, int64_t, const std::string&, int, int64_t,
                     const std::string&>(),

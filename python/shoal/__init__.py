@@ -8,6 +8,7 @@
 
 from . import _shoal
 from ._shoal import ConfigError, FileError, InvalidArgument, TdAgents, registered_envs
+from ._shoal import WorldModelPlanner, train_world_model
 from .vector import AsyncVectorEnv, VectorEnv, make_async, make_vec
 
 __all__ = ["AsyncVectorEnv", "ConfigError", "FileError", "InvalidArgument", "TdAgents", "VectorEnv",

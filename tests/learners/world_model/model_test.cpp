@@ -1,0 +1,135 @@
+// The world model's gradients (finite differences on E, T, G and the whole sequence loss), the
+// data-parallel batch (bit-identical for 1 and 2 threads) and config validation.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "kernels/error.h"
+#include "learners/nn/grad_check.h"
+#include "learners/world_model/config.h"
+#include "learners/world_model/trainer.h"
+#include "wm_test_util.h"
+
+namespace shoal::wm {
+namespace {
+
+// A hand-made batch over 12 random images: mixed lengths, padding, goals at several offsets.
+struct GradFixture : ::testing::Test {
+  WorldModel model{testing::small_shape()};
+  std::vector<float> params = testing::random_params(model, 11);
+  std::vector<uint8_t> pixels = std::vector<uint8_t>(12 * 784);
+  SequenceBatch batch;
+  LossOptions options{0.7f, false};
+  void SetUp() override {
+    CounterRng rng(1, 0, 0, RngStream::Bench);
+    for (auto& p : pixels) p = static_cast<uint8_t>(rng.uniform_int(256));
+    const int64_t n = 4, h = 3;
+    batch.resize(n, h);
+    const int64_t lengths[n] = {3, 1, 2, 3};
+    for (int64_t b = 0; b < n; ++b) {
+      batch.goal_image[b] = static_cast<int32_t>(rng.uniform_int(12));
+      for (int64_t j = 0; j <= lengths[b]; ++j)
+        batch.obs[b * (h + 1) + j] = static_cast<int32_t>(rng.uniform_int(12));
+      for (int64_t j = 0; j < lengths[b]; ++j) {
+        batch.actions[b * h + j] = static_cast<int32_t>(rng.uniform_int(4));
+        batch.weight[b * h + j] = 1;
+      }
+      batch.goal[b * h + lengths[b] - 1] = b % 2 ? 1.0f : 0.0f;
+    }
+  }
+  double loss() {
+    LossWorkspace ws;
+    return model.sequence_loss(params.data(), pixels.data(), batch, 0, batch.size, 0.1f, options,
+                               nullptr, ws)
+        .total();
+  }
+  std::vector<float> grads() {
+    std::vector<float> g(params.size(), 0.0f);
+    LossWorkspace ws;
+    model.sequence_loss(params.data(), pixels.data(), batch, 0, batch.size, 0.1f, options,
+                        g.data(), ws);
+    return g;
+  }
+  void check(int64_t begin, int64_t end, int64_t samples) {
+    const auto g = grads();
+    const auto r = nn::check_gradients(std::span(params).subspan(begin, end - begin),
+                                       std::span<const float>(g).subspan(begin, end - begin),
+                                       [&] { return loss(); }, samples, 1e-2f, 1e-3);
+    EXPECT_GT(r.checked, 0);
+    EXPECT_LT(r.max_error, 2e-2) << "worst index " << begin + r.worst_index;
+  }
+};
+
+TEST_F(GradFixture, Encoder) { check(0, model.encoder_end(), 150); }
+TEST_F(GradFixture, Transition) { check(model.encoder_end(), model.transition_end(), 150); }
+TEST_F(GradFixture, GoalHead) { check(model.transition_end(), model.num_params(), 150); }
+TEST_F(GradFixture, WholeSequenceLoss) { check(0, model.num_params(), 200); }
+TEST_F(GradFixture, WholeSequenceLossWithStopGradient) {
+  options.stop_gradient = true;
+  check(0, model.num_params(), 200);
+}
+
+TEST_F(GradFixture, PaddingDoesNotChangeTheLoss) {
+  const double before = loss();
+  // What sits in padded slots must not matter.
+  batch.actions[1 * 3 + 2] = 3;
+  batch.obs[1 * 4 + 3] = 5;
+  EXPECT_EQ(before, loss());
+}
+
+TEST(WorldModelConfig, BadValuesAreConfigErrors) {
+  const auto msg = [](nlohmann::json j) {
+    return testing::error_message<ConfigError>([&] { parse_config(j); });
+  };
+  EXPECT_NE(msg({{"h_max", 0}}).find("'h_max' = 0 is out of range [1, 64]"), std::string::npos);
+  EXPECT_NE(msg({{"lr", -1.0}}).find("'lr' = -1.0 must be > 0"), std::string::npos);
+  EXPECT_NE(msg({{"hmax", 3}}).find("unknown config key 'hmax'"), std::string::npos);
+  EXPECT_NE(msg({{"batch", "16"}}).find("'batch' = \"16\" must be an integer"), std::string::npos);
+  EXPECT_NE(msg({{"ops", "+1,/2"}}).find("+1,/2"), std::string::npos);
+  EXPECT_NE(msg({{"initial_games", 300}, {"buffer_games", 200}}).find("exceeds buffer_games"),
+            std::string::npos);
+}
+
+// Batch gradients are summed over fixed chunks in chunk order: 1 and 2 threads give the same bits,
+// and so do the parameters after a few optimizer steps.
+TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdentical) {
+  const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
+  const auto make = [&](int threads) {
+    nlohmann::json c = {{"data_dir", dir}, {"latent", 16}, {"channels", 4}, {"goal_hidden", 16},
+                        {"batch", 12}, {"chunk", 4}, {"initial_games", 20}, {"threads", threads},
+                        {"progress", false}, {"log", ""}, {"checkpoint", ""}};
+    return std::make_unique<Trainer>(parse_config(c));
+  };
+  auto t1 = make(1), t2 = make(2);
+  SequenceBatch batch;
+  GameBuffer buffer(100);
+  buffer.add(t1->source().random_games(20, 5));
+  for (uint32_t i = 0; i < 3; ++i) {
+    buffer.sample(12, 4, 9, i, batch);
+    const auto s1 = t1->train_batch(batch);
+    const auto s2 = t2->train_batch(batch);
+    EXPECT_EQ(s1.loss.total(), s2.loss.total());
+    EXPECT_EQ(s1.grad_norm, s2.grad_norm);
+  }
+  ASSERT_EQ(t1->params().size(), t2->params().size());
+  EXPECT_EQ(0, std::memcmp(t1->params().data(), t2->params().data(), t1->params().size() * 4));
+}
+
+TEST(WorldModelTrainer, CheckpointRoundTripAndBadFile) {
+  const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
+  nlohmann::json c = {{"data_dir", dir}, {"latent", 16}, {"channels", 4}, {"goal_hidden", 16},
+                      {"initial_games", 10}, {"progress", false}, {"log", ""}, {"checkpoint", ""}};
+  Trainer t(parse_config(c));
+  const auto path = testing::write_temp_file("model.ckpt", "");
+  t.save(path);
+  const auto loaded = load_world_model(path);
+  ASSERT_EQ(loaded.params.size(), t.params().size());
+  EXPECT_EQ(0, std::memcmp(loaded.params.data(), t.params().data(), loaded.params.size() * 4));
+  EXPECT_EQ(loaded.config.latent, 16);
+  const auto bad = testing::write_temp_file("bad.ckpt", "not a checkpoint");
+  EXPECT_THROW(load_world_model(bad), FileError);
+}
+
+}  // namespace
+}  // namespace shoal::wm

@@ -1,0 +1,58 @@
+// A tiny end-to-end run on the toy glyph game: the loss must fall well below its start and the
+// BFS planner must reach the goal far more often than random plans do.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "learners/world_model/evaluate.h"
+#include "learners/world_model/trainer.h"
+#include "wm_test_util.h"
+
+namespace shoal::wm {
+namespace {
+
+// Success rate of uniformly random plans of uniformly random length 1..depth from the env's
+// start digits (uniform over 1..9, goal 0): the chance level the planner is compared with.
+double random_plan_success(const GameSource& source, int64_t depth) {
+  int64_t ok = 0, n = 0;
+  for (int32_t start = 1; start <= 9; ++start)
+    for (uint32_t trial = 0; trial < 2000; ++trial, ++n) {
+      CounterRng rng(17, static_cast<uint32_t>(start), trial, RngStream::Bench);
+      const auto len = 1 + static_cast<int64_t>(rng.uniform_int(static_cast<uint32_t>(depth)));
+      int32_t d = start;
+      for (int64_t t = 0; t < len && d != 0; ++t)
+        d = source.next_digit(d, static_cast<int32_t>(rng.uniform_int(4)));
+      ok += d == 0;
+    }
+  return static_cast<double>(ok) / n;
+}
+
+TEST(WorldModelTraining, LearnsTheGoalSignalOnAToyGame) {
+  const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
+  const nlohmann::json c = {{"data_dir", dir}, {"ops", "complex"}, {"latent", 32},
+                            {"channels", 8}, {"goal_hidden", 32}, {"h_max", 3},
+                            {"batch", 32}, {"chunk", 16}, {"lr", 3e-3},
+                            {"initial_games", 100}, {"round_subsequences", 3200},
+                            {"games_per_round", 20}, {"samples", 24000}, {"threads", 2},
+                            {"eval_every_rounds", 0}, {"checkpoint_every_rounds", 0},
+                            {"progress", false}, {"log", ""}, {"checkpoint", ""}};
+  Trainer t(parse_config(c));
+  GameBuffer held_out(1000);
+  held_out.add(t.source().random_games(200, 777));
+  SequenceBatch batch;
+  held_out.sample(256, 3, 5, 0, batch);
+  std::vector<float> g;
+  const double before = t.loss_and_grad(batch, g).loss.total();
+  t.run();
+  const double after = t.loss_and_grad(batch, g).loss.total();
+  EXPECT_LT(after, 0.4 * before) << "before " << before << " after " << after;
+
+  const auto eval = evaluate_planner(t.model(), t.params().data(), t.source(), 300, 4242, 5,
+                                     {2, 0});
+  const double chance = random_plan_success(t.source(), 5);
+  EXPECT_GT(eval.success_rate(), chance + 0.3) << "chance " << chance;
+  EXPECT_GT(eval.success_rate(), 0.7);
+}
+
+}  // namespace
+}  // namespace shoal::wm
