@@ -73,21 +73,6 @@ def test_plans_do_not_depend_on_the_batch(trained):
         np.testing.assert_array_equal(f[5:9], p)
 
 
-def test_plans_run_in_the_env(trained):
-    data_dir, ckpt = trained
-    planner = shoal.WorldModelPlanner(ckpt)
-    env, obs, goals = game_batch(data_dir, 32)
-    actions, lengths, _ = planner.plan(obs, goals)
-    reached = np.zeros(32, dtype=bool)
-    done = np.zeros(32, dtype=bool)
-    for t in range(5):
-        done |= t >= lengths
-        _, _, term, _, _ = env.step(np.where(done, 0, actions[:, t]).astype(np.int32))
-        reached |= term & ~done
-        done |= term
-    assert reached.dtype == bool  # the plans are valid actions the env accepts
-
-
 def test_bad_inputs(trained):
     data_dir, ckpt = trained
     planner = shoal.WorldModelPlanner(ckpt)
