@@ -48,7 +48,7 @@ KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps,
     Eigen::setNbThreads(old);
   }
   const WorldModel model(ModelShape{});
-  std::vector<float> params(model.num_params());
+  ParamVector params(model.num_params());
   model.init(params, 7);
   const std::int64_t h = model.shape().latent, na = model.shape().num_actions;
   const ParallelConfig par{threads, 0};

@@ -10,7 +10,9 @@
 // one contiguous range. T's forward pass is the rollout kernel (rollout.h), shared with the
 // planner and NMI evaluation; its backward pass is nn::GruCell::backward on the kernel's record.
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <span>
 #include <vector>
 
@@ -22,6 +24,25 @@
 #include "learners/world_model/rollout.h"
 
 namespace shoal::wm {
+
+// Parameter and gradient arrays start on a cache line: the layout's tensor offsets are multiples
+// of 16 floats, so every tensor is then 64-byte aligned, and Eigen's kernels take the same
+// (aligned) code paths for every copy of the array. With a plain std::vector the alignment would
+// vary between allocations and the last bits of some products with it.
+template <class T>
+struct CacheAlignedAllocator {
+  using value_type = T;
+  CacheAlignedAllocator() = default;
+  template <class U>
+  CacheAlignedAllocator(const CacheAlignedAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64)));
+  }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
+  template <class U>
+  bool operator==(const CacheAlignedAllocator<U>&) const { return true; }
+};
+using ParamVector = std::vector<float, CacheAlignedAllocator<float>>;
 
 struct ModelShape {
   std::int64_t num_actions = 4;

@@ -39,12 +39,12 @@ void Trainer::add_games(std::int64_t count) {
   games_made_ += count;
 }
 
-BatchStats Trainer::loss_and_grad(const SequenceBatch& batch, std::vector<float>& grads) {
+BatchStats Trainer::loss_and_grad(const SequenceBatch& batch, ParamVector& grads) {
   const std::int64_t chunk = config_.chunk;
   const std::int64_t chunks = (batch.size + chunk - 1) / chunk;
   if (static_cast<std::int64_t>(workspaces_.size()) < chunks) {
     workspaces_.resize(chunks);
-    chunk_grads_.resize(chunks, std::vector<float>(params_.size()));
+    chunk_grads_.resize(chunks, ParamVector(params_.size()));
     chunk_loss_.resize(chunks);
   }
   const std::int64_t valid = batch.valid_steps();

@@ -38,7 +38,7 @@ class Trainer {
   std::int64_t samples() const { return samples_; }
 
   // Loss and gradient of a whole batch (chunks in parallel), without updating.
-  BatchStats loss_and_grad(const SequenceBatch& batch, std::vector<float>& grads);
+  BatchStats loss_and_grad(const SequenceBatch& batch, ParamVector& grads);
   // One optimizer step on one batch.
   BatchStats train_batch(const SequenceBatch& batch);
   // Runs the pipeline until config.samples or config.time_budget_s; writes the log and the
@@ -54,13 +54,13 @@ class Trainer {
   WorldModelConfig config_;
   std::unique_ptr<GameSource> source_;
   WorldModel model_;
-  std::vector<float> params_;
+  ParamVector params_;
   nn::Adam adam_;
   GameBuffer buffer_;
   std::vector<LossWorkspace> workspaces_;
-  std::vector<std::vector<float>> chunk_grads_;
+  std::vector<ParamVector> chunk_grads_;
   std::vector<LossParts> chunk_loss_;
-  std::vector<float> grads_;
+  ParamVector grads_;
   std::int64_t samples_ = 0, batches_ = 0, games_made_ = 0;
 };
 
@@ -68,7 +68,7 @@ class Trainer {
 struct LoadedModel {
   WorldModelConfig config;
   std::unique_ptr<WorldModel> model;
-  std::vector<float> params;
+  ParamVector params;
   nlohmann::json meta;
 };
 // FileError naming the path (missing, corrupted, or not a world-model checkpoint).

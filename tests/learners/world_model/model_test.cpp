@@ -17,7 +17,7 @@ namespace {
 // A hand-made batch over 12 random images: mixed lengths, padding, goals at several offsets.
 struct GradFixture : ::testing::Test {
   WorldModel model{testing::small_shape()};
-  std::vector<float> params = testing::random_params(model, 11);
+  ParamVector params = testing::random_params(model, 11);
   std::vector<uint8_t> pixels = std::vector<uint8_t>(12 * 784);
   SequenceBatch batch;
   LossOptions options{0.7f, false};
@@ -44,8 +44,8 @@ struct GradFixture : ::testing::Test {
                                nullptr, ws)
         .total();
   }
-  std::vector<float> grads() {
-    std::vector<float> g(params.size(), 0.0f);
+  ParamVector grads() {
+    ParamVector g(params.size(), 0.0f);
     LossWorkspace ws;
     model.sequence_loss(params.data(), pixels.data(), batch, 0, batch.size, 0.1f, options,
                         g.data(), ws);
@@ -65,9 +65,17 @@ TEST_F(GradFixture, Encoder) { check(0, model.encoder_end(), 150); }
 TEST_F(GradFixture, Transition) { check(model.encoder_end(), model.transition_end(), 150); }
 TEST_F(GradFixture, GoalHead) { check(model.transition_end(), model.num_params(), 150); }
 TEST_F(GradFixture, WholeSequenceLoss) { check(0, model.num_params(), 200); }
-TEST_F(GradFixture, WholeSequenceLossWithStopGradient) {
+// With the consistency target held constant, only the encoder's gradient changes: T and G see
+// the same gradient bit for bit, and E loses the part that flowed through the targets.
+TEST_F(GradFixture, StopGradientOnlyCutsTheTargetPath) {
+  const auto full = grads();
   options.stop_gradient = true;
-  check(0, model.num_params(), 200);
+  const auto stopped = grads();
+  const auto e = model.encoder_end();
+  EXPECT_EQ(0, std::memcmp(full.data() + e, stopped.data() + e, (full.size() - e) * 4));
+  double diff = 0;
+  for (int64_t i = 0; i < e; ++i) diff += std::abs(full[i] - stopped[i]);
+  EXPECT_GT(diff, 1e-4);
 }
 
 TEST_F(GradFixture, PaddingDoesNotChangeTheLoss) {
@@ -113,7 +121,8 @@ TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdentical) {
     EXPECT_EQ(s1.grad_norm, s2.grad_norm);
   }
   ASSERT_EQ(t1->params().size(), t2->params().size());
-  EXPECT_EQ(0, std::memcmp(t1->params().data(), t2->params().data(), t1->params().size() * 4));
+  for (std::size_t i = 0; i < t1->params().size(); ++i)
+    ASSERT_EQ(t1->params()[i], t2->params()[i]) << "parameter " << i;
 }
 
 TEST(WorldModelTrainer, CheckpointRoundTripAndBadFile) {

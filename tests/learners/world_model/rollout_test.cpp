@@ -6,6 +6,7 @@
 #include <cstring>
 #include <vector>
 
+#include "kernels/error.h"
 #include "learners/world_model/fixed_gemm.h"
 #include "learners/world_model/rollout.h"
 #include "wm_test_util.h"
@@ -30,7 +31,7 @@ TEST(FixedGemm, ColumnsDoNotDependOnTheBatch) {
 
 struct RolloutFixture : ::testing::Test {
   WorldModel model{ModelShape{4, 128, 8, 32}};
-  std::vector<float> params = testing::random_params(model, 3);
+  ParamVector params = testing::random_params(model, 3);
   GruKernel kernel = make_gru_kernel(model.gru(), params.data());
   static constexpr int64_t kB = 37, kK = 6;
   std::vector<float> z = std::vector<float>(128 * kB);

@@ -41,7 +41,7 @@ TEST(WorldModelTraining, LearnsTheGoalSignalOnAToyGame) {
   held_out.add(t.source().random_games(200, 777));
   SequenceBatch batch;
   held_out.sample(256, 3, 5, 0, batch);
-  std::vector<float> g;
+  ParamVector g;
   const double before = t.loss_and_grad(batch, g).loss.total();
   t.run();
   const double after = t.loss_and_grad(batch, g).loss.total();

@@ -35,8 +35,8 @@ inline MnistSet make_glyph_set(int32_t per_digit = 12) {
 
 inline wm::ModelShape small_shape(int64_t actions = 4) { return {actions, 16, 4, 16}; }
 
-inline std::vector<float> random_params(const wm::WorldModel& m, uint64_t seed) {
-  std::vector<float> p(m.num_params());
+inline wm::ParamVector random_params(const wm::WorldModel& m, uint64_t seed) {
+  wm::ParamVector p(m.num_params());
   m.init(p, seed);
   // Non-trivial biases too, so that their gradients and the rollout tables are exercised.
   CounterRng rng(seed, 1, 0, RngStream::Bench);
