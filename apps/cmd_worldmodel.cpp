@@ -82,9 +82,11 @@ void run_eval(const EvalArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto pe = wm::evaluate_planner(*loaded.model, loaded.params.data(), source, a.games,
                                        2'000'000'000ull + a.seed, a.depth, par);
-  std::printf("planner: %lld/%lld games reached the goal within the plan (%.3f), mean plan %.2f steps, %.0f plans/s\n",
-              static_cast<long long>(pe.successes), static_cast<long long>(pe.games),
-              pe.success_rate(), pe.mean_plan_length, pe.games / std::max(1e-9, pe.seconds_planning));
+  std::printf(
+      "planner: %lld/%lld games reached the goal within the plan (%.3f), mean plan %.2f steps, "
+      "%.0f plans/s\n",
+      static_cast<long long>(pe.successes), static_cast<long long>(pe.games), pe.success_rate(),
+      pe.mean_plan_length, pe.games / std::max(1e-9, pe.seconds_planning));
   json result = {{"ops", loaded.config.ops},
                  {"game", game_name(loaded.config.ops)},
                  {"h_max", loaded.config.h_max},
@@ -134,7 +136,8 @@ double run_train(const TrainArgs& a, const std::string& out) {
   auto ck = trainer.checkpoint();
   ck.meta["train_seconds"] = seconds;
   nn::save_checkpoint(trainer.config().checkpoint_path, ck);
-  std::printf("trained %lld samples in %.1f s\n", static_cast<long long>(trainer.samples()), seconds);
+  std::printf("trained %lld samples in %.1f s\n", static_cast<long long>(trainer.samples()),
+              seconds);
   return seconds;
 }
 
@@ -162,8 +165,9 @@ void run_report(const std::string& runs, const std::string& out_dir) {
     const std::string g = e.value("game", std::string("?"));
     const auto h = e.value("h_max", 0);
     const auto& au = author_success();
-    const std::string author =
-        au.count(g) && h >= 1 && h <= static_cast<int>(au.at(g).size()) ? std::to_string(au.at(g)[h - 1]) : "";
+    const std::string author = au.count(g) && h >= 1 && h <= static_cast<int>(au.at(g).size())
+                                   ? std::to_string(au.at(g)[h - 1])
+                                   : "";
     csv << g << ',' << h << ',' << e.value("success", 0.0) << ',' << e.value("games", 0) << ','
         << e.value("samples", 0) << ',' << e.value("train_seconds", 0.0) << ',' << author << '\n';
     auto& s = ours[g];
@@ -200,7 +204,8 @@ void run_report(const std::string& runs, const std::string& out_dir) {
   np.title = "NMI of k-means clusters vs true digit, by simulated step";
   np.x_label = "simulated step";
   np.y_label = "NMI (geometric)";
-  const char* pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  const char* pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                       "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
   int k = 0;
   for (const auto& e : evals) {
     if (!e.contains("nmi")) continue;
@@ -218,7 +223,8 @@ void run_report(const std::string& runs, const std::string& out_dir) {
   }
   // The author's complex-game NMI at steps 0-3 (SPEC §3.3).
   const std::pair<const char*, std::vector<double>> author_nmi[] = {
-      {"complex h=3 (author)", {.826, .306, .120, .076}}, {"complex h=8 (author)", {.804, .363, .212, .369}}};
+      {"complex h=3 (author)", {.826, .306, .120, .076}},
+      {"complex h=8 (author)", {.804, .363, .212, .369}}};
   for (const auto& [name, v] : author_nmi) {
     PlotSeries s;
     s.name = name;
@@ -283,8 +289,10 @@ void add_worldmodel_command(CLI::App& app) {
       ->capture_default_str();
   e->add_option("--nmi-steps", ea->nmi_steps, "Simulated steps")->capture_default_str();
   e->add_option("--restarts", ea->restarts, "k-means++ restarts")->capture_default_str();
-  e->add_option("--iterations", ea->iterations, "k-means iterations at most")->capture_default_str();
-  e->add_option("--norm", ea->norm, "NMI normalisation: geometric | arithmetic")->capture_default_str();
+  e->add_option("--iterations", ea->iterations, "k-means iterations at most")
+      ->capture_default_str();
+  e->add_option("--norm", ea->norm, "NMI normalisation: geometric | arithmetic")
+      ->capture_default_str();
   e->add_option("--threads", ea->threads, "Threads")->capture_default_str();
   e->add_option("--seed", ea->seed, "Evaluation seed")->capture_default_str();
   e->callback([ea] { run_eval(*ea); });
@@ -298,8 +306,10 @@ void add_worldmodel_command(CLI::App& app) {
 
   auto sa = std::make_shared<TrainArgs>();
   auto sdir = std::make_shared<std::string>("worldmodel_runs");
-  auto sgames = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"linear4", "complex"});
-  auto* s = cmd->add_subcommand("sweep", "Train and evaluate every h_max (linear 1-6, complex 1-8)");
+  auto sgames =
+      std::make_shared<std::vector<std::string>>(std::vector<std::string>{"linear4", "complex"});
+  auto* s =
+      cmd->add_subcommand("sweep", "Train and evaluate every h_max (linear 1-6, complex 1-8)");
   s->add_option("--runs", *sdir, "Directory for the run directories")->capture_default_str();
   s->add_option("--games", *sgames, "Games to sweep")->capture_default_str();
   s->add_option("--config", sa->config, "Learner config as JSON for every run");
@@ -313,7 +323,8 @@ void add_worldmodel_command(CLI::App& app) {
         TrainArgs a = *sa;
         a.ops = g;
         a.h_max = h;
-        const std::string out = (fs::path(*sdir) / (game_name(g) + "_h" + std::to_string(h))).string();
+        const std::string out =
+            (fs::path(*sdir) / (game_name(g) + "_h" + std::to_string(h))).string();
         run_train(a, out);
         EvalArgs e;
         e.checkpoint = (fs::path(out) / "model.ckpt").string();
@@ -330,7 +341,8 @@ void add_worldmodel_command(CLI::App& app) {
   auto bg = std::make_shared<int64_t>(256);
   auto bsec = std::make_shared<double>(0.5);
   auto breps = std::make_shared<int>(3);
-  auto* b = cmd->add_subcommand("bench", "Rollout transitions/s, BFS plans/s, fraction of GEMM peak");
+  auto* b =
+      cmd->add_subcommand("bench", "Rollout transitions/s, BFS plans/s, fraction of GEMM peak");
   b->add_option("--threads", *bt, "Thread count(s)")->capture_default_str();
   b->add_option("--batch", *bb, "Rollout batch (latents)")->capture_default_str();
   b->add_option("--steps", *bs, "Rollout steps")->capture_default_str();

@@ -14,7 +14,8 @@ namespace shoal::wm {
 namespace {
 
 // Median rate (work units per second) of `work` units done by `body`, repeated.
-double median_rate(double seconds, int repetitions, double work, const std::function<void()>& body) {
+double median_rate(double seconds, int repetitions, double work,
+                   const std::function<void()>& body) {
   std::vector<double> rates;
   for (int r = 0; r < repetitions; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -33,15 +34,16 @@ double median_rate(double seconds, int repetitions, double work, const std::func
 
 }  // namespace
 
-KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps,
-                          std::int64_t games, double seconds, int repetitions) {
+KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps, std::int64_t games,
+                          double seconds, int repetitions) {
   KernelBench r;
   r.threads = threads;
   // Eigen's GEMM, on as many threads as the kernels below (Eigen parallelises it with OpenMP).
   {
     const int old = Eigen::nbThreads();
     Eigen::setNbThreads(threads);
-    const Eigen::MatrixXf a = Eigen::MatrixXf::Random(1024, 1024), b = Eigen::MatrixXf::Random(1024, 1024);
+    const Eigen::MatrixXf a = Eigen::MatrixXf::Random(1024, 1024),
+                          b = Eigen::MatrixXf::Random(1024, 1024);
     Eigen::MatrixXf c(1024, 1024);
     r.gemm_gflops = median_rate(seconds, repetitions, 2.0 * 1024 * 1024 * 1024 / 1e9,
                                 [&] { c.noalias() = a * b; });
@@ -58,10 +60,12 @@ KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps,
     std::vector<std::int32_t> acts(batch * steps);
     CounterRng rng(3, 0, 0, RngStream::Bench);
     for (auto& v : z) v = rng.uniform_float() * 2 - 1;
-    for (auto& a : acts) a = static_cast<std::int32_t>(rng.uniform_int(static_cast<std::uint32_t>(na)));
+    for (auto& a : acts)
+      a = static_cast<std::int32_t>(rng.uniform_int(static_cast<std::uint32_t>(na)));
     const GruKernel k = make_gru_kernel(model.gru(), params.data());
-    r.transitions_per_s = median_rate(seconds, repetitions, static_cast<double>(batch * steps),
-                                      [&] { rollout(k, z.data(), batch, acts, steps, out.data(), par); });
+    r.transitions_per_s =
+        median_rate(seconds, repetitions, static_cast<double>(batch * steps),
+                    [&] { rollout(k, z.data(), batch, acts, steps, out.data(), par); });
     r.rollout_gflops = r.transitions_per_s * 2.0 * (2 * h * h + h * h) / 1e9;
   }
   // Planning: `games` games, depth 5.
@@ -91,8 +95,9 @@ KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps,
     std::vector<const std::uint8_t*> rows(n);
     for (std::int64_t i = 0; i < n; ++i) rows[i] = pix.data() + i * 784;
     std::vector<float> z(h * n);
-    r.encodes_per_s = median_rate(seconds, repetitions, static_cast<double>(n),
-                                  [&] { model.encode_parallel(params.data(), rows.data(), n, z.data(), par); });
+    r.encodes_per_s = median_rate(seconds, repetitions, static_cast<double>(n), [&] {
+      model.encode_parallel(params.data(), rows.data(), n, z.data(), par);
+    });
   }
   return r;
 }

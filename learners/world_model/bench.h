@@ -9,12 +9,12 @@ namespace shoal::wm {
 
 struct KernelBench {
   int threads = 1;
-  double gemm_gflops = 0;          // Eigen 1024^3 float GEMM on `threads` threads
-  double transitions_per_s = 0;    // rollout kernel, latent steps
+  double gemm_gflops = 0;        // Eigen 1024^3 float GEMM on `threads` threads
+  double transitions_per_s = 0;  // rollout kernel, latent steps
   double rollout_gflops = 0;
-  double plans_per_s = 0;          // depth-5 BFS plans
+  double plans_per_s = 0;  // depth-5 BFS plans
   double plan_gflops = 0;
-  double encodes_per_s = 0;        // encoder images/s (planning needs two per game)
+  double encodes_per_s = 0;  // encoder images/s (planning needs two per game)
 };
 
 // Medians over `repetitions` runs of about `seconds` each. Random model parameters (the kernels'

@@ -149,7 +149,7 @@ void write_pca_png(const std::string& path, const NmiEval& e) {
     screen.push_back(s);
   }
   static const std::uint8_t palette[10][3] = {
-      {31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},   {148, 103, 189},
+      {31, 119, 180}, {255, 127, 14},  {44, 160, 44},   {214, 39, 40},  {148, 103, 189},
       {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
   constexpr int kPanel = 360, kMargin = 24;
   Image img(2 * kPanel, 2 * kPanel + 20, 3, 255);
@@ -181,7 +181,8 @@ void write_pca_png(const std::string& path, const NmiEval& e) {
   for (int dgt = 0; dgt < 10; ++dgt) {
     const int x = 8 + dgt * 44, y = 2 * kPanel + 4;
     for (int dy = 0; dy < 10; ++dy)
-      for (int dx = 0; dx < 10; ++dx) std::copy(palette[dgt], palette[dgt] + 3, img.at(x + dx, y + dy));
+      for (int dx = 0; dx < 10; ++dx)
+        std::copy(palette[dgt], palette[dgt] + 3, img.at(x + dx, y + dy));
     draw_text(img, x + 14, y + 2, std::to_string(dgt), black, 1);
   }
   write_png(path, img);

@@ -41,8 +41,8 @@ constexpr std::int64_t kLanes = 0;
 // A tile of kRows vectors of rows by C columns: C * kRows accumulators stay in registers while
 // the k loop streams one column of W per iteration.
 template <int C, int kRows>
-inline void tile(const float* w, std::int64_t k, std::int64_t ldw, std::int64_t i0,
-                 const float* x, std::int64_t ldx, float* out, std::int64_t ldo) {
+inline void tile(const float* w, std::int64_t k, std::int64_t ldw, std::int64_t i0, const float* x,
+                 std::int64_t ldx, float* out, std::int64_t ldo) {
   Vec acc[C][kRows];
   for (int c = 0; c < C; ++c)
     for (int r = 0; r < kRows; ++r) acc[c][r] = vzero();

@@ -8,14 +8,15 @@
 
 namespace shoal::wm {
 
-GameSource::GameSource(const std::string& ops, const std::string& data_dir,
-                       std::int64_t max_steps, int threads)
+GameSource::GameSource(const std::string& ops, const std::string& data_dir, std::int64_t max_steps,
+                       int threads)
     : ops_(ops), data_dir_(data_dir), max_steps_(max_steps), threads_(threads) {
   const auto parsed = parse_mnist_ops(ops);
   num_actions_ = static_cast<std::int32_t>(parsed.size());
   next_.resize(kMnistDigits * num_actions_);
   for (std::int32_t d = 0; d < kMnistDigits; ++d)
-    for (std::int32_t a = 0; a < num_actions_; ++a) next_[d * num_actions_ + a] = parsed[a].apply(d);
+    for (std::int32_t a = 0; a < num_actions_; ++a)
+      next_[d * num_actions_ + a] = parsed[a].apply(d);
   pool_ = load_mnist_pool(data_dir, "train");
 }
 
@@ -24,10 +25,8 @@ std::unique_ptr<BatchEnv> GameSource::make_batch(std::int64_t count,
   MakeOptions o;
   o.num_envs = count;
   o.autoreset = AutoresetMode::NextStep;
-  o.config = {{"ops", ops_},
-              {"obs", "index"},
-              {"max_episode_steps", max_steps_},
-              {"data_dir", data_dir_}};
+  o.config = {
+      {"ops", ops_}, {"obs", "index"}, {"max_episode_steps", max_steps_}, {"data_dir", data_dir_}};
   o.parallel = {threads_, 0};
   auto env = make_env("MnistGame-v0", o);
   env->reset(first_seed);
@@ -82,15 +81,17 @@ void GameBuffer::add(std::vector<Game> games) {
   while (static_cast<std::int64_t>(games_.size()) > capacity_) games_.pop_front();
 }
 
-void GameBuffer::sample(std::int64_t n, std::int64_t h_max, std::uint64_t seed,
-                        std::uint32_t index, SequenceBatch& out) const {
+void GameBuffer::sample(std::int64_t n, std::int64_t h_max, std::uint64_t seed, std::uint32_t index,
+                        SequenceBatch& out) const {
   if (games_.empty()) throw InvalidArgument("GameBuffer::sample: the buffer is empty");
   out.resize(n, h_max);
   for (std::int64_t b = 0; b < n; ++b) {
     CounterRng rng(seed, index, static_cast<std::uint32_t>(b), RngStream::Policy);
     const Game& g = games_[rng.uniform_int(static_cast<std::uint32_t>(games_.size()))];
-    const auto start = static_cast<std::int64_t>(rng.uniform_int(static_cast<std::uint32_t>(g.length())));
-    const auto h = 1 + static_cast<std::int64_t>(rng.uniform_int(static_cast<std::uint32_t>(h_max)));
+    const auto start =
+        static_cast<std::int64_t>(rng.uniform_int(static_cast<std::uint32_t>(g.length())));
+    const auto h =
+        1 + static_cast<std::int64_t>(rng.uniform_int(static_cast<std::uint32_t>(h_max)));
     const std::int64_t real = std::min(h, g.length() - start);
     out.goal_image[b] = g.goal_image;
     out.obs[b * (h_max + 1)] = g.images[start];

@@ -36,7 +36,9 @@ class GameSource {
   std::int32_t num_actions() const { return num_actions_; }
   const MnistImagePool& pool() const { return *pool_; }
   // The digit reached by action a from digit d.
-  std::int32_t next_digit(std::int32_t d, std::int32_t a) const { return next_[d * num_actions_ + a]; }
+  std::int32_t next_digit(std::int32_t d, std::int32_t a) const {
+    return next_[d * num_actions_ + a];
+  }
 
   // `count` games under the uniform random policy; game g has env seed `first_seed + g` and its
   // actions are drawn from CounterRng(first_seed + g, 0, step, Policy), so a game depends only on

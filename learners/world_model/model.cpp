@@ -81,8 +81,7 @@ void WorldModel::encode(const float* params, const std::uint8_t* const* images, 
 }
 
 void WorldModel::encode_parallel(const float* params, const std::uint8_t* const* images,
-                                 std::int64_t n, float* out,
-                                 const ParallelConfig& parallel) const {
+                                 std::int64_t n, float* out, const ParallelConfig& parallel) const {
   // Chunks of a fixed size, so a latent does not depend on the thread count.
   const std::int64_t chunks = (n + kEncodeChunk - 1) / kEncodeChunk;
   parallel_for(chunks, {parallel.threads, 1}, [&](std::int64_t begin, std::int64_t end) {

@@ -40,7 +40,9 @@ struct CacheAlignedAllocator {
   }
   void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
   template <class U>
-  bool operator==(const CacheAlignedAllocator<U>&) const { return true; }
+  bool operator==(const CacheAlignedAllocator<U>&) const {
+    return true;
+  }
 };
 using ParamVector = std::vector<float, CacheAlignedAllocator<float>>;
 
@@ -84,8 +86,8 @@ struct EncoderCache {
 // Scratch of one sequence-loss evaluation (one per thread).
 struct LossWorkspace {
   EncoderCache enc;
-  nn::Matrix dz, gin, g_hidden, logits, dlogits, dg_hidden, dgin, targets, pred, cons_target,
-      dpred, dtarget, dh, dh_prev;
+  nn::Matrix dz, gin, g_hidden, logits, dlogits, dg_hidden, dgin, targets, pred, cons_target, dpred,
+      dtarget, dh, dh_prev;
   std::vector<nn::GruStep> steps;
   std::vector<float> weights, cons_weights;
   std::vector<std::int64_t> obs_col, goal_col;
@@ -110,8 +112,8 @@ class WorldModel {
   void init(std::span<float> params, std::uint64_t seed) const;
 
   // E on n images (28x28 uint8 rows, pixel / 255) -> latents (latent x n), written to out.
-  void encode(const float* params, const std::uint8_t* const* images, std::int64_t n,
-              float* out, EncoderCache& cache) const;
+  void encode(const float* params, const std::uint8_t* const* images, std::int64_t n, float* out,
+              EncoderCache& cache) const;
   // The same for many images, split into fixed chunks across threads.
   void encode_parallel(const float* params, const std::uint8_t* const* images, std::int64_t n,
                        float* out, const ParallelConfig& parallel) const;

@@ -26,7 +26,8 @@ GruKernel make_gru_kernel(const nn::GruCell& cell, const float* params) {
   const float* wcx = params + cell.wcx().offset;
   const float* bc = params + cell.bc().offset;
   for (std::int64_t c = 0; c < a; ++c) {
-    for (std::int64_t i = 0; i < 2 * h; ++i) g.gate_table[c * 2 * h + i] = wgx[c * 2 * h + i] + bg[i];
+    for (std::int64_t i = 0; i < 2 * h; ++i)
+      g.gate_table[c * 2 * h + i] = wgx[c * 2 * h + i] + bg[i];
     for (std::int64_t i = 0; i < h; ++i) g.cand_table[c * h + i] = wcx[c * h + i] + bc[i];
   }
   return g;

@@ -55,8 +55,8 @@ BatchStats Trainer::loss_and_grad(const SequenceBatch& batch, ParamVector& grads
     for (std::int64_t c = begin; c < end; ++c) {
       std::fill(chunk_grads_[c].begin(), chunk_grads_[c].end(), 0.0f);
       chunk_loss_[c] = model_.sequence_loss(params_.data(), source_->pool().pixels.data(), batch,
-                                            c * chunk, std::min(batch.size, (c + 1) * chunk),
-                                            norm, opt, chunk_grads_[c].data(), workspaces_[c]);
+                                            c * chunk, std::min(batch.size, (c + 1) * chunk), norm,
+                                            opt, chunk_grads_[c].data(), workspaces_[c]);
     }
   });
   // Summed in chunk order: the same bits for any thread count.
@@ -112,8 +112,8 @@ double Trainer::run() {
     return config_.time_budget_s > 0 && seconds_since(t0) >= config_.time_budget_s;
   };
   while (samples_ < config_.samples && !out_of_time()) {
-    buffer_.sample(config_.batch, config_.h_max, config_.seed,
-                   static_cast<std::uint32_t>(batches_), batch);
+    buffer_.sample(config_.batch, config_.h_max, config_.seed, static_cast<std::uint32_t>(batches_),
+                   batch);
     const BatchStats s = train_batch(batch);
     window.goal_bce += s.loss.goal_bce;
     window.consistency += s.loss.consistency;
@@ -135,7 +135,8 @@ double Trainer::run() {
                                    {"samples_per_s", samples_ / el}};
       if (log) log << line.dump() << "\n" << std::flush;
       if (config_.progress)
-        std::fprintf(stderr, "\r[worldmodel] %lld samples  loss %.4f (bce %.4f, cons %.4f)  %.0f/s  %.0fs ",
+        std::fprintf(stderr,
+                     "\r[worldmodel] %lld samples  loss %.4f (bce %.4f, cons %.4f)  %.0f/s  %.0fs ",
                      static_cast<long long>(samples_), window.total() / window_n,
                      window.goal_bce / window_n, window.consistency / window_n, samples_ / el, el);
       window = {};
@@ -151,8 +152,10 @@ double Trainer::run() {
           round % config_.eval_every_rounds == 0) {
         const PlannerEval e = evaluate_planner(model_, params_.data(), *source_, config_.eval_games,
                                                kEvalSeed, 5, {config_.threads, 0});
-        const nlohmann::json line = {{"event", "eval"},        {"round", round},
-                                     {"samples", samples_},    {"games", e.games},
+        const nlohmann::json line = {{"event", "eval"},
+                                     {"round", round},
+                                     {"samples", samples_},
+                                     {"games", e.games},
                                      {"success", e.success_rate()},
                                      {"mean_plan_length", e.mean_plan_length},
                                      {"elapsed_s", seconds_since(t0)}};
@@ -167,8 +170,11 @@ double Trainer::run() {
   const double seconds = seconds_since(t0);
   if (!config_.checkpoint_path.empty()) save(config_.checkpoint_path);
   if (log)
-    log << nlohmann::json{{"event", "done"}, {"samples", samples_}, {"batches", batches_},
-                          {"games", games_made_}, {"seconds", seconds}}
+    log << nlohmann::json{{"event", "done"},
+                          {"samples", samples_},
+                          {"batches", batches_},
+                          {"games", games_made_},
+                          {"seconds", seconds}}
                .dump()
         << "\n";
   if (config_.progress) std::fprintf(stderr, "\n");
@@ -188,7 +194,8 @@ LoadedModel load_world_model(const std::string& path) {
   } catch (const ConfigError& e) {
     throw FileError(path + ": bad config in checkpoint: " + e.what());
   }
-  m.model = std::make_unique<WorldModel>(shape_of(m.config, ck.meta.at("num_actions").get<std::int64_t>()));
+  m.model = std::make_unique<WorldModel>(
+      shape_of(m.config, ck.meta.at("num_actions").get<std::int64_t>()));
   m.params.resize(m.model->num_params());
   nn::read_parameters(ck, "wm.", m.model->layout(), m.params, path);
   return m;

@@ -1,4 +1,6 @@
 // k-means++ and NMI against hand-computed cases.
+#include "learners/world_model/cluster.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 
 #include "kernels/error.h"
 #include "kernels/rng.h"
-#include "learners/world_model/cluster.h"
 
 namespace shoal::wm {
 namespace {
@@ -38,8 +39,8 @@ TEST(Nmi, WorkedExample) {
   // I = 1/2 ln(1/2 / (1/2 * 3/4)) + 1/4 ln(1/4 / (1/2 * 3/4)) + 1/4 ln(1/4 / (1/2 * 1/4)).
   const std::vector<int32_t> u = {0, 0, 1, 1}, v = {0, 0, 0, 1};
   const double hu = std::log(2.0), hv = -(0.75 * std::log(0.75) + 0.25 * std::log(0.25));
-  const double mi = 0.5 * std::log(0.5 / 0.375) + 0.25 * std::log(0.25 / 0.375) +
-                    0.25 * std::log(0.25 / 0.125);
+  const double mi =
+      0.5 * std::log(0.5 / 0.375) + 0.25 * std::log(0.25 / 0.375) + 0.25 * std::log(0.25 / 0.125);
   EXPECT_NEAR(normalized_mutual_information(u, v), mi / std::sqrt(hu * hv), 1e-12);
   EXPECT_NEAR(normalized_mutual_information(u, v, NmiNorm::Arithmetic), mi / (0.5 * (hu + hv)),
               1e-12);

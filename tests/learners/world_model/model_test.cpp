@@ -40,22 +40,24 @@ struct GradFixture : ::testing::Test {
   }
   double loss() {
     LossWorkspace ws;
-    return model.sequence_loss(params.data(), pixels.data(), batch, 0, batch.size, 0.1f, options,
-                               nullptr, ws)
+    return model
+        .sequence_loss(params.data(), pixels.data(), batch, 0, batch.size, 0.1f, options, nullptr,
+                       ws)
         .total();
   }
   ParamVector grads() {
     ParamVector g(params.size(), 0.0f);
     LossWorkspace ws;
-    model.sequence_loss(params.data(), pixels.data(), batch, 0, batch.size, 0.1f, options,
-                        g.data(), ws);
+    model.sequence_loss(params.data(), pixels.data(), batch, 0, batch.size, 0.1f, options, g.data(),
+                        ws);
     return g;
   }
   void check(int64_t begin, int64_t end, int64_t samples) {
     const auto g = grads();
-    const auto r = nn::check_gradients(std::span(params).subspan(begin, end - begin),
-                                       std::span<const float>(g).subspan(begin, end - begin),
-                                       [&] { return loss(); }, samples, 1e-2f, 1e-3);
+    const auto r = nn::check_gradients(
+        std::span(params).subspan(begin, end - begin),
+        std::span<const float>(g).subspan(begin, end - begin), [&] { return loss(); }, samples,
+        1e-2f, 1e-3);
     EXPECT_GT(r.checked, 0);
     EXPECT_LT(r.max_error, 2e-2) << "worst index " << begin + r.worst_index;
   }
@@ -104,9 +106,10 @@ TEST(WorldModelConfig, BadValuesAreConfigErrors) {
 TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdentical) {
   const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
   const auto make = [&](int threads) {
-    nlohmann::json c = {{"data_dir", dir}, {"latent", 16}, {"channels", 4}, {"goal_hidden", 16},
-                        {"batch", 12}, {"chunk", 4}, {"initial_games", 20}, {"threads", threads},
-                        {"progress", false}, {"log", ""}, {"checkpoint", ""}};
+    nlohmann::json c = {{"data_dir", dir},     {"latent", 16},       {"channels", 4},
+                        {"goal_hidden", 16},   {"batch", 12},        {"chunk", 4},
+                        {"initial_games", 20}, {"threads", threads}, {"progress", false},
+                        {"log", ""},           {"checkpoint", ""}};
     return std::make_unique<Trainer>(parse_config(c));
   };
   auto t1 = make(1), t2 = make(2);
@@ -127,8 +130,9 @@ TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdentical) {
 
 TEST(WorldModelTrainer, CheckpointRoundTripAndBadFile) {
   const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
-  nlohmann::json c = {{"data_dir", dir}, {"latent", 16}, {"channels", 4}, {"goal_hidden", 16},
-                      {"initial_games", 10}, {"progress", false}, {"log", ""}, {"checkpoint", ""}};
+  nlohmann::json c = {{"data_dir", dir},   {"latent", 16},        {"channels", 4},
+                      {"goal_hidden", 16}, {"initial_games", 10}, {"progress", false},
+                      {"log", ""},         {"checkpoint", ""}};
   Trainer t(parse_config(c));
   const auto path = testing::write_temp_file("model.ckpt", "");
   t.save(path);

@@ -1,5 +1,7 @@
 // The rollout kernel: fixed-order products, batched == single-sample rollouts bit for bit, the
 // BFS expansion == plain steps, any thread count, and agreement with nn::GruCell::forward.
+#include "learners/world_model/rollout.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -8,7 +10,6 @@
 
 #include "kernels/error.h"
 #include "learners/world_model/fixed_gemm.h"
-#include "learners/world_model/rollout.h"
 #include "wm_test_util.h"
 
 namespace shoal::wm {

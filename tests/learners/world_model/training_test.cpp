@@ -29,13 +29,25 @@ double random_plan_success(const GameSource& source, int64_t depth) {
 
 TEST(WorldModelTraining, LearnsTheGoalSignalOnAToyGame) {
   const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
-  const nlohmann::json c = {{"data_dir", dir}, {"ops", "complex"}, {"latent", 32},
-                            {"channels", 8}, {"goal_hidden", 32}, {"h_max", 3},
-                            {"batch", 32}, {"chunk", 16}, {"lr", 3e-3},
-                            {"initial_games", 100}, {"round_subsequences", 3200},
-                            {"games_per_round", 20}, {"samples", 24000}, {"threads", 2},
-                            {"eval_every_rounds", 0}, {"checkpoint_every_rounds", 0},
-                            {"progress", false}, {"log", ""}, {"checkpoint", ""}};
+  const nlohmann::json c = {{"data_dir", dir},
+                            {"ops", "complex"},
+                            {"latent", 32},
+                            {"channels", 8},
+                            {"goal_hidden", 32},
+                            {"h_max", 3},
+                            {"batch", 32},
+                            {"chunk", 16},
+                            {"lr", 3e-3},
+                            {"initial_games", 100},
+                            {"round_subsequences", 3200},
+                            {"games_per_round", 20},
+                            {"samples", 24000},
+                            {"threads", 2},
+                            {"eval_every_rounds", 0},
+                            {"checkpoint_every_rounds", 0},
+                            {"progress", false},
+                            {"log", ""},
+                            {"checkpoint", ""}};
   Trainer t(parse_config(c));
   GameBuffer held_out(1000);
   held_out.add(t.source().random_games(200, 777));
@@ -47,8 +59,8 @@ TEST(WorldModelTraining, LearnsTheGoalSignalOnAToyGame) {
   const double after = t.loss_and_grad(batch, g).loss.total();
   EXPECT_LT(after, 0.4 * before) << "before " << before << " after " << after;
 
-  const auto eval = evaluate_planner(t.model(), t.params().data(), t.source(), 300, 4242, 5,
-                                     {2, 0});
+  const auto eval =
+      evaluate_planner(t.model(), t.params().data(), t.source(), 300, 4242, 5, {2, 0});
   const double chance = random_plan_success(t.source(), 5);
   // Chance is about 0.13 for the complex game; a trained model should reach several times that.
   EXPECT_GT(eval.success_rate(), 3 * chance) << "chance " << chance;

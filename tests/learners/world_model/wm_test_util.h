@@ -25,7 +25,8 @@ inline MnistSet make_glyph_set(int32_t per_digit = 12) {
     const int32_t r0 = 2 + (d / 4) * 9 + static_cast<int32_t>(rng.uniform_int(3)) - 1;
     const int32_t c0 = 2 + (d % 4) * 6 + static_cast<int32_t>(rng.uniform_int(3)) - 1;
     uint8_t* img = set.images.pixels.data() + static_cast<std::size_t>(k) * kMnistImageBytes;
-    for (int32_t p = 0; p < kMnistImageBytes; ++p) img[p] = static_cast<uint8_t>(rng.uniform_int(40));
+    for (int32_t p = 0; p < kMnistImageBytes; ++p)
+      img[p] = static_cast<uint8_t>(rng.uniform_int(40));
     for (int32_t r = std::max(0, r0); r < std::min(28, r0 + 6); ++r)
       for (int32_t c = std::max(0, c0); c < std::min(28, c0 + 6); ++c) img[r * 28 + c] = 255;
   }
