@@ -30,6 +30,13 @@ add_executable(shoal_tests
   batch_envs/mnist_game_reference_test.cpp
   batch_envs/mnist_game_test.cpp
   batch_envs/monster_kong_config_test.cpp
+  learners/nn/layers_test.cpp
+  learners/nn/recurrent_test.cpp
+  learners/nn/losses_test.cpp
+  learners/nn/optimizers_test.cpp
+  learners/nn/checkpoint_test.cpp
+  sweep/grid_test.cpp sweep/stats_test.cpp sweep/store_test.cpp sweep/aggregate_test.cpp
+  sweep/sweep_test.cpp sweep/kill_test.cpp
   learners/world_model/rollout_test.cpp
   learners/world_model/model_test.cpp
   learners/world_model/cluster_test.cpp
@@ -39,7 +46,12 @@ target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURR
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
 # The nexting tests need the learners and Eigen (shoal_options turns off FMA contraction).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-target_link_libraries(shoal_tests PRIVATE shoal_learners Eigen3::Eigen)
+target_link_libraries(shoal_tests PRIVATE shoal_learners shoal_nn Eigen3::Eigen)
+# The sweep tests also drive the real `shoal sweep` binary (and mpirun with SHOAL_WITH_MPI).
+target_link_libraries(shoal_tests PRIVATE shoal_sweep)
+set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
+add_dependencies(shoal_tests shoal)
 target_link_libraries(shoal_tests PRIVATE shoal_world_model)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 
