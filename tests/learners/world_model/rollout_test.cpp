@@ -17,7 +17,7 @@ namespace {
 
 TEST(FixedGemm, ColumnsDoNotDependOnTheBatch) {
   // Odd sizes exercise every tile width and the scalar row remainder.
-  for (const auto [m, k, n] : {std::tuple{256, 128, 37}, {45, 17, 13}, {7, 3, 5}}) {
+  for (const auto& [m, k, n] : {std::tuple{256, 128, 37}, {45, 17, 13}, {7, 3, 5}}) {
     const Eigen::MatrixXf w = Eigen::MatrixXf::Random(m, k), x = Eigen::MatrixXf::Random(k, n);
     Eigen::MatrixXf out(m, n), one(m, 1);
     fixed_gemm(w.data(), m, k, m, x.data(), k, n, out.data(), m);
