@@ -13,6 +13,7 @@ void add_render_command(CLI::App& app);
 void add_trace_command(CLI::App& app);
 void add_nexting_command(CLI::App& app);
 void add_mnist_command(CLI::App& app);
+void add_a3c_command(CLI::App& app);
 
 // Parses a JSON command-line value; InvalidArgument naming the option and the text on error.
 nlohmann::json parse_json_option(const std::string& option, const std::string& text);

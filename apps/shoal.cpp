@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   shoal::cli::add_trace_command(app);
   shoal::cli::add_nexting_command(app);
   shoal::cli::add_mnist_command(app);
+  shoal::cli::add_a3c_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

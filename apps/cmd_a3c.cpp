@@ -1,0 +1,169 @@
+// `shoal a3c train|curriculum|bench`: A3C + ICM on Monster Kong (learners/a3c, docs/a3c.md).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.h"
+#include "io/text_file.h"
+#include "kernels/error.h"
+#include "learners/a3c/bench.h"
+#include "learners/a3c/evaluate.h"
+#include "learners/a3c/experiment.h"
+#include "learners/a3c/trainer.h"
+
+namespace shoal::cli {
+namespace {
+
+struct Common {
+  std::string preset = "mlp";
+  std::string config;  // JSON text, or @file
+};
+
+nlohmann::json config_of(const Common& c) {
+  nlohmann::json user = nlohmann::json::object();
+  if (!c.config.empty())
+    user = parse_json_option("--config",
+                             c.config[0] == '@' ? read_text_file(c.config.substr(1)) : c.config);
+  return a3c::a3c_preset(c.preset, user);
+}
+
+void add_common(CLI::App* cmd, Common& c) {
+  cmd->add_option("--preset", c.preset, "Network/obs preset: conv (pixels) or mlp (grid)")
+      ->capture_default_str();
+  cmd->add_option("--config", c.config, "A3C config overrides as JSON (or @file); see docs/a3c.md");
+}
+
+struct TrainArgs {
+  Common common;
+  std::int64_t steps = 100000;
+  std::string log = "a3c_train.jsonl", checkpoint, resume, heatmap;
+  std::int64_t eval = 0;
+  bool quiet = false;
+};
+
+void run_train(const TrainArgs& a) {
+  a3c::Trainer t(a3c::parse_a3c_config(config_of(a.common)));
+  if (!a.resume.empty()) t.load(a.resume);
+  std::ofstream log;
+  if (!a.log.empty()) {
+    log.open(a.log, std::ios::app);
+    if (!log) throw FileError(a.log + ": cannot write the training log");
+  }
+  t.train(
+      a.steps, 2.0,
+      [&](const a3c::TrainProgress& p) {
+        if (log) log << a3c::to_json(p).dump() << '\n';
+      },
+      !a.quiet);
+  if (!a.checkpoint.empty()) t.save(a.checkpoint);
+  if (a.eval > 0) {
+    const auto e = a3c::evaluate_policy(t.config(), t.params(), a.eval, 12345);
+    std::printf("evaluation (sampled policy): %lld/%lld episodes won (%.3f), mean length %.1f\n",
+                static_cast<long long>(e.successes), static_cast<long long>(e.episodes),
+                e.success_rate(), e.mean_length);
+  }
+  if (!a.heatmap.empty())
+    a3c::write_heat_map_png(a.heatmap, a3c::action_heat_map(t.config(), t.params()));
+}
+
+struct CurriculumArgs {
+  Common common;
+  a3c::CurriculumOptions options;
+  std::string variant = "rpp";
+};
+
+void run_curriculum_cmd(CurriculumArgs& a) {
+  auto& o = a.options;
+  o.base = config_of(a.common);
+  if (a.variant != "rpp" && a.variant != "spr" && a.variant != "fm")
+    throw InvalidArgument("--variant '" + a.variant +
+                          "' must be rpp, spr (RPP+SPR) or fm (RPP+SPR+FM)");
+  o.rpp = true;
+  o.spr = a.variant != "rpp";
+  o.fm = a.variant == "fm";
+  const auto r = a3c::run_curriculum(o);
+  auto line = [](const char* name, const a3c::Summary& s) {
+    std::printf("%-10s n=%d  steps to %.0f%%: mean %.4g  std %.3g  95%% CI [%.4g, %.4g]\n", name,
+                s.n, 80.0, s.mean, s.std, s.ci_low, s.ci_high);
+  };
+  line("baseline", r.baseline_summary);
+  line("expert", r.expert_summary);
+  std::printf(
+      "Welch t-test baseline - expert: diff %.4g, t %.3f, df %.1f, p %.4g, 95%% CI [%.4g, %.4g]\n",
+      r.welch.diff, r.welch.t, r.welch.df, r.welch.p_two_sided, r.welch.ci_low, r.welch.ci_high);
+  std::printf("summary: %s/summary.json\n", o.out_dir.c_str());
+}
+
+struct BenchArgs {
+  double seconds = 5;
+  std::string which = "both";
+};
+
+void run_bench(const BenchArgs& a) {
+  const auto peak = a3c::measure_gemm(1024, 1024, 1024, 2, 1.0);
+  const auto conv_gemm = a3c::measure_gemm(32, 288, 121 * 32, 2, 1.0);
+  std::printf("GEMM 1024^3, 2 threads: %.1f GFLOP/s; conv-layer GEMM 32x288x3872: %.1f GFLOP/s\n",
+              peak.gflops, conv_gemm.gflops);
+  auto report = [&](const std::string& name, const nlohmann::json& cfg) {
+    const auto r = a3c::measure_training(name, cfg, a.seconds);
+    std::printf(
+        "%-22s %9.0f trained agent-steps/s  %7.2f MFLOP/step  %7.1f GFLOP/s  %.3f of "
+        "GEMM peak  (%lld steps, %.1f s)\n",
+        name.c_str(), r.steps_per_s, r.flops_per_step / 1e6, r.gflops, r.gflops / peak.gflops,
+        static_cast<long long>(r.steps), r.seconds);
+    std::fflush(stdout);
+  };
+  if (a.which != "mlp") report("conv+ICM pixels", a3c::a3c_preset("conv", {{"workers", 2}}));
+  if (a.which != "conv") report("mlp+ICM grid", a3c::a3c_preset("mlp", {{"workers", 2}}));
+}
+
+}  // namespace
+
+void add_a3c_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("a3c", "A3C + ICM on Monster Kong: train, curriculum, bench");
+  cmd->require_subcommand(1);
+
+  auto train = std::make_shared<TrainArgs>();
+  auto* t = cmd->add_subcommand("train", "Train one agent (JSONL log, checkpoint, resume)");
+  add_common(t, train->common);
+  t->add_option("--steps", train->steps, "Total agent steps (including resumed ones)")
+      ->capture_default_str();
+  t->add_option("--log", train->log, "JSONL training log (appended; '' to skip)")
+      ->capture_default_str();
+  t->add_option("--checkpoint", train->checkpoint, "Write a checkpoint here at the end");
+  t->add_option("--resume", train->resume, "Resume from this checkpoint");
+  t->add_option("--eval", train->eval, "Evaluate N episodes of the sampled policy at the end");
+  t->add_option("--heatmap", train->heatmap, "Write the action-probability heat map PNG");
+  t->add_flag("--quiet", train->quiet, "No progress line");
+  t->callback([train] { run_train(*train); });
+
+  auto cur = std::make_shared<CurriculumArgs>();
+  auto* c =
+      cmd->add_subcommand("curriculum", "Seed 003: expert (concept maps) vs baseline on target");
+  add_common(c, cur->common);
+  c->add_option("--category", cur->options.category, "ladder or fire")->capture_default_str();
+  c->add_option("--variant", cur->variant, "rpp, spr (RPP+SPR) or fm (RPP+SPR+FM)")
+      ->capture_default_str();
+  c->add_option("--seeds", cur->options.seeds, "Runs per arm")->capture_default_str();
+  c->add_option("--first-seed", cur->options.first_seed, "Seed of the first run")
+      ->capture_default_str();
+  c->add_option("--pretrain-steps", cur->options.pretrain_steps, "Expert pre-training steps")
+      ->capture_default_str();
+  c->add_option("--max-steps", cur->options.max_steps, "Cap of a target run (censored there)")
+      ->capture_default_str();
+  c->add_option("--eval-episodes", cur->options.eval_episodes,
+                "Episodes of the pre-training evaluation")
+      ->capture_default_str();
+  c->add_option("--out", cur->options.out_dir, "Output directory")->capture_default_str();
+  c->add_flag("--progress", cur->options.progress, "Progress line per run");
+  c->callback([cur] { run_curriculum_cmd(*cur); });
+
+  auto bench = std::make_shared<BenchArgs>();
+  auto* b = cmd->add_subcommand("bench", "Trained agent-steps/s (conv+ICM, mlp+ICM) vs GEMM peak");
+  b->add_option("--seconds", bench->seconds, "Seconds per measurement")->capture_default_str();
+  b->add_option("--which", bench->which, "conv, mlp or both")->capture_default_str();
+  b->callback([bench] { run_bench(*bench); });
+}
+
+}  // namespace shoal::cli

@@ -1,0 +1,41 @@
+#pragma once
+// Evaluation of a trained policy: success rate of the sampled (non-greedy) policy, as the seed
+// evaluated, and the seed's action-probability heat maps (the player placed at every free cell).
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "learners/a3c/a3c_config.h"
+#include "learners/a3c/model.h"
+
+namespace shoal::a3c {
+
+struct EvalResult {
+  std::int64_t episodes = 0, successes = 0;
+  double success_rate() const { return episodes ? static_cast<double>(successes) / episodes : 0; }
+  double mean_length = 0;
+};
+
+// Runs `episodes` envs of cfg.env (one episode each, seeds seed..seed+episodes-1) with actions
+// sampled from the policy of `params`; a success is an episode terminated with a positive reward.
+EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
+                           std::int64_t episodes, std::uint64_t seed);
+
+// Action probabilities with the player centred in every free cell of map 0 of cfg.env (monsters
+// alive, princess at its start): probs[cell * 6 + action], -1 where the cell is not free.
+struct HeatMap {
+  std::int64_t rows = 0, cols = 0;
+  std::vector<std::uint8_t> codes;  // the map
+  std::vector<float> probs;
+};
+HeatMap action_heat_map(const A3cConfig& cfg, std::span<const float> params);
+
+// Writes the heat map as a PNG: one panel per action (left, right, jump, up, down, stay) side by
+// side, each cell drawn 12 px; free cells from black (p = 0) through red and yellow to white
+// (p = 1), walls blue, ladders green, fire orange, monster magenta, princess cyan.
+void write_heat_map_png(const std::string& path, const HeatMap& map);
+
+}  // namespace shoal::a3c

@@ -1,0 +1,73 @@
+#include "learners/a3c/model.h"
+
+#include "batch_envs/monster_kong_env.h"
+#include "batch_envs/registry.h"
+#include "kernels/error.h"
+
+namespace shoal::a3c {
+
+A3cModel::A3cModel(const A3cConfig& cfg, const EnvSpec& spec, std::int64_t rows, std::int64_t cols)
+    : rows_(rows), cols_(cols), num_actions_(spec.num_actions) {
+  const auto& shape = spec.observation.shape;
+  if (spec.observation.dtype != DType::UInt8)
+    throw ConfigError("a3c: env " + spec.id + " has a non-uint8 observation");
+  row_bytes_ = 1;
+  for (auto d : shape) row_bytes_ *= static_cast<std::size_t>(d);
+  if (cfg.encoder == Encoder::Conv) {
+    if (shape.size() != 3)
+      throw ConfigError("a3c: encoder \"conv\" needs a (stack, S, S) pixel observation; env " +
+                        spec.id + " gives '" + spec.observation.name +
+                        "' (set the env's \"obs\": \"pixels\", or encoder \"mlp\" for grid)");
+    image_ = {shape[1], shape[2], shape[0]};
+    input_size_ = image_.size();
+  } else {
+    if (shape.size() != 1 || shape[0] != rows * cols + 2)
+      throw ConfigError("a3c: encoder \"mlp\" needs the grid observation (rows*cols + 2 = " +
+                        std::to_string(rows * cols + 2) + " codes); env " + spec.id + " gives '" +
+                        spec.observation.name + "' (set the env's \"obs\": \"grid\")");
+    pixels_ = false;
+    input_size_ = grid_feature_size(rows, cols);
+  }
+  policy_ = std::make_unique<PolicyNet>(layout_, cfg, input_size_, image_, num_actions_);
+  if (cfg.icm) icm_ = std::make_unique<IcmNet>(layout_, cfg, input_size_, image_, num_actions_);
+}
+
+std::vector<float> A3cModel::initial_params(std::uint64_t seed) const {
+  std::vector<float> p(static_cast<std::size_t>(layout_.size()), 0.0f);
+  policy_->init(p, seed);
+  if (icm_) icm_->init(p, seed);
+  return p;
+}
+
+void A3cModel::encode(const std::byte* row, float* column) const {
+  const auto* u8 = reinterpret_cast<const std::uint8_t*>(row);
+  if (pixels_)
+    pixels_to_hwc(u8, image_, column);
+  else
+    grid_features(u8, rows_, cols_, column);
+}
+
+double A3cModel::macs_per_trained_step() const {
+  // Policy: forward when acting, backward (about twice a forward) when training.
+  double macs = 3 * policy_->forward_macs();
+  // ICM: the encoder sees each observation once (plus the rare terminal one) and both heads one
+  // transition; forward + backward.
+  if (icm_) macs += 3 * (icm_->encoder_macs() + icm_->head_macs());
+  return macs;
+}
+
+std::unique_ptr<A3cModel> make_model(const A3cConfig& cfg) {
+  MakeOptions opt;
+  opt.num_envs = 1;
+  opt.config = cfg.env;
+  auto env = make_env(cfg.env_id, opt);
+  std::int64_t rows = 0, cols = 0;
+  if (cfg.env_id == "MonsterKong-v0") {
+    const auto model = build_monster_kong_model(monster_kong_spec(cfg.env));
+    rows = model.rows;
+    cols = model.cols;
+  }
+  return std::make_unique<A3cModel>(cfg, env->spec(), rows, cols);
+}
+
+}  // namespace shoal::a3c

@@ -1,0 +1,127 @@
+#pragma once
+// The A3C policy and the ICM of SPEC §3.2 on top of learners/nn.
+//
+// Both models register their tensors in ONE ParamLayout (policy first, then ICM), so a worker's
+// gradient, the shared parameters, the Adam moments and a checkpoint are each one flat array.
+// The policy loss only writes policy gradients and the predictor loss only ICM gradients: the
+// ICM has its own encoder, so no predictor gradient reaches the policy.
+//
+// Inputs are columns: pixels as 42 x 42 x 4 HWC floats in [0, 1] (nn::ImageShape order), grid
+// as the one-hot features of grid_features().
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "learners/a3c/a3c_config.h"
+#include "learners/nn/conv2d.h"
+#include "learners/nn/linear.h"
+#include "learners/nn/tensor.h"
+
+namespace shoal::a3c {
+
+// What an encoder keeps from forward for backward.
+struct EncoderCache {
+  std::vector<nn::Matrix> cols;  // conv: im2col of each layer
+  std::vector<nn::Matrix> out;   // each layer's output after its ELU; out.back() = features
+};
+
+// 4 x [conv 32 3x3 stride 2 SAME, ELU] -> flatten (Conv), or dense + ELU (Mlp).
+class EncoderNet {
+ public:
+  EncoderNet(nn::ParamLayout& layout, const std::string& name, Encoder kind,
+             std::int64_t input_size, nn::ImageShape image, std::int64_t mlp_hidden);
+  std::int64_t input_size() const { return input_size_; }
+  std::int64_t feature_size() const { return feature_size_; }
+  void forward(const float* params, const nn::ConstRef& x, EncoderCache& cache) const;
+  // dfeat: gradient at cache.out.back() (it is overwritten as scratch).
+  void backward(const float* params, const nn::ConstRef& x, EncoderCache& cache, nn::Matrix& dfeat,
+                float* grads) const;
+  void init(std::span<float> params, std::uint64_t seed) const;
+  // Multiply-adds of one sample's forward pass.
+  double forward_macs() const;
+
+ private:
+  Encoder kind_;
+  std::int64_t input_size_, feature_size_;
+  std::vector<nn::Conv2d> convs_;
+  std::vector<nn::Linear> dense_;
+  mutable std::vector<nn::Matrix> dxs_;
+  mutable nn::Matrix dcols_;
+};
+
+// Per-step policy activations (B columns).
+struct PolicyCache {
+  EncoderCache enc;
+  nn::Matrix hidden;                    // core output (hidden x B), after ELU
+  nn::Matrix logits, log_probs, value;  // (A x B), (A x B), (1 x B)
+};
+
+// encoder -> linear `hidden` ELU -> value (normc 1.0) and logits (normc 0.01).
+class PolicyNet {
+ public:
+  PolicyNet(nn::ParamLayout& layout, const A3cConfig& cfg, std::int64_t input_size,
+            nn::ImageShape image, std::int64_t num_actions);
+  std::int64_t num_actions() const { return num_actions_; }
+  void forward(const float* params, const nn::ConstRef& x, PolicyCache& cache) const;
+  // dlogits (A x B) and dvalue (1 x B) are the loss gradients at the heads' outputs; they are
+  // consumed as scratch.
+  void backward(const float* params, const nn::ConstRef& x, PolicyCache& cache, nn::Matrix& dlogits,
+                nn::Matrix& dvalue, float* grads) const;
+  void init(std::span<float> params, std::uint64_t seed) const;
+  double forward_macs() const;
+
+ private:
+  std::int64_t num_actions_;
+  EncoderNet encoder_;
+  nn::Linear core_, value_, logits_;
+  mutable nn::Matrix dhidden_, dhidden2_, dfeat_;
+};
+
+// The result of the ICM over a batch of transitions.
+struct IcmOutput {
+  double inverse_loss = 0;       // mean cross-entropy of the predicted action
+  double forward_loss = 0;       // mean 1/2 ||f - phi2||^2
+  std::vector<float> intrinsic;  // per transition: eta * 1/2 ||f - phi2||^2
+};
+
+// Inverse: [phi1; phi2] -> icm_hidden ReLU -> A logits. Forward: [phi1; onehot a] -> icm_hidden
+// ReLU -> feature size. Loss weight * ((1 - beta) L_inv + beta L_fwd).
+class IcmNet {
+ public:
+  IcmNet(nn::ParamLayout& layout, const A3cConfig& cfg, std::int64_t input_size,
+         nn::ImageShape image, std::int64_t num_actions);
+  // Observations are the columns of `obs`; transition k goes from column first[k] to column
+  // second[k] with action actions[k]. With grads null only the losses and the intrinsic rewards
+  // are computed; otherwise the gradient of the predictor loss is accumulated into grads.
+  IcmOutput run(const float* params, const nn::ConstRef& obs, std::span<const std::int64_t> first,
+                std::span<const std::int64_t> second, std::span<const std::int32_t> actions,
+                float* grads);
+  void init(std::span<float> params, std::uint64_t seed) const;
+  // Multiply-adds per transition of the heads (forward), and of one encoder pass per sample.
+  double head_macs() const;
+  double encoder_macs() const { return encoder_.forward_macs(); }
+
+ private:
+  std::int64_t num_actions_;
+  double eta_, beta_, weight_;
+  EncoderNet encoder_;
+  nn::Linear inv1_, inv2_, fwd1_, fwd2_;
+  EncoderCache enc_;
+  nn::Matrix in_inv_, h_inv_, logits_inv_, dlogits_, in_fwd_, h_fwd_, pred_, dpred_, dh_, dx_,
+      dfeat_;
+};
+
+// One-hot grid features of a MonsterKong `grid` observation row (rows*cols codes, then the
+// player's row and column): 6 planes of rows*cols (wall, ladder, fire, monster, princess,
+// player), plane-major.
+void grid_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out);
+inline std::int64_t grid_feature_size(std::int64_t rows, std::int64_t cols) {
+  return 6 * rows * cols;
+}
+
+// Pixels (uint8 CHW stack) -> one HWC float column in [0, 1].
+void pixels_to_hwc(const std::uint8_t* chw, nn::ImageShape shape, float* hwc);
+
+}  // namespace shoal::a3c

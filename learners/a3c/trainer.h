@@ -1,0 +1,95 @@
+#pragma once
+// Asynchronous A3C (+ ICM) training: `workers` std::threads, each owning a sub-batch of
+// `envs_per_worker` envs, its own copy of the network and its own Adam. A worker acts on its
+// sub-batch with batched inference for up to `rollout` steps, computes the gradient of the A3C
+// and predictor losses locally, clips it, and applies it to the shared parameters with
+// nn::Adam::step_shared (relaxed atomic_ref element updates, Hogwild style: no lock, no data
+// race), then reloads them with nn::load_shared.
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "learners/a3c/a3c_config.h"
+#include "learners/a3c/model.h"
+
+namespace shoal::a3c {
+
+// Progress counters, summed over all workers.
+struct TrainProgress {
+  std::int64_t steps = 0;      // agent steps (each `action_repeat` frames)
+  std::int64_t episodes = 0;   // completed episodes
+  std::int64_t successes = 0;  // of them, won (terminated with a positive reward)
+  std::int64_t updates = 0;
+  double running_success = 0;      // over the last success_window episodes
+  std::int64_t window_fill = 0;    // episodes in that window
+  std::int64_t converged_at = -1;  // steps when the full window first reached the threshold
+  // Means since the previous snapshot (of updates / episodes in that interval).
+  double mean_return = 0, policy_loss = 0, value_loss = 0, entropy = 0, inverse_loss = 0,
+         forward_loss = 0, intrinsic = 0, grad_norm = 0;
+  double steps_per_s = 0;
+  double elapsed_s = 0;
+};
+
+class Trainer {
+ public:
+  explicit Trainer(const A3cConfig& cfg);
+  ~Trainer();
+
+  const A3cConfig& config() const { return cfg_; }
+  A3cModel& model() { return *model_; }
+  // The shared parameters (read them only while no training runs).
+  std::span<const float> params() const { return shared_; }
+  void set_params(std::span<const float> params);
+
+  // Runs the workers until `max_steps` agent steps in all (counting earlier calls), or until
+  // convergence (success >= `stop_success` over the full window) when stop_success <= 1.
+  // `log` (may be empty) receives a snapshot every log_interval_s and at the end; `progress`
+  // prints a one-line display on stderr.
+  void train(std::int64_t max_steps, double stop_success = 2.0,
+             const std::function<void(const TrainProgress&)>& log = {}, bool progress = false);
+  TrainProgress progress() const;
+
+  // Checkpoint: parameters, every worker's Adam moments and step count, the counters and the
+  // config. load() needs the same network and number of workers (FileError otherwise).
+  void save(const std::string& path) const;
+  void load(const std::string& path);
+
+  // Convergence threshold tracked by progress().converged_at (default 0.8).
+  void set_success_threshold(double t) { threshold_ = t; }
+
+  struct Worker;
+
+ private:
+  friend struct Worker;
+  void record_episode(bool success);
+  A3cConfig cfg_;
+  std::unique_ptr<A3cModel> model_;  // layout and metadata; workers own their own copies
+  std::vector<float> shared_;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::atomic<std::int64_t> steps_{0};
+  std::atomic<bool> stop_{false};
+  double threshold_ = 0.8;
+  double elapsed_s_ = 0;
+
+  // Statistics (a mutex for the bookkeeping only; the parameters never take a lock).
+  mutable std::mutex mutex_;
+  std::int64_t episodes_ = 0, successes_ = 0, updates_ = 0, converged_at_ = -1;
+  std::deque<std::uint8_t> window_;
+  std::int64_t window_sum_ = 0;
+  struct Interval {
+    double returns = 0, episodes = 0, policy = 0, value = 0, entropy = 0, inverse = 0, forward = 0,
+           intrinsic = 0, grad_norm = 0, updates = 0;
+  } interval_;
+};
+
+// A JSONL line of a snapshot.
+nlohmann::json to_json(const TrainProgress& p);
+
+}  // namespace shoal::a3c
