@@ -29,13 +29,16 @@ add_executable(shoal_tests
   batch_envs/mnist_game_reference.cpp
   batch_envs/mnist_game_reference_test.cpp
   batch_envs/mnist_game_test.cpp
-  batch_envs/monster_kong_config_test.cpp)
+  batch_envs/monster_kong_config_test.cpp
+  learners/a3c/a3c_loss_test.cpp
+  learners/a3c/a3c_trainer_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
 # The nexting tests need the learners and Eigen (shoal_options turns off FMA contraction).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 target_link_libraries(shoal_tests PRIVATE shoal_learners Eigen3::Eigen)
+target_link_libraries(shoal_tests PRIVATE shoal_a3c)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 
 # find_package(shoal) from an outside project, against this build installed to a scratch prefix.

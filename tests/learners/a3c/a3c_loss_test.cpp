@@ -1,0 +1,187 @@
+// A3C pieces: n-step returns against hand-computed values, and finite-difference checks of the
+// composite A3C loss (policy, value, entropy through the whole policy network) and the ICM
+// predictor loss with respect to every parameter.
+#include "learners/a3c/a3c_loss.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "kernels/error.h"
+#include "learners/a3c/networks.h"
+#include "learners/nn/grad_check.h"
+
+namespace shoal::a3c {
+namespace {
+
+TEST(A3cReturns, HandComputedWithTerminalsAndBootstrap) {
+  // 3 steps x 2 envs, index t * 2 + b. Env 0 ends at t = 1; env 1 runs through.
+  const std::vector<float> r = {0, 1, 1, 0, 0.5f, 2};
+  const std::vector<std::uint8_t> d = {0, 0, 1, 0, 0, 0};
+  const std::vector<float> boot = {10, 4};
+  std::vector<float> out(6);
+  n_step_returns(r, d, boot, 3, 2, 0.5f, out);
+  // Env 0: R2 = 0.5 + 0.5 * 10 = 5.5; R1 = 1 (terminal: no bootstrap); R0 = 0 + 0.5 * 1 = 0.5.
+  EXPECT_FLOAT_EQ(out[4], 5.5f);
+  EXPECT_FLOAT_EQ(out[2], 1.0f);
+  EXPECT_FLOAT_EQ(out[0], 0.5f);
+  // Env 1: R2 = 2 + 0.5 * 4 = 4; R1 = 0 + 0.5 * 4 = 2; R0 = 1 + 0.5 * 2 = 2.
+  EXPECT_FLOAT_EQ(out[5], 4.0f);
+  EXPECT_FLOAT_EQ(out[3], 2.0f);
+  EXPECT_FLOAT_EQ(out[1], 2.0f);
+}
+
+TEST(A3cReturns, WrongSizesAreErrors) {
+  std::vector<float> r(6), boot(2), out(6);
+  std::vector<std::uint8_t> d(5);
+  EXPECT_THROW(n_step_returns(r, d, boot, 3, 2, 0.99f, out), InvalidArgument);
+}
+
+// Deterministic inputs in [0, 1) (independent of test order, unlike Matrix::Random).
+nn::Matrix inputs(std::int64_t rows, std::int64_t cols, std::uint32_t seed) {
+  nn::Matrix m(rows, cols);
+  std::uint32_t s = seed * 2654435761u + 1;
+  for (std::int64_t i = 0; i < m.size(); ++i) {
+    s = s * 1664525u + 1013904223u;
+    m.data()[i] = static_cast<float>(s >> 8) * 0x1.0p-24f;
+  }
+  return m;
+}
+
+A3cConfig small_config(Encoder e) {
+  A3cConfig c;
+  c.encoder = e;
+  c.hidden = 7;
+  c.mlp_hidden = 6;
+  c.icm_hidden = 5;
+  return c;
+}
+
+// Total A3C loss of two rollout steps through a policy network, for the gradient check.
+struct PolicyProblem {
+  explicit PolicyProblem(Encoder e) : cfg(small_config(e)) {
+    const nn::ImageShape image{8, 8, 2};
+    const std::int64_t input = e == Encoder::Conv ? image.size() : 12;
+    net = std::make_unique<PolicyNet>(layout, cfg, input, image, 4);
+    params.assign(static_cast<std::size_t>(layout.size()), 0.0f);
+    net->init(params, 3);
+    // Logits far from uniform (the 0.01 init gives almost equal ones): scale their weights.
+    const auto& w = layout.find("policy.logits.w");
+    for (std::int64_t i = 0; i < w.size(); ++i) params[w.offset + i] *= 100.0f;
+    for (int t = 0; t < 2; ++t) x.push_back(inputs(input, 3, 11 + t));
+  }
+  // The advantage R - V is a constant of the loss (a stop-gradient): the numeric side holds it
+  // at its value at the unperturbed parameters, recorded by the call that computes gradients.
+  double loss(std::vector<float>* grads) {
+    A3cLossParts parts;
+    double fixed_policy = 0;
+    const std::vector<std::int32_t> actions[2] = {{0, 3, 1}, {2, 2, 0}};
+    const std::vector<float> returns[2] = {{0.5f, -1.0f, 2.0f}, {1.0f, 0.0f, -0.5f}};
+    for (int t = 0; t < 2; ++t) {
+      net->forward(params.data(), x[t], cache[t]);
+      a3c_step_loss(cache[t].log_probs, cache[t].value, actions[t], returns[t], 6, 0.5f, 0.3f,
+                    parts, dlogits, dvalue, scratch);
+      for (int b = 0; b < 3; ++b) {
+        if (grads) adv[t][b] = returns[t][b] - cache[t].value(0, b);
+        fixed_policy -= cache[t].log_probs(actions[t][b], b) * adv[t][b] / 6.0;
+      }
+      if (grads) net->backward(params.data(), x[t], cache[t], dlogits, dvalue, grads->data());
+    }
+    return parts.total(0.5, 0.3) - parts.policy + fixed_policy;
+  }
+  double adv[2][3] = {};
+  A3cConfig cfg;
+  nn::ParamLayout layout;
+  std::unique_ptr<PolicyNet> net;
+  std::vector<float> params;
+  std::vector<nn::Matrix> x;
+  PolicyCache cache[2];
+  nn::Matrix dlogits, dvalue, scratch;
+};
+
+void check_policy(Encoder e) {
+  PolicyProblem p(e);
+  std::vector<float> grads(p.params.size(), 0.0f);
+  p.loss(&grads);
+  const auto r = nn::check_gradients(
+      p.params, grads, [&] { return p.loss(nullptr); }, 400, 1e-2f, 1e-2);
+  EXPECT_GT(r.checked, 50);
+  EXPECT_LT(r.max_error, 3e-2) << "worst index " << r.worst_index;
+}
+
+TEST(A3cLoss, GradientOfCompositeLossMlp) { check_policy(Encoder::Mlp); }
+TEST(A3cLoss, GradientOfCompositeLossConv) { check_policy(Encoder::Conv); }
+
+TEST(A3cLoss, ValuesOfTheTerms) {
+  // One sample, two actions, log-probs log(0.25), log(0.75); action 1, V = 1, R = 3.
+  nn::Matrix lp(2, 1), v(1, 1), dl, dv, s;
+  lp << std::log(0.25f), std::log(0.75f);
+  v << 1.0f;
+  A3cLossParts parts;
+  const std::vector<std::int32_t> a = {1};
+  const std::vector<float> ret = {3.0f};
+  a3c_step_loss(lp, v, a, ret, 1, 0.5f, 0.01f, parts, dl, dv, s);
+  EXPECT_NEAR(parts.policy, -std::log(0.75) * 2.0, 1e-6);
+  EXPECT_NEAR(parts.value, 0.5 * 4.0, 1e-6);
+  EXPECT_NEAR(parts.entropy, -(0.25 * std::log(0.25) + 0.75 * std::log(0.75)), 1e-6);
+  EXPECT_NEAR(dv(0, 0), 0.5 * (1.0 - 3.0), 1e-6);
+}
+
+struct IcmProblem {
+  explicit IcmProblem(Encoder e) : cfg(small_config(e)) {
+    cfg.predictor_weight = 10;
+    cfg.beta = 0.2;
+    const nn::ImageShape image{8, 8, 2};
+    const std::int64_t input = e == Encoder::Conv ? image.size() : 12;
+    net = std::make_unique<IcmNet>(layout, cfg, input, image, 4);
+    params.assign(static_cast<std::size_t>(layout.size()), 0.0f);
+    net->init(params, 5);
+    obs = inputs(input, 6, 21);
+  }
+  double loss(std::vector<float>* grads) {
+    const std::vector<std::int64_t> first = {0, 1, 2, 3}, second = {1, 2, 5, 4};
+    const std::vector<std::int32_t> actions = {0, 3, 2, 1};
+    const IcmOutput o =
+        net->run(params.data(), obs, first, second, actions, grads ? grads->data() : nullptr);
+    intrinsic = o.intrinsic;
+    return 10.0 * (0.8 * o.inverse_loss + 0.2 * o.forward_loss);
+  }
+  A3cConfig cfg;
+  nn::ParamLayout layout;
+  std::unique_ptr<IcmNet> net;
+  std::vector<float> params, intrinsic;
+  nn::Matrix obs;
+};
+
+void check_icm(Encoder e) {
+  IcmProblem p(e);
+  std::vector<float> grads(p.params.size(), 0.0f);
+  const double l = p.loss(&grads);
+  EXPECT_GT(l, 0);
+  const auto r = nn::check_gradients(
+      p.params, grads, [&] { return p.loss(nullptr); }, 400, 1e-2f, 1e-2);
+  EXPECT_GT(r.checked, 50);
+  EXPECT_LT(r.max_error, 3e-2) << "worst index " << r.worst_index;
+}
+
+TEST(IcmLoss, GradientOfPredictorLossMlp) { check_icm(Encoder::Mlp); }
+TEST(IcmLoss, GradientOfPredictorLossConv) { check_icm(Encoder::Conv); }
+
+TEST(IcmLoss, IntrinsicRewardIsEtaHalfSquaredError) {
+  IcmProblem p(Encoder::Mlp);
+  p.loss(nullptr);
+  ASSERT_EQ(p.intrinsic.size(), 4u);
+  double mean = 0;
+  for (float r : p.intrinsic) {
+    EXPECT_GE(r, 0.0f);
+    mean += r;
+  }
+  // Mean intrinsic reward = eta * forward loss (both are means of 1/2 ||f - phi2||^2).
+  const std::vector<std::int64_t> first = {0, 1, 2, 3}, second = {1, 2, 5, 4};
+  const std::vector<std::int32_t> actions = {0, 3, 2, 1};
+  const IcmOutput o = p.net->run(p.params.data(), p.obs, first, second, actions, nullptr);
+  EXPECT_NEAR(mean / 4, p.cfg.eta * o.forward_loss, 1e-6);
+}
+
+}  // namespace
+}  // namespace shoal::a3c
