@@ -145,6 +145,8 @@ void add_a3c_command(CLI::App& app) {
   c->add_option("--category", cur->options.category, "ladder or fire")->capture_default_str();
   c->add_option("--variant", cur->variant, "rpp, spr (RPP+SPR) or fm (RPP+SPR+FM)")
       ->capture_default_str();
+  c->add_option("--target", cur->options.target, "Target map (shipped name or path)")
+      ->capture_default_str();
   c->add_option("--seeds", cur->options.seeds, "Runs per arm")->capture_default_str();
   c->add_option("--first-seed", cur->options.first_seed, "Seed of the first run")
       ->capture_default_str();

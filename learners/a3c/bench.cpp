@@ -40,14 +40,17 @@ TrainRate measure_training(const std::string& name, const nlohmann::json& config
   c["log_interval_s"] = 1e6;  // no snapshots while measuring
   Trainer t(parse_a3c_config(c));
   const std::int64_t batch = t.config().workers * t.config().envs_per_worker * t.config().rollout;
-  // Warm-up (buffers sized, pages touched), which also estimates the rate for the budget.
-  const auto w0 = Clock::now();
+  // Warm-up (buffers sized and their pages touched: first touch of the conv network's
+  // activations costs page faults), then one calibration round that sets the budget.
   t.train(2 * batch);
+  const std::int64_t c0 = t.progress().steps;
+  const auto w0 = Clock::now();
+  t.train(c0 + batch);
   const double warm = std::chrono::duration<double>(Clock::now() - w0).count();
   TrainRate r;
   r.name = name;
   const std::int64_t s0 = t.progress().steps;
-  const double estimate = static_cast<double>(s0) / std::max(warm, 1e-6);
+  const double estimate = static_cast<double>(s0 - c0) / std::max(warm, 1e-6);
   const auto start = Clock::now();
   t.train(s0 + std::max<std::int64_t>(batch, static_cast<std::int64_t>(estimate * seconds)));
   r.seconds = std::chrono::duration<double>(Clock::now() - start).count();

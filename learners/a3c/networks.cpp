@@ -51,13 +51,15 @@ void EncoderNet::forward(const float* params, const nn::ConstRef& x, EncoderCach
 void EncoderNet::backward(const float* params, const nn::ConstRef& x, EncoderCache& cache,
                           Matrix& dfeat, float* grads) const {
   if (kind_ == Encoder::Conv) {
-    // One input-gradient buffer per layer, so repeated calls of one size never reallocate.
+    // Input-gradient and col2im buffers per layer, so repeated calls of one size never
+    // reallocate (a shared buffer would change size, tens of MB, four times per call).
     dxs_.resize(convs_.size());
+    dcols_.resize(convs_.size());
     Matrix* dy = &dfeat;
     for (std::size_t k = convs_.size(); k-- > 0;) {
       nn::activation_backward(Activation::Elu, cache.out[k], *dy);
       Matrix* dx = k > 0 ? &dxs_[k] : nullptr;
-      convs_[k].backward(params, cache.cols[k], *dy, grads, dx, dcols_);
+      convs_[k].backward(params, cache.cols[k], *dy, grads, dx, dcols_[k]);
       dy = dx;
     }
   } else {

@@ -48,7 +48,7 @@ class EncoderNet {
   std::vector<nn::Conv2d> convs_;
   std::vector<nn::Linear> dense_;
   mutable std::vector<nn::Matrix> dxs_;
-  mutable nn::Matrix dcols_;
+  mutable std::vector<nn::Matrix> dcols_;
 };
 
 // Per-step policy activations (B columns).

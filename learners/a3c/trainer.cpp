@@ -128,10 +128,12 @@ struct Trainer::Worker {
     std::fill(grads.begin(), grads.end(), 0.0f);
     double intrinsic_mean = 0, inv_loss = 0, fwd_loss = 0;
     if (IcmNet* icm = model->icm()) {
-      // All observations of the rollout (plus terminal ones, padded to whole sub-batches so the
-      // matrix takes few distinct sizes) through the ICM at once.
+      // All observations of the rollout plus the terminal ones through the ICM at once. The
+      // terminal block is padded to whole sub-batches, at least one: the ICM's activations then
+      // keep one size (a rollout rarely ends more than `envs` episodes), since reallocating them
+      // (tens of MB for the conv encoder) costs page faults on every update.
       const std::int64_t base = (steps + 1) * envs;
-      const std::int64_t pad = (finals + envs - 1) / envs * envs;
+      const std::int64_t pad = std::max<std::int64_t>(envs, (finals + envs - 1) / envs * envs);
       for (std::int64_t k = 0; k < finals; ++k) second[final_rows[k]] = base + k;
       // Unused padding columns hold stale data; they are encoded but no transition uses them.
       const IcmOutput out =
