@@ -29,6 +29,7 @@ nlohmann::json to_json(const A3cConfig& c) {
   return {{"env_id", c.env_id},
           {"env", c.env},
           {"encoder", c.encoder == Encoder::Conv ? "conv" : "mlp"},
+          {"core", c.lstm ? "lstm" : "ff"},
           {"hidden", c.hidden},
           {"mlp_hidden", c.mlp_hidden},
           {"icm_hidden", c.icm_hidden},
@@ -74,6 +75,11 @@ A3cConfig parse_a3c_config(const nlohmann::json& user) {
     throw ConfigError(std::string(kWhat) + ": config key 'encoder' = \"" + enc +
                       "\" must be \"conv\" (pixels) or \"mlp\" (grid)");
   a.encoder = enc == "conv" ? Encoder::Conv : Encoder::Mlp;
+  const std::string core = config_string(kWhat, c, "core");
+  if (core != "ff" && core != "lstm")
+    throw ConfigError(std::string(kWhat) + ": config key 'core' = \"" + core +
+                      "\" must be \"ff\" (linear + ELU) or \"lstm\"");
+  a.lstm = core == "lstm";
   a.hidden = config_int(kWhat, c, "hidden", 1, 1 << 16);
   a.mlp_hidden = config_int(kWhat, c, "mlp_hidden", 1, 1 << 16);
   a.icm_hidden = config_int(kWhat, c, "icm_hidden", 1, 1 << 16);

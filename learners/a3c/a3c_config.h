@@ -17,7 +17,8 @@ struct A3cConfig {
   nlohmann::json env = nlohmann::json::object();
   // Network.
   Encoder encoder = Encoder::Conv;
-  std::int64_t hidden = 256;      // policy core: linear + ELU (frame-stack feed-forward variant)
+  bool lstm = false;              // policy core: LSTM (reference) or linear + ELU (frame stack)
+  std::int64_t hidden = 256;      // policy core width
   std::int64_t mlp_hidden = 256;  // Mlp encoder width (its feature size)
   std::int64_t icm_hidden = 256;  // inverse and forward model widths
   bool icm = true;

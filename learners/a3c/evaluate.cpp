@@ -25,6 +25,7 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
   env->reset(seed);
   const std::size_t row = model->obs_row_bytes();
   nn::Matrix x(model->input_size(), episodes);
+  nn::Matrix h = nn::Matrix::Zero(model->policy().hidden(), episodes), c = h;
   PolicyCache cache;
   std::vector<std::uint8_t> finished(static_cast<std::size_t>(episodes), 0);
   std::vector<std::int32_t> actions(static_cast<std::size_t>(episodes), 0);
@@ -35,7 +36,11 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
   for (std::uint32_t t = 0; left > 0; ++t) {
     const std::byte* obs = env->observation_bytes().data();
     for (std::int64_t b = 0; b < episodes; ++b) model->encode(obs + b * row, x.col(b).data());
-    model->policy().forward(params.data(), x, cache);
+    model->policy().forward(params.data(), x, cache, &h, &c);
+    if (model->policy().recurrent()) {
+      h = cache.lstm.h;
+      c = cache.lstm.c;
+    }
     CounterRng rng(seed, 0xE7A1u, t, RngStream::Policy);
     for (std::int64_t b = 0; b < episodes; ++b) {
       const float u = rng.uniform_float();
@@ -54,6 +59,10 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
     const auto term = env->terminated(), trunc = env->truncated();
     const auto rew = env->reward();
     for (std::int64_t b = 0; b < episodes; ++b) {
+      if (term[b] || trunc[b]) {
+        h.col(b).setZero();
+        c.col(b).setZero();
+      }
       if (finished[b] || !(term[b] || trunc[b])) continue;
       finished[b] = 1;
       --left;
@@ -101,7 +110,9 @@ HeatMap action_heat_map(const A3cConfig& cfg, std::span<const float> params) {
     model->encode(reinterpret_cast<const std::byte*>(row.data()), x.col(k).data());
   }
   PolicyCache cache;
-  model->policy().forward(params.data(), x, cache);
+  // A recurrent policy sees each placement as the first step of an episode (zero state).
+  const nn::Matrix zero = nn::Matrix::Zero(model->policy().hidden(), n);
+  model->policy().forward(params.data(), x, cache, &zero, &zero);
   for (std::int64_t k = 0; k < n; ++k)
     for (std::int64_t a = 0; a < model->num_actions(); ++a)
       h.probs[free_cells[k] * model->num_actions() + a] = std::exp(cache.log_probs(a, k));

@@ -86,40 +86,66 @@ double EncoderNet::forward_macs() const {
 PolicyNet::PolicyNet(nn::ParamLayout& layout, const A3cConfig& cfg, std::int64_t input_size,
                      nn::ImageShape image, std::int64_t num_actions)
     : num_actions_(num_actions),
+      hidden_(cfg.hidden),
       encoder_(layout, "policy.enc", cfg.encoder, input_size, image, cfg.mlp_hidden),
-      core_(layout, "policy.core", encoder_.feature_size(), cfg.hidden),
+      core_(cfg.lstm ? std::nullopt
+                     : std::optional<nn::Linear>(std::in_place, layout, "policy.core",
+                                                 encoder_.feature_size(), cfg.hidden)),
+      lstm_(cfg.lstm ? std::optional<nn::LstmCell>(std::in_place, layout, "policy.lstm",
+                                                   encoder_.feature_size(), cfg.hidden)
+                     : std::nullopt),
       value_(layout, "policy.value", cfg.hidden, 1),
       logits_(layout, "policy.logits", cfg.hidden, num_actions) {}
 
-void PolicyNet::forward(const float* params, const nn::ConstRef& x, PolicyCache& c) const {
+void PolicyNet::forward(const float* params, const nn::ConstRef& x, PolicyCache& c,
+                        const Matrix* h_prev, const Matrix* c_prev) const {
   encoder_.forward(params, x, c.enc);
-  core_.forward(params, c.enc.out.back(), c.hidden);
-  nn::activate(Activation::Elu, c.hidden);
+  if (lstm_) {
+    if (!h_prev || !c_prev)
+      throw InvalidArgument("PolicyNet::forward: the LSTM core needs the previous h and c");
+    lstm_->forward(params, c.enc.out.back(), *h_prev, *c_prev, c.lstm);
+    c.hidden = c.lstm.h;
+  } else {
+    core_->forward(params, c.enc.out.back(), c.hidden);
+    nn::activate(Activation::Elu, c.hidden);
+  }
   value_.forward(params, c.hidden, c.value);
   logits_.forward(params, c.hidden, c.logits);
   nn::log_softmax(c.logits, c.log_probs);
 }
 
 void PolicyNet::backward(const float* params, const nn::ConstRef& x, PolicyCache& c,
-                         Matrix& dlogits, Matrix& dvalue, float* grads) const {
+                         Matrix& dlogits, Matrix& dvalue, float* grads, Matrix* dh_carry,
+                         Matrix* dc_carry) const {
   value_.backward(params, c.hidden, dvalue, grads, &dhidden_);
   logits_.backward(params, c.hidden, dlogits, grads, &dhidden2_);
   dhidden_ += dhidden2_;
-  nn::activation_backward(Activation::Elu, c.hidden, dhidden_);
-  core_.backward(params, c.enc.out.back(), dhidden_, grads, &dfeat_);
+  if (lstm_) {
+    if (!dh_carry || !dc_carry)
+      throw InvalidArgument("PolicyNet::backward: the LSTM core needs the carried dh and dc");
+    dhidden_ += *dh_carry;
+    lstm_->backward(params, c.lstm, dhidden_, *dc_carry, grads, &dfeat_, dh_prev_, dc_prev_);
+    std::swap(*dh_carry, dh_prev_);
+    std::swap(*dc_carry, dc_prev_);
+  } else {
+    nn::activation_backward(Activation::Elu, c.hidden, dhidden_);
+    core_->backward(params, c.enc.out.back(), dhidden_, grads, &dfeat_);
+  }
   encoder_.backward(params, x, c.enc, dfeat_, grads);
 }
 
 void PolicyNet::init(std::span<float> params, std::uint64_t seed) const {
   encoder_.init(params, seed);
-  core_.init_glorot(params, seed);
+  if (core_) core_->init_glorot(params, seed);
+  if (lstm_) lstm_->init(params, seed);
   value_.init_normc(params, 1.0f, seed);
   logits_.init_normc(params, 0.01f, seed);
 }
 
 double PolicyNet::forward_macs() const {
-  return encoder_.forward_macs() +
-         static_cast<double>(core_.out()) * (core_.in() + 1 + num_actions_);
+  const double in = static_cast<double>(encoder_.feature_size());
+  const double core = lstm_ ? 4.0 * hidden_ * (in + hidden_) : hidden_ * in;
+  return encoder_.forward_macs() + core + static_cast<double>(hidden_) * (1 + num_actions_);
 }
 
 IcmNet::IcmNet(nn::ParamLayout& layout, const A3cConfig& cfg, std::int64_t input_size,

@@ -11,12 +11,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "learners/a3c/a3c_config.h"
 #include "learners/nn/conv2d.h"
 #include "learners/nn/linear.h"
+#include "learners/nn/lstm.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::a3c {
@@ -54,29 +56,41 @@ class EncoderNet {
 // Per-step policy activations (B columns).
 struct PolicyCache {
   EncoderCache enc;
-  nn::Matrix hidden;                    // core output (hidden x B), after ELU
+  nn::LstmStep lstm;  // LSTM core only
+  nn::Matrix hidden;  // core output (hidden x B): ELU of the linear core, or the LSTM's h
   nn::Matrix logits, log_probs, value;  // (A x B), (A x B), (1 x B)
 };
 
-// encoder -> linear `hidden` ELU -> value (normc 1.0) and logits (normc 0.01).
+// encoder -> core (linear `hidden` ELU, or LSTM `hidden`) -> value (normc 1.0) and logits
+// (normc 0.01).
 class PolicyNet {
  public:
   PolicyNet(nn::ParamLayout& layout, const A3cConfig& cfg, std::int64_t input_size,
             nn::ImageShape image, std::int64_t num_actions);
   std::int64_t num_actions() const { return num_actions_; }
-  void forward(const float* params, const nn::ConstRef& x, PolicyCache& cache) const;
+  bool recurrent() const { return lstm_.has_value(); }
+  std::int64_t hidden() const { return hidden_; }
+  // LSTM: h_prev and c_prev (hidden x B) are the state before this step (zeros at an episode
+  // start; the new state is cache.lstm.h / .c). The feed-forward core ignores them (may be null).
+  void forward(const float* params, const nn::ConstRef& x, PolicyCache& cache,
+               const nn::Matrix* h_prev = nullptr, const nn::Matrix* c_prev = nullptr) const;
   // dlogits (A x B) and dvalue (1 x B) are the loss gradients at the heads' outputs; they are
-  // consumed as scratch.
+  // consumed as scratch. LSTM: dh_carry / dc_carry hold on entry the gradient reaching this
+  // step's h and c from the next step (zeros for the last step) and on return the gradient at
+  // h_prev and c_prev (back-propagation through time, step by step in reverse order).
   void backward(const float* params, const nn::ConstRef& x, PolicyCache& cache, nn::Matrix& dlogits,
-                nn::Matrix& dvalue, float* grads) const;
+                nn::Matrix& dvalue, float* grads, nn::Matrix* dh_carry = nullptr,
+                nn::Matrix* dc_carry = nullptr) const;
   void init(std::span<float> params, std::uint64_t seed) const;
   double forward_macs() const;
 
  private:
-  std::int64_t num_actions_;
+  std::int64_t num_actions_, hidden_;
   EncoderNet encoder_;
-  nn::Linear core_, value_, logits_;
-  mutable nn::Matrix dhidden_, dhidden2_, dfeat_;
+  std::optional<nn::Linear> core_;
+  std::optional<nn::LstmCell> lstm_;
+  nn::Linear value_, logits_;
+  mutable nn::Matrix dhidden_, dhidden2_, dfeat_, dh_prev_, dc_prev_;
 };
 
 // The result of the ICM over a batch of transitions.

@@ -46,6 +46,9 @@ struct Trainer::Worker {
     first.resize(n);
     second.resize(n);
     obs.setZero(model->input_size(), (steps + 2) * envs);
+    const std::int64_t h = model->policy().hidden();
+    h_cur.setZero(h, envs);
+    c_cur.setZero(h, envs);
     reset_envs(0);
   }
 
@@ -55,6 +58,8 @@ struct Trainer::Worker {
                                static_cast<std::uint64_t>(index) * envs;
     env->reset(seed);
     encode_rows(env->observation_bytes().data(), 0);
+    h_cur.setZero();
+    c_cur.setZero();
   }
 
   void encode_rows(const std::byte* rows, std::int64_t first_col) {
@@ -76,7 +81,11 @@ struct Trainer::Worker {
 
     // Act: batched inference over the sub-batch, one env step per rollout step.
     for (std::int64_t t = 0; t < steps; ++t) {
-      policy.forward(p, obs.middleCols(t * envs, envs), caches[t]);
+      policy.forward(p, obs.middleCols(t * envs, envs), caches[t], &h_cur, &c_cur);
+      if (policy.recurrent()) {
+        h_cur = caches[t].lstm.h;
+        c_cur = caches[t].lstm.c;
+      }
       CounterRng rng(cfg.seed, static_cast<std::uint32_t>(index), act_counter++, RngStream::Policy);
       for (std::int64_t b = 0; b < envs; ++b) {
         const float u = rng.uniform_float();
@@ -106,6 +115,9 @@ struct Trainer::Worker {
         first[i] = static_cast<std::int64_t>(i);
         second[i] = static_cast<std::int64_t>(i) + envs;
         if (dones[i]) {
+          // A new episode starts from a zero LSTM state.
+          h_cur.col(b).setZero();
+          c_cur.col(b).setZero();
           trainer.record_episode(term[b] && r[b] > 0);
           ep_returns += env->episode_return()[b];
           ++ep_count;
@@ -122,7 +134,7 @@ struct Trainer::Worker {
     const auto finals = static_cast<std::int64_t>(final_rows.size());
 
     // Bootstrap values of the observation after the rollout.
-    policy.forward(p, obs.middleCols(steps * envs, envs), boot_cache);
+    policy.forward(p, obs.middleCols(steps * envs, envs), boot_cache, &h_cur, &c_cur);
     for (std::int64_t b = 0; b < envs; ++b) bootstrap[b] = boot_cache.value(0, b);
 
     std::fill(grads.begin(), grads.end(), 0.0f);
@@ -149,15 +161,26 @@ struct Trainer::Worker {
 
     // Returns, then the policy's backward pass step by step over the cached activations.
     n_step_returns(rewards, dones, bootstrap, steps, envs, static_cast<float>(cfg.gamma), returns);
+    // Reverse order, so the LSTM core's gradient flows back through time; it is cut where an
+    // episode ended (the next step started from a zero state) and at the rollout's start.
     A3cLossParts parts;
-    for (std::int64_t t = 0; t < steps; ++t) {
+    dh_carry.setZero(h_cur.rows(), envs);
+    dc_carry.setZero(c_cur.rows(), envs);
+    for (std::int64_t t = steps; t-- > 0;) {
       const std::size_t o = static_cast<std::size_t>(t * envs);
       a3c_step_loss(caches[t].log_probs, caches[t].value,
                     std::span<const std::int32_t>(actions.data() + o, envs),
                     std::span<const float>(returns.data() + o, envs), steps * envs,
                     static_cast<float>(cfg.value_coef), static_cast<float>(cfg.entropy_coef), parts,
                     dlogits, dvalue, dlogp);
-      policy.backward(p, obs.middleCols(t * envs, envs), caches[t], dlogits, dvalue, grads.data());
+      policy.backward(p, obs.middleCols(t * envs, envs), caches[t], dlogits, dvalue, grads.data(),
+                      &dh_carry, &dc_carry);
+      if (policy.recurrent() && t > 0)
+        for (std::int64_t b = 0; b < envs; ++b)
+          if (dones[o - envs + b]) {
+            dh_carry.col(b).setZero();
+            dc_carry.col(b).setZero();
+          }
     }
     const float norm = nn::clip_global_norm(grads, static_cast<float>(cfg.grad_clip));
     adam.step_shared(trainer.shared_.data(), grads);
@@ -202,7 +225,7 @@ struct Trainer::Worker {
   std::vector<float> rewards, returns, bootstrap;
   std::vector<std::uint8_t> dones;
   std::vector<std::int64_t> first, second, final_rows;
-  Matrix obs, dlogits, dvalue, dlogp;
+  Matrix obs, dlogits, dvalue, dlogp, h_cur, c_cur, dh_carry, dc_carry;
   std::uint32_t act_counter = 0;
   std::uint64_t generation = 0;
 };

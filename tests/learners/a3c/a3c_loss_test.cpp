@@ -59,7 +59,8 @@ A3cConfig small_config(Encoder e) {
 
 // Total A3C loss of two rollout steps through a policy network, for the gradient check.
 struct PolicyProblem {
-  explicit PolicyProblem(Encoder e) : cfg(small_config(e)) {
+  PolicyProblem(Encoder e, bool lstm) : cfg(small_config(e)) {
+    cfg.lstm = lstm;
     const nn::ImageShape image{8, 8, 2};
     const std::int64_t input = e == Encoder::Conv ? image.size() : 12;
     net = std::make_unique<PolicyNet>(layout, cfg, input, image, 4);
@@ -72,20 +73,38 @@ struct PolicyProblem {
   }
   // The advantage R - V is a constant of the loss (a stop-gradient): the numeric side holds it
   // at its value at the unperturbed parameters, recorded by the call that computes gradients.
+  // Env 1's episode ends after step 0, so with the LSTM core its state is reset (the mask
+  // path) while envs 0 and 2 carry theirs into step 1 (back-propagation through time).
   double loss(std::vector<float>* grads) {
     A3cLossParts parts;
     double fixed_policy = 0;
     const std::vector<std::int32_t> actions[2] = {{0, 3, 1}, {2, 2, 0}};
     const std::vector<float> returns[2] = {{0.5f, -1.0f, 2.0f}, {1.0f, 0.0f, -0.5f}};
+    const std::int64_t hidden = cfg.hidden;
+    nn::Matrix h = nn::Matrix::Zero(hidden, 3), c = h;
     for (int t = 0; t < 2; ++t) {
-      net->forward(params.data(), x[t], cache[t]);
+      net->forward(params.data(), x[t], cache[t], &h, &c);
+      if (cfg.lstm) {
+        h = cache[t].lstm.h;
+        c = cache[t].lstm.c;
+        h.col(1).setZero();
+        c.col(1).setZero();
+      }
       a3c_step_loss(cache[t].log_probs, cache[t].value, actions[t], returns[t], 6, 0.5f, 0.3f,
-                    parts, dlogits, dvalue, scratch);
+                    parts, dlogits[t], dvalue[t], scratch);
       for (int b = 0; b < 3; ++b) {
         if (grads) adv[t][b] = returns[t][b] - cache[t].value(0, b);
         fixed_policy -= cache[t].log_probs(actions[t][b], b) * adv[t][b] / 6.0;
       }
-      if (grads) net->backward(params.data(), x[t], cache[t], dlogits, dvalue, grads->data());
+    }
+    if (grads) {
+      nn::Matrix dh = nn::Matrix::Zero(hidden, 3), dc = dh;
+      for (int t = 2; t-- > 0;) {
+        net->backward(params.data(), x[t], cache[t], dlogits[t], dvalue[t], grads->data(), &dh,
+                      &dc);
+        dh.col(1).setZero();
+        dc.col(1).setZero();
+      }
     }
     return parts.total(0.5, 0.3) - parts.policy + fixed_policy;
   }
@@ -96,11 +115,11 @@ struct PolicyProblem {
   std::vector<float> params;
   std::vector<nn::Matrix> x;
   PolicyCache cache[2];
-  nn::Matrix dlogits, dvalue, scratch;
+  nn::Matrix dlogits[2], dvalue[2], scratch;
 };
 
-void check_policy(Encoder e) {
-  PolicyProblem p(e);
+void check_policy(Encoder e, bool lstm) {
+  PolicyProblem p(e, lstm);
   std::vector<float> grads(p.params.size(), 0.0f);
   p.loss(&grads);
   const auto r = nn::check_gradients(
@@ -109,8 +128,10 @@ void check_policy(Encoder e) {
   EXPECT_LT(r.max_error, 3e-2) << "worst index " << r.worst_index;
 }
 
-TEST(A3cLoss, GradientOfCompositeLossMlp) { check_policy(Encoder::Mlp); }
-TEST(A3cLoss, GradientOfCompositeLossConv) { check_policy(Encoder::Conv); }
+TEST(A3cLoss, GradientOfCompositeLossMlp) { check_policy(Encoder::Mlp, false); }
+TEST(A3cLoss, GradientOfCompositeLossConv) { check_policy(Encoder::Conv, false); }
+TEST(A3cLoss, GradientOfCompositeLossLstmThroughTime) { check_policy(Encoder::Mlp, true); }
+TEST(A3cLoss, GradientOfCompositeLossConvLstm) { check_policy(Encoder::Conv, true); }
 
 TEST(A3cLoss, ValuesOfTheTerms) {
   // One sample, two actions, log-probs log(0.25), log(0.75); action 1, V = 1, R = 3.

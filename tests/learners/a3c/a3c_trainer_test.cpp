@@ -47,6 +47,8 @@ TEST(A3cConfigTest, BadValuesAreNamed) {
   EXPECT_NE(msg.find("workers"), std::string::npos) << msg;
   msg = error_message<ConfigError>([] { parse_a3c_config({{"rollout", "20"}}); });
   EXPECT_NE(msg.find("rollout"), std::string::npos) << msg;
+  msg = error_message<ConfigError>([] { parse_a3c_config({{"core", "gru"}}); });
+  EXPECT_NE(msg.find("core"), std::string::npos) << msg;
   msg = error_message<ConfigError>([] { parse_a3c_config({{"env", 3}}); });
   EXPECT_NE(msg.find("env"), std::string::npos) << msg;
   // A conv encoder on grid observations is caught when the model is built.
@@ -130,6 +132,24 @@ TEST(A3cTrainer, TwoWorkersShareParametersAsynchronously) {
        {"steps", "episodes", "success_rate", "mean_return", "policy_loss", "value_loss", "entropy",
         "inverse_loss", "forward_loss", "intrinsic_reward", "steps_per_s"})
     EXPECT_TRUE(j.contains(key)) << key;
+}
+
+TEST(A3cTrainer, LstmCoreTrainsAndResumes) {
+  // The recurrent core through the whole loop: two workers, checkpoint, resume.
+  auto j = tiny_config(2, 12);
+  j["core"] = "lstm";
+  const auto cfg = parse_a3c_config(j);
+  Trainer t(cfg);
+  t.train(1500);
+  for (float v : t.params()) ASSERT_TRUE(std::isfinite(v));
+  const auto path = (std::filesystem::temp_directory_path() / "shoal_a3c_lstm.bin").string();
+  t.save(path);
+  Trainer u(cfg);
+  u.load(path);
+  u.train(3000);
+  EXPECT_GE(u.progress().steps, 3000);
+  EXPECT_GE(evaluate_policy(cfg, u.params(), 20, 5).episodes, 20);
+  std::filesystem::remove(path);
 }
 
 TEST(A3cTrainer, HeatMapCoversEveryFreeCell) {
