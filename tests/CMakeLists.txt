@@ -41,7 +41,9 @@ add_executable(shoal_tests
   learners/world_model/rollout_test.cpp
   learners/world_model/model_test.cpp
   learners/world_model/cluster_test.cpp
-  learners/world_model/training_test.cpp)
+  learners/world_model/training_test.cpp
+  learners/a3c/a3c_loss_test.cpp
+  learners/a3c/a3c_trainer_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
@@ -54,6 +56,7 @@ set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
 add_dependencies(shoal_tests shoal)
 target_link_libraries(shoal_tests PRIVATE shoal_world_model)
+target_link_libraries(shoal_tests PRIVATE shoal_a3c)
 gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 
 # find_package(shoal) from an outside project, against this build installed to a scratch prefix.
