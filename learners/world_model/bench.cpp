@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "kernels/rng.h"
+#include "learners/nn/gemm_peak.h"
 #include "learners/world_model/planner.h"
 #include "learners/world_model/rollout.h"
 
@@ -38,17 +39,9 @@ KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps, s
                           double seconds, int repetitions) {
   KernelBench r;
   r.threads = threads;
-  // Eigen's GEMM, on as many threads as the kernels below (Eigen parallelises it with OpenMP).
-  {
-    const int old = Eigen::nbThreads();
-    Eigen::setNbThreads(threads);
-    const Eigen::MatrixXf a = Eigen::MatrixXf::Random(1024, 1024),
-                          b = Eigen::MatrixXf::Random(1024, 1024);
-    Eigen::MatrixXf c(1024, 1024);
-    r.gemm_gflops = median_rate(seconds, repetitions, 2.0 * 1024 * 1024 * 1024 / 1e9,
-                                [&] { c.noalias() = a * b; });
-    Eigen::setNbThreads(old);
-  }
+  // The GEMM yardstick on as many threads as the kernels below. Eigen's own threading is off
+  // (EIGEN_DONT_PARALLELIZE), so each thread multiplies its own matrices.
+  r.gemm_gflops = nn::measure_gemm_gflops(1024, 1024, 1024, threads, seconds);
   const WorldModel model(ModelShape{});
   ParamVector params(model.num_params());
   model.init(params, 7);
