@@ -1,6 +1,6 @@
 # shoal::kernels — stateless SoA building blocks: aligned buffers, parallel_for, counter RNG and
 # the step kernels of each env.
-add_library(shoal_kernels parallel_for.cpp)
+add_library(shoal_kernels parallel_for.cpp student_t.cpp)
 add_library(shoal::kernels ALIAS shoal_kernels)
 set_target_properties(shoal_kernels PROPERTIES EXPORT_NAME kernels)
 target_include_directories(shoal_kernels PUBLIC

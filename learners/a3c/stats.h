@@ -4,6 +4,8 @@
 
 #include <span>
 
+#include "kernels/student_t.h"
+
 namespace shoal::a3c {
 
 struct Summary {
@@ -19,11 +21,5 @@ struct WelchResult {
 };
 // Welch's t-test of mean(a) == mean(b); each sample needs n >= 2.
 WelchResult welch_t_test(std::span<const double> a, std::span<const double> b);
-
-// Student-t distribution: P(T <= t) with df degrees of freedom, and its inverse.
-double student_t_cdf(double t, double df);
-double student_t_quantile(double p, double df);
-// Regularized incomplete beta function I_x(a, b).
-double incomplete_beta(double a, double b, double x);
 
 }  // namespace shoal::a3c

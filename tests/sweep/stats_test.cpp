@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "kernels/error.h"
+#include "kernels/student_t.h"
 
 namespace shoal::sweep {
 namespace {
