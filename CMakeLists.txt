@@ -67,8 +67,10 @@ install(TARGETS shoal_options EXPORT shoalTargets)
 # Maps ship with the library: the source tree during development, share/ once installed.
 set(SHOAL_SOURCE_MAPS_DIR "${PROJECT_SOURCE_DIR}/maps")
 set(SHOAL_INSTALL_MAPS_DIR "${CMAKE_INSTALL_FULL_DATADIR}/shoal/maps")
-# The MNIST set that scripts/fetch_mnist.sh fetches (git-ignored).
+# The MNIST set that scripts/fetch_mnist.sh fetches (git-ignored); installed with the package
+# when it is there at install time.
 set(SHOAL_SOURCE_MNIST_DIR "${PROJECT_SOURCE_DIR}/data/mnist")
+set(SHOAL_INSTALL_MNIST_DIR "${CMAKE_INSTALL_FULL_DATADIR}/shoal/mnist")
 
 if(SHOAL_BUILD_TESTS OR SHOAL_BUILD_GATE OR SHOAL_BUILD_FUZZ)
   enable_testing()
@@ -93,6 +95,7 @@ endif()
 
 # Package config so that `find_package(shoal)` works for outside projects.
 install(DIRECTORY maps/ DESTINATION ${CMAKE_INSTALL_DATADIR}/shoal/maps)
+install(DIRECTORY data/mnist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/shoal/mnist OPTIONAL)
 install(EXPORT shoalTargets NAMESPACE shoal:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shoal)
 configure_package_config_file(cmake/shoalConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/shoalConfig.cmake

@@ -12,9 +12,11 @@ namespace {
 
 constexpr const char* kId = "MonsterKong-v0";
 
-// Defaults of a preset. "reference" is the Dubey et al. game the SPEC's frame semantics come
-// from; "ple" changes the constants PLE's MonsterKong uses (its fireballs, coins and lives are
-// not part of this env).
+// Defaults of a preset. "reference" is the map-based game of Dubey et al. ("Investigating Human
+// Priors for Playing Video Games", 2018) whose frame semantics docs/monster_kong.md describes,
+// including its limit of 2,001 frames per episode; "ple" changes the constants PLE's
+// MonsterKong uses (its fireballs, coins and lives are not part of this env) and has no frame
+// limit.
 nlohmann::json defaults(const std::string& preset) {
   nlohmann::json d = {{"preset", "reference"},
                       {"maps", nlohmann::json::array({"monster_kong/target.csv"})},
@@ -24,6 +26,7 @@ nlohmann::json defaults(const std::string& preset) {
                       {"frame_stack", 4},
                       {"action_repeat", 4},
                       {"max_episode_steps", 2000},
+                      {"max_episode_frames", 2001},
                       {"win_reward", 1.0},
                       {"death_reward", 0.0},
                       {"rpp", false},
@@ -47,6 +50,7 @@ nlohmann::json defaults(const std::string& preset) {
     d["move_speed"] = 5.0;
     d["gravity"] = 0.85;
     d["climb_speed"] = 2.5;
+    d["max_episode_frames"] = 0;
   }
   return d;
 }
@@ -109,6 +113,7 @@ KongParams kong_params_from_config(const nlohmann::json& c) {
   p.win_reward = static_cast<float>(config_double(kId, c, "win_reward"));
   p.death_reward = static_cast<float>(config_double(kId, c, "death_reward"));
   p.action_repeat = static_cast<int32_t>(config_int(kId, c, "action_repeat", 1, 64));
+  p.max_frames = static_cast<int32_t>(config_int(kId, c, "max_episode_frames", 0, 1 << 30));
   return p;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// "MonsterKong-v0": the map-based Monster Kong of SPEC §2.3 as a batch env.
+// "MonsterKong-v0": the map-based Monster Kong of docs/monster_kong.md as a batch env.
 //
 // Actions: 0 left, 1 right, 2 jump, 3 up, 4 down, 5 stay; each is held for `action_repeat`
 // frames and the rewards of those frames are summed. Reward: `win_reward` when the player

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "batch_envs/batch_env.h"
+#include "io/mnist_files.h"
 
 namespace shoal {
 
@@ -31,5 +32,15 @@ std::vector<std::string> registered_envs();
 
 // Adds an env type; InvalidArgument if the id is taken. Built-in envs are registered on first use.
 void register_env(const std::string& id, EnvFactory factory);
+
+// In a program built against an installed package, its package config defines
+// SHOAL_INSTALLED_DATA_DIR (cmake/shoalConfig.cmake.in); registering it before main lets the
+// library find the installed data even when the package was moved or copied elsewhere.
+#ifdef SHOAL_INSTALLED_DATA_DIR
+namespace detail {
+inline const bool installed_data_dir_registered =
+    (register_installed_data_dir(SHOAL_INSTALLED_DATA_DIR), true);
+}  // namespace detail
+#endif
 
 }  // namespace shoal

@@ -157,7 +157,7 @@ class VectorEnv final : public BatchEnv {
         const int32_t length = c.episode_length[i] + 1;
         CounterRng rng(c.seed[i], c.episode[i], static_cast<uint32_t>(length));
         const StepResult r = stepper.step(i, actions[i], rng);
-        const bool truncated = length >= max_steps;
+        const bool truncated = (length >= max_steps) | r.truncated;
         const bool done = r.terminated | truncated;
         c.episode_length[i] = length;
         c.episode_return[i] += r.reward;

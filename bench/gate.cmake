@@ -8,8 +8,9 @@ target_compile_definitions(gate_step_count PRIVATE
   SHOAL_GATE_FLAGS="${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_shoal_gate_bt}} SHOAL_NATIVE=${SHOAL_NATIVE}")
 
 # The gate's own tests, registered in the `gate` preset's build (SHOAL_BUILD_GATE): two runs of
-# the unmodified code both pass and agree, an injected 1.3x slow-down fails, and the
-# comparator's rules hold on synthetic figures. (scripts/perf_gate.sh runs the gate itself.)
+# the unmodified code both pass and agree, an injected slow-down just above the 3 % threshold
+# (1.04x) fails and one just below it (1.02x) passes, and the comparator's rules hold on
+# synthetic figures. (scripts/perf_gate.sh runs the gate itself.)
 if(SHOAL_BUILD_GATE)
   set(_gate ${PROJECT_SOURCE_DIR}/scripts/perf_gate.py)
   set(_gate_args --driver $<TARGET_FILE:gate_step_count>
@@ -18,8 +19,13 @@ if(SHOAL_BUILD_GATE)
   add_test(NAME perf_gate_fails_on_injected_slowdown
     COMMAND python3 ${_gate} ${_gate_args} --no-timing --expect-fail --case fish_maze --case kong_grid)
   set_tests_properties(perf_gate_fails_on_injected_slowdown PROPERTIES
-    ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.3)
+    ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.04)
+  # Cases whose per-env work dwarfs a step call's fixed cost, so 1.02x stays 1.02x.
+  add_test(NAME perf_gate_passes_below_threshold
+    COMMAND python3 ${_gate} ${_gate_args} --no-timing --case kong_grid --case mnist_pixels)
+  set_tests_properties(perf_gate_passes_below_threshold PROPERTIES
+    ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.02)
   add_test(NAME perf_gate_comparator COMMAND python3 ${_gate} --self-test)
-  set_tests_properties(perf_gate_repeat_stable
-    perf_gate_fails_on_injected_slowdown PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(perf_gate_repeat_stable perf_gate_fails_on_injected_slowdown
+    perf_gate_passes_below_threshold PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

@@ -5,15 +5,17 @@
 // reports the instructions of exactly STEPS x NUM_ENVS agent steps, the same count every run.
 // Prints one JSON line (what was run and a hash of the final observations and rewards).
 //
-// SHOAL_GATE_INJECT_SLOWDOWN=F (F >= 1) adds (F - 1) x STEPS batch steps of a second, identical
-// env inside the measured region: an artificial slow-down of exactly the kind the gate must
-// catch, used by the gate's own tests. `gate_step_count --info` prints the compiler and flags.
+// SHOAL_GATE_INJECT_SLOWDOWN=F (F >= 1) also steps a second env of the same type inside the
+// measured region, with (F - 1) x NUM_ENVS envs, at every step: an artificial slow-down of F
+// times the kernel work (plus one call's fixed cost), fine enough for the gate's own tests to
+// check both sides of its 3 % threshold. `gate_step_count --info` prints the compiler and flags.
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -92,28 +94,37 @@ int main(int argc, char** argv) {
   }
 
   auto env = shoal::make_env(id, options);
-  auto shadow = shoal::make_env(id, options);
   env->reset(uint64_t{1});
-  shadow->reset(uint64_t{1});
   const auto num_actions = static_cast<uint32_t>(env->spec().num_actions);
-  std::vector<std::vector<int32_t>> actions(steps, std::vector<int32_t>(options.num_envs));
-  for (int t = 0; t < steps; ++t)
-    for (int64_t i = 0; i < options.num_envs; ++i)
-      actions[t][i] = shoal::bench_action(i, static_cast<uint32_t>(t), num_actions);
+  const auto actions_of = [&](int64_t n) {
+    std::vector<std::vector<int32_t>> a(steps, std::vector<int32_t>(n));
+    for (int t = 0; t < steps; ++t)
+      for (int64_t i = 0; i < n; ++i)
+        a[t][i] = shoal::bench_action(i, static_cast<uint32_t>(t), num_actions);
+    return a;
+  };
+  const auto actions = actions_of(options.num_envs);
+  // The injected work: a shadow batch of (F - 1) x NUM_ENVS envs stepped with the main one.
+  const int64_t shadow_envs = std::llround((inject - 1.0) * static_cast<double>(options.num_envs));
+  std::unique_ptr<shoal::BatchEnv> shadow;
+  std::vector<std::vector<int32_t>> shadow_actions;
+  if (shadow_envs > 0) {
+    shoal::MakeOptions shadow_options = options;
+    shadow_options.num_envs = shadow_envs;
+    shadow = shoal::make_env(id, shadow_options);
+    shadow->reset(uint64_t{1});
+    shadow_actions = actions_of(shadow_envs);
+  }
 
   // A few unmeasured steps first, so that the measured ones are not the first of an episode.
   for (int t = 0; t < 5 && t < steps; ++t) {
     env->step(actions[t]);
-    shadow->step(actions[t]);
+    if (shadow) shadow->step(shadow_actions[t]);
   }
-  // The injected work is spread over the run: after each step, as many shadow steps as the
-  // accumulated (F - 1) allows.
-  double debt = 0;
-  int extra = 0;
   CALLGRIND_START_INSTRUMENTATION;
   for (int t = 0; t < steps; ++t) {
     env->step(actions[t]);
-    for (debt += inject - 1.0; debt >= 1.0 - 1e-9; debt -= 1.0, ++extra) shadow->step(actions[t]);
+    if (shadow) shadow->step(shadow_actions[t]);
   }
   CALLGRIND_STOP_INSTRUMENTATION;
 
@@ -124,7 +135,7 @@ int main(int argc, char** argv) {
   std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(h));
   const nlohmann::json out = {
       {"env", id},      {"config", config_text}, {"num_envs", options.num_envs},
-      {"steps", steps}, {"extra_steps", extra},  {"hash", hash}};
+      {"steps", steps}, {"shadow_envs", shadow_envs}, {"hash", hash}};
   std::printf("%s\n", out.dump().c_str());
   if (!mnist_dir.empty()) std::filesystem::remove_all(mnist_dir);
   return 0;

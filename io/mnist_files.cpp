@@ -28,6 +28,16 @@ std::string first_existing(const fs::path& dir, const std::vector<std::string>& 
 
 }  // namespace
 
+// Set before main by consumers of an installed package (batch_envs/registry.h); read after.
+std::string& installed_data_dir_storage() {
+  static std::string dir;
+  return dir;
+}
+
+void register_installed_data_dir(const std::string& dir) { installed_data_dir_storage() = dir; }
+
+const std::string& installed_data_dir() { return installed_data_dir_storage(); }
+
 MnistPaths mnist_paths_in(const std::string& dir, const std::string& split) {
   auto spellings = [&](const std::string& kind, const std::string& format) {
     const std::string dash = split + "-" + kind + "-" + format;
@@ -47,6 +57,9 @@ MnistPaths find_mnist(const std::string& dir, const std::string& split) {
   } else {
     if (const char* env = std::getenv("SHOAL_MNIST_DIR"); env != nullptr && *env != 0)
       dirs.emplace_back(env);
+    // An installed package: where its consumers say it is, then where it was installed to.
+    if (!installed_data_dir().empty()) dirs.push_back(installed_data_dir() + "/mnist");
+    dirs.emplace_back(SHOAL_INSTALL_MNIST_DIR);
     dirs.emplace_back(SHOAL_SOURCE_MNIST_DIR);
   }
   std::string tried;

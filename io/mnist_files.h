@@ -29,9 +29,16 @@ struct MnistPaths {
 };
 MnistPaths mnist_paths_in(const std::string& dir, const std::string& split);
 
-// Where the data set is: `dir` if non-empty (only there), else $SHOAL_MNIST_DIR, else the
-// source tree's data/mnist. FileError listing the places tried and how to fetch the set when no
-// place holds both files.
+// The share/shoal directory of an installed package, as its consumer found it (empty when not
+// registered). batch_envs/registry.h registers it before main in programs built against an
+// installed package, so that a package moved or copied elsewhere still finds its data.
+void register_installed_data_dir(const std::string& dir);
+const std::string& installed_data_dir();
+
+// Where the data set is: `dir` if non-empty (only there); else, in this order, $SHOAL_MNIST_DIR,
+// the installed package's share/shoal/mnist (the registered one, then the install prefix's),
+// and the source tree's data/mnist (scripts/fetch_mnist.sh). FileError listing every place tried
+// and how to fetch the set when no place holds both files.
 MnistPaths find_mnist(const std::string& dir, const std::string& split);
 
 // Loads a pair and checks it: equal image and label counts, labels 0-9. FileError naming the

@@ -1,5 +1,5 @@
 #pragma once
-// Monster Kong physics kernel (SPEC §2.3, the reference frame semantics).
+// Monster Kong physics kernel: the reference game's frame semantics (docs/monster_kong.md).
 //
 // Everything is in pixels with 15-px cells. The player's state is a float centre (x, y), a
 // vertical speed and two flags; every collision uses the centre truncated to whole pixels minus
@@ -10,13 +10,14 @@
 // reference game picks. The tests' scalar reference (tests/batch_envs/monster_kong_reference.*)
 // scans entity lists instead, and the kernel must match it bit for bit.
 //
-// One frame, in the SPEC's order:
-//   1. probes 2 px below and above the box;
-//   2. ladder check;
-//   3. the action (move, jump start, climb);
-//   4. gravity: an airborne player resolves wall overlaps (land / head bump), then moves by its
-//      speed; a grounded player with nothing below starts falling (checked at its new position);
-//   5. contacts: fire, monsters (stomp or death), princess.
+// One frame is five stages, each a function below (kong_frame_t calls them in order):
+//   1. kong_probe: what lies 2 px below the box;
+//   2. kong_ladder_check;
+//   3. kong_apply_action (move, jump start, climb);
+//   4. kong_gravity: a grounded player with nothing below starts falling (checked where the
+//      action left it); then, in the same frame, an airborne player resolves wall overlaps
+//      (land / head bump) and moves by its speed;
+//   5. kong_contacts: fire, monsters (stomp or death), princess.
 
 #include <algorithm>
 #include <cstdint>
@@ -68,6 +69,7 @@ struct KongParams {
   float win_reward = 1.0f;
   float death_reward = 0.0f;
   int32_t action_repeat = 4;  // frames per agent step; rewards are summed
+  int32_t max_frames = 2001;  // frames per episode before the time limit (0: none)
 };
 
 // One map as the kernel sees it, possibly mirrored (FM). The grid is padded by one empty cell on
@@ -123,12 +125,27 @@ inline int32_t kong_cell_of(int32_t px) {
   return px >= 0 ? px / kKongCell : -((-px + kKongCell - 1) / kKongCell);
 }
 
-// The player's dynamic state, as the frame function works on it.
+// The player's dynamic state, as the frame function works on it. Each field is also one SoA
+// column of the batch state (kernels/monster_kong_batch.h expands these lists, so a new field is
+// one line here): the step fields change in a step and are stored back after it; the episode
+// fields are set at reset and only read by steps.
+#define SHOAL_KONG_STEP_FIELDS(X) \
+  X(float, x)          /* player centre, px */ \
+  X(float, y)                                  \
+  X(float, speed)      /* upward speed, px per frame */ \
+  X(uint8_t, jumping)  /* airborne flag */ \
+  X(uint8_t, on_ladder) \
+  X(uint32_t, alive)   /* bit k: monster k of the layout is still there */ \
+  X(int32_t, frames)   /* frames played in this episode (the frame time limit) */
+#define SHOAL_KONG_EPISODE_FIELDS(X) \
+  X(int32_t, princess_left) /* princess box, px (moves with SPR) */ \
+  X(int32_t, princess_top)
+
 struct KongBody {
-  float x = 0, y = 0, speed = 0;
-  uint8_t jumping = 0, on_ladder = 0;
-  uint32_t alive = 0;  // bit k: monster k of the layout is still there
-  int32_t princess_left = 0, princess_top = 0;
+#define SHOAL_KONG_DECLARE(type, name) type name = 0;
+  SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_DECLARE)
+  SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_DECLARE)
+#undef SHOAL_KONG_DECLARE
 };
 
 // Fills a layout's pixel -> cell lookups from its size (call after setting rows and cols).
@@ -174,160 +191,189 @@ inline uint8_t kong_box_flags(const KongLayout& l, int32_t left, int32_t top, in
   return kong_span_flags<false>(l, kong_span(l, left, top, w, h));
 }
 
-// Advances one frame. Returns a KongCause: non-zero when the frame ends the episode. kSmall:
-// the player box is at most one cell in each direction (the presets), see kong_frame.
-//
-// The common frame (on a floor, nothing special around) costs a few box lookups; the rare
-// cases (a ladder below, a wall to resolve in flight, a monster touched) take the cell loops.
-// The box flags at the player's current position are computed once and reused until it moves.
+// What one frame knows about the player's box, shared by its stages. A box's columns depend on
+// x only and its rows on y only, and most boxes of a frame share one of them, so each is
+// computed once per position of the player and reused: the start probe, the move check, the
+// fall probe and the contact box share them in the common grounded frame.
 template <bool kSmall>
-[[gnu::always_inline]] inline int32_t kong_frame_t(const KongLayout& l, const KongParams& p,
-                                                   KongBody& b, int32_t action) {
-  const int32_t pw = p.player_w, ph = p.player_h;
-  // A box's columns depend on x only and its rows on y only, and most boxes of a frame share
-  // one of them, so each is computed once per position of the player and reused.
+struct KongFrame {
   struct Cols {
     int32_t c0, c1;
   };
   struct Rows {
     int32_t r0, r1;
   };
-  const auto cols_at = [&](float x) __attribute__((always_inline)) {
-    const int32_t left = kong_box_origin(x, pw);
-    return Cols{l.col_px(left), l.col_px(left + pw - 1)};
-  };
-  const auto rows_at = [&](float y, int32_t dy) __attribute__((always_inline)) {
-    const int32_t top = kong_box_origin(y, ph) + dy;
-    return Rows{l.row_px(top), l.row_px(top + ph - 1)};
-  };
-  const auto flags = [&](const Rows& r, const Cols& c) __attribute__((always_inline)) {
-    return kong_span_flags<kSmall>(l, KongSpan{r.r0, r.r1, c.c0, c.c1});
-  };
 
-  // 1. Probes 2 px below (and, only where the ladder check needs it, above) the box.
-  const int32_t left0 = kong_box_origin(b.x, pw), top0 = kong_box_origin(b.y, ph);
-  Cols cx = cols_at(b.x);
-  Rows ry_probe = rows_at(b.y, p.probe_px);  // rows of the probe below, while y is unchanged
-  const uint8_t below = flags(ry_probe, cx);
-  const bool walls_below = below & kKongWallBit;
+  const KongLayout& l;
+  const KongParams& p;
+  KongBody& b;
+  Cols cx{};             // columns of the box at b.x
+  Rows ry_probe{};       // rows of the probe below, at the y it was last computed for
+  Rows ry{};             // rows of the box itself at b.y
+  uint8_t below = 0;     // flags of the probe below at the frame's start
+  uint8_t here = 0;      // flags of the box at (b.x, b.y) while have_here is set
+  bool have_here = false;
   bool y_moved = false;  // y differs from the one ry_probe was computed at
 
-  // 2. Ladder check. Each ladder in the probe below whose centre is not above the player's
-  // centre grabs it; the player is compared after the pushes of earlier ladders, as in the
-  // reference's loop.
-  if ((below & kKongLadderBit) && !walls_below) [[unlikely]] {
-    const bool walls_above = flags(rows_at(b.y, -p.probe_px), cx) & kKongWallBit;
+  [[gnu::always_inline]] Cols cols_at(float x) const {
+    const int32_t left = kong_box_origin(x, p.player_w);
+    return {l.col_px(left), l.col_px(left + p.player_w - 1)};
+  }
+  [[gnu::always_inline]] Rows rows_at(float y, int32_t dy) const {
+    const int32_t top = kong_box_origin(y, p.player_h) + dy;
+    return {l.row_px(top), l.row_px(top + p.player_h - 1)};
+  }
+  [[gnu::always_inline]] uint8_t flags(const Rows& r, const Cols& c) const {
+    return kong_span_flags<kSmall>(l, KongSpan{r.r0, r.r1, c.c0, c.c1});
+  }
+  // The flags of the box where the player is now.
+  [[gnu::always_inline]] uint8_t here_flags() {
+    if (!have_here) here = flags(ry, cx);
+    have_here = true;
+    return here;
+  }
+};
+
+// Stage 1: what lies 2 px below the box (the probe above is taken only where the ladder check
+// needs it).
+template <bool kSmall>
+[[gnu::always_inline]] inline void kong_probe(KongFrame<kSmall>& f) {
+  f.cx = f.cols_at(f.b.x);
+  f.ry_probe = f.rows_at(f.b.y, f.p.probe_px);
+  f.below = f.flags(f.ry_probe, f.cx);
+}
+
+// Stage 2: the ladder check. Each ladder in the probe below whose centre is not above the
+// player's centre grabs it; the player is compared after the pushes of earlier ladders, as in
+// the reference game's loop over its sprites.
+template <bool kSmall>
+[[gnu::always_inline]] inline void kong_ladder_check(KongFrame<kSmall>& f) {
+  KongBody& b = f.b;
+  const KongParams& p = f.p;
+  if ((f.below & kKongLadderBit) && !(f.below & kKongWallBit)) [[unlikely]] {
+    const bool walls_above = f.flags(f.rows_at(b.y, -p.probe_px), f.cx) & kKongWallBit;
     const float y_before = b.y;
-    const int32_t t = top0 + p.probe_px;
-    const int32_t c0 = kong_cell_of(left0), c1 = kong_cell_of(left0 + pw - 1);
-    const int32_t r0 = kong_cell_of(t), r1 = kong_cell_of(t + ph - 1);
+    const int32_t left = kong_box_origin(b.x, p.player_w);
+    const int32_t top = kong_box_origin(b.y, p.player_h) + p.probe_px;
+    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + p.player_w - 1);
+    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + p.player_h - 1);
     for (int32_t r = r0; r <= r1; ++r)
       for (int32_t c = c0; c <= c1; ++c) {
-        if (!(l.flag(r, c) & kKongLadderBit) || kong_cell_centre(r) < b.y) continue;
+        if (!(f.l.flag(r, c) & kKongLadderBit) || kong_cell_centre(r) < b.y) continue;
         b.on_ladder = 1;
         b.jumping = 0;
         if (walls_above) b.y += p.ladder_push;
       }
-    y_moved = b.y != y_before;
+    f.y_moved = b.y != y_before;
   } else {
     b.on_ladder = 0;
   }
-  Rows ry = rows_at(b.y, 0);  // rows of the box itself at the current y
+  f.ry = f.rows_at(b.y, 0);
+}
 
-  // 3. The action. Sideways moves are undone when they end inside a wall. `here` holds the
-  // flags of the box at (b.x, b.y) while `have_here` is set.
-  uint8_t here = 0;
-  bool have_here = false;
+// Stage 3: the key press. Sideways moves are undone when they end inside a wall; a jump needs
+// a wall in the probe below; climbing up is undone when it leaves the ladders or enters a wall.
+template <bool kSmall>
+[[gnu::always_inline]] inline void kong_apply_action(KongFrame<kSmall>& f, int32_t action) {
+  KongBody& b = f.b;
+  const KongParams& p = f.p;
   if (action == kKongLeft || action == kKongRight) {
     const float dx = action == kKongLeft ? -p.move_speed : p.move_speed;
-    const Cols before = cx;
+    const auto before = f.cx;
     b.x += dx;
-    cx = cols_at(b.x);
-    here = flags(ry, cx);
-    have_here = true;
-    if (here & kKongWallBit) {
+    f.cx = f.cols_at(b.x);
+    f.have_here = false;
+    if (f.here_flags() & kKongWallBit) {
       b.x -= dx;
-      cx = before;
-      have_here = false;
+      f.cx = before;
+      f.have_here = false;
     }
-  } else if (action == kKongUp) {
-    here = flags(ry, cx);
-    have_here = true;
   }
-  const bool wants_jump =
-      (action == kKongJump && !b.on_ladder) || (action == kKongUp && (here & kKongLadderBit));
-  if (wants_jump && !b.jumping && walls_below) {
+  const bool wants_jump = (action == kKongJump && !b.on_ladder) ||
+                          (action == kKongUp && (f.here_flags() & kKongLadderBit));
+  if (wants_jump && !b.jumping && (f.below & kKongWallBit)) {
     b.jumping = 1;
     b.speed = p.jump_speed;
   }
   if (action == kKongUp && b.on_ladder) {
     b.y -= p.climb_speed;
-    ry = rows_at(b.y, 0);
-    here = flags(ry, cx);
+    f.ry = f.rows_at(b.y, 0);
+    f.have_here = false;
+    const uint8_t here = f.here_flags();
     if (!(here & kKongLadderBit) || (here & kKongWallBit)) {
       b.y += p.climb_speed;
-      ry = rows_at(b.y, 0);
-      have_here = false;
+      f.ry = f.rows_at(b.y, 0);
+      f.have_here = false;
     }
-    y_moved = true;
+    f.y_moved = true;
   }
   if (action == kKongDown && b.on_ladder) {
     b.y += p.climb_speed;
-    ry = rows_at(b.y, 0);
-    have_here = false;
-    y_moved = true;
+    f.ry = f.rows_at(b.y, 0);
+    f.have_here = false;
+    f.y_moved = true;
   }
+}
 
-  // 4. Gravity. An airborne player first resolves the first wall its box overlaps (row-major):
-  // one below lands it, one above bumps its head; then it moves by its speed.
-  if (b.jumping && !b.on_ladder) {
-    if (!have_here) here = flags(ry, cx);
-    if (here & kKongWallBit) [[unlikely]] {
-      const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
-      const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
-      const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);
-      bool found = false;
-      for (int32_t r = r0; r <= r1 && !found; ++r)
-        for (int32_t c = c0; c <= c1 && !found; ++c) {
-          if (!(l.flag(r, c) & kKongWallBit)) continue;
-          found = true;
-          const float wall_y = kong_cell_centre(r);
-          if (wall_y > b.y) {
-            b.jumping = 0;
-            b.y = wall_y - p.land_offset;
-          } else if (wall_y < b.y) {
-            b.speed = 0.0f;
-            b.y = wall_y + p.land_offset;
-          }
+// Stage 4: gravity, off ladders only. First the fall start: a grounded player with neither a
+// wall nor a ladder 2 px below its box (where the action left it) becomes airborne at speed 0.
+// Then, in the same frame, an airborne player resolves the first wall its box overlaps in
+// row-major order (one below lands it, one above bumps its head) and, if still airborne, moves
+// by its speed. So the frame that finds no support already ends with speed -1.
+template <bool kSmall>
+[[gnu::always_inline]] inline void kong_gravity(KongFrame<kSmall>& f) {
+  KongBody& b = f.b;
+  const KongParams& p = f.p;
+  if (b.on_ladder) return;
+  if (!b.jumping) {
+    if (f.y_moved) f.ry_probe = f.rows_at(b.y, p.probe_px);
+    if (f.flags(f.ry_probe, f.cx) & (kKongWallBit | kKongLadderBit)) return;
+    b.jumping = 1;
+    b.speed = 0.0f;
+  }
+  if (f.here_flags() & kKongWallBit) [[unlikely]] {
+    const int32_t left = kong_box_origin(b.x, p.player_w), top = kong_box_origin(b.y, p.player_h);
+    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + p.player_w - 1);
+    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + p.player_h - 1);
+    bool found = false;
+    for (int32_t r = r0; r <= r1 && !found; ++r)
+      for (int32_t c = c0; c <= c1 && !found; ++c) {
+        if (!(f.l.flag(r, c) & kKongWallBit)) continue;
+        found = true;
+        const float wall_y = kong_cell_centre(r);
+        if (wall_y > b.y) {
+          b.jumping = 0;
+          b.y = wall_y - p.land_offset;
+        } else if (wall_y < b.y) {
+          b.speed = 0.0f;
+          b.y = wall_y + p.land_offset;
         }
-    }
-    if (b.jumping) {
-      b.y -= b.speed;
-      b.speed = std::max(b.speed - p.gravity, -p.max_fall_speed);
-    }
-    ry = rows_at(b.y, 0);
-    have_here = false;
-    y_moved = true;
+      }
   }
-  // A grounded player with neither a wall nor a ladder 2 px below its new position falls.
-  if (!b.jumping && !b.on_ladder) {
-    if (y_moved) ry_probe = rows_at(b.y, p.probe_px);
-    if (!(flags(ry_probe, cx) & (kKongWallBit | kKongLadderBit))) {
-      b.jumping = 1;
-      b.speed = 0.0f;
-    }
+  if (b.jumping) {
+    b.y -= b.speed;
+    b.speed = std::max(b.speed - p.gravity, -p.max_fall_speed);
   }
+  f.ry = f.rows_at(b.y, 0);
+  f.have_here = false;
+  f.y_moved = true;
+}
 
-  // 5. Contacts: fire kills; a monster is stomped from above or kills; the princess wins.
-  if (!have_here) here = flags(ry, cx);
+// Stage 5: contacts, in order: fire kills; a monster is stomped from above or kills; the
+// princess wins. The first end wins, so a frame that kills does not also win.
+template <bool kSmall>
+[[gnu::always_inline]] inline int32_t kong_contacts(KongFrame<kSmall>& f) {
+  KongBody& b = f.b;
+  const KongParams& p = f.p;
+  const uint8_t here = f.here_flags();
   if (here & kKongFireBit) return kKongBurnt;
-  const int32_t left = kong_box_origin(b.x, pw), top = kong_box_origin(b.y, ph);
+  const int32_t left = kong_box_origin(b.x, p.player_w), top = kong_box_origin(b.y, p.player_h);
   if (here & kKongMonsterBit) [[unlikely]] {
-    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + pw - 1);
-    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + ph - 1);
+    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + p.player_w - 1);
+    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + p.player_h - 1);
     for (int32_t r = r0; r <= r1; ++r)
       for (int32_t c = c0; c <= c1; ++c) {
-        const int32_t k = l.monster_at(r, c);
+        const int32_t k = f.l.monster_at(r, c);
         if (k < 0 || !((b.alive >> k) & 1u)) continue;
         if (b.y + p.stomp_margin < kong_cell_centre(r))
           b.alive &= ~(1u << k);
@@ -335,9 +381,24 @@ template <bool kSmall>
           return kKongCaught;
       }
   }
-  const bool princess = left < b.princess_left + p.princess_w && b.princess_left < left + pw &&
-                        top < b.princess_top + p.princess_h && b.princess_top < top + ph;
+  const bool princess = left < b.princess_left + p.princess_w && b.princess_left < left + p.player_w &&
+                        top < b.princess_top + p.princess_h && b.princess_top < top + p.player_h;
   return princess ? kKongWin : kKongRunning;
+}
+
+// Advances one frame through the five stages. Returns a KongCause: non-zero when the frame ends
+// the episode. kSmall: the player box is at most one cell in each direction (the presets), see
+// kong_frame. The common frame (on a floor, nothing special around) costs a few box lookups; the
+// rare cases (a ladder below, a wall to resolve in flight, a monster touched) take cell loops.
+template <bool kSmall>
+[[gnu::always_inline]] inline int32_t kong_frame_t(const KongLayout& l, const KongParams& p,
+                                                   KongBody& b, int32_t action) {
+  KongFrame<kSmall> f{l, p, b};
+  kong_probe(f);
+  kong_ladder_check(f);
+  kong_apply_action(f, action);
+  kong_gravity(f);
+  return kong_contacts(f);
 }
 
 // True when the player box spans at most 2 x 2 cells, so kong_frame_t<true> applies.
@@ -351,19 +412,26 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
                            : kong_frame_t<false>(l, p, b, action);
 }
 
-// One agent step: action_repeat frames (fewer if the episode ends), rewards summed.
+// One agent step: action_repeat frames (fewer if the episode ends), rewards summed. The frame
+// limit ends an episode after the frame that reaches it, as the reference game does, so with an
+// action repeat above 1 the last agent step may play fewer frames; a win or death on that frame
+// is both terminated and truncated.
 template <bool kSmall>
 [[gnu::always_inline]] inline StepResult kong_agent_step_t(const KongLayout& l, const KongParams& p,
                                                            KongBody& b, int32_t action,
                                                            int32_t& cause) {
   for (int32_t f = 0; f < p.action_repeat; ++f) {
     const int32_t c = kong_frame_t<kSmall>(l, p, b, action);
+    ++b.frames;
+    const bool out_of_time = p.max_frames > 0 && b.frames >= p.max_frames;
     if (c != kKongRunning) [[unlikely]] {
       cause = c;
-      return {0.0f + (c == kKongWin ? p.win_reward : p.death_reward), true};  // as a sum
+      return {0.0f + (c == kKongWin ? p.win_reward : p.death_reward), true, out_of_time};
     }
+    if (out_of_time) [[unlikely]]
+      return {0.0f, false, true};
   }
-  return {0.0f, false};
+  return {0.0f, false, false};
 }
 
 inline StepResult kong_agent_step(const KongLayout& l, const KongParams& p, KongBody& b,

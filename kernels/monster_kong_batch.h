@@ -47,16 +47,14 @@ struct MonsterKongModel {
   }
 };
 
+// The SoA state: one column per KongBody field (the lists in kernels/monster_kong.h), the
+// episode's layout, map and cause, the observations, and the Pixels history.
 struct MonsterKongState {
   MonsterKongState(int64_t n, const MonsterKongModel& m)
-      : x(n),
-        y(n),
-        speed(n),
-        jumping(n),
-        on_ladder(n),
-        alive(n),
-        princess_left(n),
-        princess_top(n),
+      :
+#define SHOAL_KONG_SIZE(type, name) name(n),
+        SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_SIZE) SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_SIZE)
+#undef SHOAL_KONG_SIZE
         layout(n),
         map(n),
         cause(n),
@@ -65,19 +63,17 @@ struct MonsterKongState {
         history(m.obs == KongObs::Pixels ? m.frame_stack - 1 : 0),
         hist_left(static_cast<std::size_t>(n) * history),
         hist_top(static_cast<std::size_t>(n) * history),
-        hist_alive(static_cast<std::size_t>(n) * history) {}
-  AlignedBuffer<float> x, y;             // (N) player centre, px
-  AlignedBuffer<float> speed;            // (N) upward speed, px per frame
-  AlignedBuffer<uint8_t> jumping;        // (N) airborne flag
-  AlignedBuffer<uint8_t> on_ladder;      // (N) ladder flag
-  AlignedBuffer<uint32_t> alive;         // (N) bit k: monster k of the layout not yet stomped
-  AlignedBuffer<int32_t> princess_left;  // (N) princess box, px (moves with SPR)
-  AlignedBuffer<int32_t> princess_top;   // (N)
-  AlignedBuffer<int32_t> layout;         // (N) index into model.layouts
-  AlignedBuffer<int32_t> map;            // (N) info "map": the episode's map in the set
-  AlignedBuffer<int32_t> cause;          // (N) info "cause": KongCause of the episode's end
-  std::size_t row_bytes;                 // observation bytes per env
-  AlignedBuffer<uint8_t> obs;            // (N x row_bytes) observations
+        hist_alive(static_cast<std::size_t>(n) * history) {
+  }
+#define SHOAL_KONG_COLUMN(type, name) AlignedBuffer<type> name;  // (N)
+  SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_COLUMN)
+  SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_COLUMN)
+#undef SHOAL_KONG_COLUMN
+  AlignedBuffer<int32_t> layout;  // (N) index into model.layouts
+  AlignedBuffer<int32_t> map;     // (N) info "map": the episode's map in the set
+  AlignedBuffer<int32_t> cause;   // (N) info "cause": KongCause of the episode's end
+  std::size_t row_bytes;          // observation bytes per env
+  AlignedBuffer<uint8_t> obs;     // (N x row_bytes) observations
   // Pixels: what the older frames of the stack show (oldest first), so that a step renders
   // the whole stack from the background instead of reading the old frames back from memory.
   int32_t history;                     // frame_stack - 1 (Pixels), else 0
@@ -86,18 +82,18 @@ struct MonsterKongState {
   AlignedBuffer<uint32_t> hist_alive;  // (N x history) monsters alive
 
   KongBody body(int64_t i) const {
-    return {x[i],         y[i],     speed[i],         jumping[i],
-            on_ladder[i], alive[i], princess_left[i], princess_top[i]};
+    KongBody b;
+#define SHOAL_KONG_LOAD(type, name) b.name = name[i];
+    SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_LOAD)
+    SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_LOAD)
+#undef SHOAL_KONG_LOAD
+    return b;
   }
   void set_body(int64_t i, const KongBody& b) {
-    x[i] = b.x;
-    y[i] = b.y;
-    speed[i] = b.speed;
-    jumping[i] = b.jumping;
-    on_ladder[i] = b.on_ladder;
-    alive[i] = b.alive;
-    princess_left[i] = b.princess_left;
-    princess_top[i] = b.princess_top;
+#define SHOAL_KONG_STORE(type, name) name[i] = b.name;
+    SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STORE)
+    SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_STORE)
+#undef SHOAL_KONG_STORE
   }
 };
 
@@ -189,14 +185,9 @@ class MonsterKongStepper {
         layouts_(m.layouts.data()),
         small_(kong_small_box(m.params)),
         obs_kind_(m.obs),
-        x_(s.x.data()),
-        y_(s.y.data()),
-        speed_(s.speed.data()),
-        jumping_(s.jumping.data()),
-        on_ladder_(s.on_ladder.data()),
-        alive_(s.alive.data()),
-        princess_left_(s.princess_left.data()),
-        princess_top_(s.princess_top.data()),
+#define SHOAL_KONG_POINTER(type, name) name##_(s.name.data()),
+        SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_POINTER) SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_POINTER)
+#undef SHOAL_KONG_POINTER
         layout_(s.layout.data()),
         cause_(s.cause.data()),
         obs_(s.obs.data()),
@@ -221,17 +212,18 @@ class MonsterKongStepper {
   [[gnu::always_inline]] StepResult step_t(int64_t i, int32_t action) const {
     const int32_t layout = layout_[i];
     const KongLayout& l = layouts_[layout];
-    KongBody b{x_[i],         y_[i],     speed_[i],         jumping_[i],
-               on_ladder_[i], alive_[i], princess_left_[i], princess_top_[i]};
+    KongBody b;
+#define SHOAL_KONG_LOAD(type, name) b.name = name##_[i];
+    SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_LOAD)
+    SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_LOAD)
+#undef SHOAL_KONG_LOAD
     const uint32_t alive_before = b.alive;
     int32_t cause = kKongRunning;
     const StepResult r = kong_agent_step_t<kSmall>(l, p_, b, action, cause);
-    x_[i] = b.x;
-    y_[i] = b.y;
-    speed_[i] = b.speed;
-    jumping_[i] = b.jumping;
-    on_ladder_[i] = b.on_ladder;
-    alive_[i] = b.alive;
+    // Only the step fields change; the episode fields are not written back.
+#define SHOAL_KONG_STORE(type, name) name##_[i] = b.name;
+    SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STORE)
+#undef SHOAL_KONG_STORE
     if (r.terminated) cause_[i] = cause;
 
     uint8_t* row = obs_ + i * row_bytes_;
@@ -300,10 +292,13 @@ class MonsterKongStepper {
   const KongLayout* layouts_;
   bool small_;
   KongObs obs_kind_;
-  float *x_, *y_, *speed_;
-  uint8_t *jumping_, *on_ladder_;
-  uint32_t* alive_;
-  const int32_t *princess_left_, *princess_top_, *layout_;
+#define SHOAL_KONG_STEP_POINTER(type, name) type* name##_;
+#define SHOAL_KONG_EPISODE_POINTER(type, name) const type* name##_;
+  SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STEP_POINTER)
+  SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_EPISODE_POINTER)
+#undef SHOAL_KONG_STEP_POINTER
+#undef SHOAL_KONG_EPISODE_POINTER
+  const int32_t* layout_;
   int32_t* cause_;
   uint8_t* obs_;
   std::size_t row_bytes_;

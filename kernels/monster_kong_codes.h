@@ -1,5 +1,5 @@
 #pragma once
-// The cell codes of Monster Kong maps (SPEC §2.3), shared by the map parser and the kernels.
+// The cell codes of Monster Kong maps (docs/monster_kong.md), shared by the map parser and the kernels.
 
 #include <cstdint>
 

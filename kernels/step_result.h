@@ -6,6 +6,7 @@ namespace shoal {
 struct StepResult {
   float reward;
   bool terminated;
+  bool truncated = false;  // the env's own time limit (the runner adds max_episode_steps)
 };
 
 }  // namespace shoal

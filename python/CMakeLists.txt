@@ -29,4 +29,10 @@ if(SHOAL_BUILD_TESTS)
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SHOAL_MAPS_DIR=${PROJECT_SOURCE_DIR}/maps")
+  # The README's Python example, extracted verbatim and run against this build's package.
+  add_test(NAME readme_python_example
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/readme/snippets.py python
+      ${PROJECT_SOURCE_DIR}/README.md)
+  set_tests_properties(readme_python_example PROPERTIES TIMEOUT 120
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SHOAL_MAPS_DIR=${PROJECT_SOURCE_DIR}/maps")
 endif()

@@ -9,7 +9,12 @@ gate passes on a noisy shared machine and fails on real extra work.
 Secondary, informational only: Google Benchmark medians of the env-step benchmarks divided by a
 yardstick benchmark measured in the same run, next to the baseline's ratios.
 
-Exit status: 0 pass (or not enforced), 1 regression, 2 the gate could not run.
+A case also fails when its result hash differs from the baseline's (the kernel now computes
+something else: a faster kernel that computes something else is not faster) and every case fails
+when the driver was built with another toolchain than the baseline's (its counts are not
+comparable). Both say how to refresh the baseline, which is then committed with the change.
+
+Exit status: 0 pass, 1 regression (instructions, result hash or build), 2 the gate could not run.
 """
 
 import argparse
@@ -34,7 +39,9 @@ DEFAULT_CASES = [
     {"name": "kong_pixels", "env": "MonsterKong-v0", "config": {"obs": "pixels"},
      "num_envs": 1024, "steps": 20},
 ]
-DEFAULT_TOLERANCE = 0.15
+# Two unmodified runs agree to 0.2 % or better (docs/perf_gate.md), so 3 % is 15 times the
+# spread: a real 4 % regression fails, noise never does.
+DEFAULT_TOLERANCE = 0.03
 # Two runs of the same build must agree this closely (callgrind is deterministic up to a few
 # allocator and libc start-up effects outside the measured region).
 REPEAT_TOLERANCE = 0.002
@@ -150,13 +157,20 @@ def compare(baseline_cases, measured, tolerance):
     return rows
 
 
-def decide(rows, mismatch, strict):
-    """Exit status from the verdicts: a regression fails unless the build differs (not enforced
-    then, unless strict)."""
+def decide(rows, mismatch, hash_changes):
+    """Exit status from the verdicts: 1 on a regression, on a build that differs from the
+    baseline's (counts not comparable) or on a changed result hash; else 0."""
     regressed = any(r[4] == "REGRESSION" for r in rows)
-    if not regressed:
-        return 0
-    return 1 if (strict or not mismatch) else 0
+    return 1 if (regressed or mismatch or hash_changes) else 0
+
+
+def hash_changes(cases, reports):
+    """Names of the cases whose result hash differs from the baseline's."""
+    return [c["name"] for c in cases if reports[c["name"]]["hash"] != c.get("hash")]
+
+
+REFRESH = ("If the change is intended, run scripts/perf_gate.sh --update-baseline and commit "
+           "bench/baseline/perf_gate.json in the same commit.")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -245,11 +259,11 @@ def gate(args):
     info = driver_info(args.driver)
     mismatch = build_mismatch(baseline["build"], info)
     if mismatch:
-        loud(["The baseline was recorded with a different build; instruction counts depend on",
-              "the compiler and flags, so the comparison below is NOT ENFORCED"
-              + (" (--strict: enforced anyway)." if args.strict else "."),
+        loud(["FAIL: the baseline was recorded with a different build; instruction counts",
+              "depend on the compiler and flags, so these counts cannot be compared with it.",
               *mismatch,
-              "Rerun scripts/perf_gate.sh --update-baseline on the new toolchain and commit it."])
+              "Run scripts/perf_gate.sh --update-baseline with this toolchain on the parent",
+              "commit, commit the baseline, then rerun the gate on the change."])
     inject = os.environ.get("SHOAL_GATE_INJECT_SLOWDOWN")
     if inject:
         print(f"note: SHOAL_GATE_INJECT_SLOWDOWN={inject} (artificial slow-down injected)")
@@ -258,11 +272,11 @@ def gate(args):
     rows = compare(cases, measured, tolerance)
     by_name = {c["name"]: c for c in cases}
     print_table(rows, by_name, tolerance)
-    for c in cases:
-        if reports[c["name"]]["hash"] != c.get("hash"):
-            print(f"note: {c['name']}: result hash {reports[c['name']]['hash']} differs from the "
-                  f"baseline's {c.get('hash')} (the kernel computes something else now)")
-    status = decide(rows, mismatch, args.strict)
+    changed = hash_changes(cases, reports)
+    for name in changed:
+        print(f"FAIL: {name}: result hash {reports[name]['hash']} differs from the baseline's "
+              f"{by_name[name].get('hash')}: the kernel computes something else now. {REFRESH}")
+    status = decide(rows, mismatch, changed)
 
     if args.repeat_check:
         again, _ = measure_all(args.driver, cases)
@@ -275,7 +289,7 @@ def gate(args):
             if drift > REPEAT_TOLERANCE:
                 print(f"FAIL: {name} is not reproducible between two runs")
                 status = max(status, 1)
-        status = max(status, decide(rows2, mismatch, args.strict))
+        status = max(status, decide(rows2, mismatch, changed))
 
     if args.bench and not args.no_timing:
         try:
@@ -285,11 +299,13 @@ def gate(args):
             print(f"timing skipped: {e}")
 
     if status != 0:
-        print("perf gate: FAIL: instruction counts regressed")
-    elif mismatch and any(r[4] == "REGRESSION" for r in rows):
-        print("perf gate: NOT ENFORCED (the build differs from the baseline's); it would fail")
+        why = [w for w, bad in (("instruction counts regressed",
+                                 any(r[4] == "REGRESSION" for r in rows)),
+                                ("the build differs from the baseline's", mismatch),
+                                ("result hashes changed", changed)) if bad]
+        print("perf gate: FAIL: " + "; ".join(why) + ". " + REFRESH)
     else:
-        print("perf gate: PASS" + (" (build differs from the baseline's)" if mismatch else ""))
+        print("perf gate: PASS")
     if args.expect_fail:
         print("(--expect-fail: " + ("the gate caught the slow-down, as it must)" if status == 1
                                    else "the gate did NOT catch the slow-down)"))
@@ -301,34 +317,40 @@ def gate(args):
 # Self-test of the comparator on synthetic figures.
 
 class ComparatorTest(unittest.TestCase):
-    CASES = [{"name": "a", "ir": 1000, "num_envs": 10, "steps": 10}]
+    CASES = [{"name": "a", "ir": 1000, "num_envs": 10, "steps": 10, "hash": "h1"}]
 
-    def verdict(self, ir, tol=0.15):
+    def verdict(self, ir, tol=DEFAULT_TOLERANCE):
         return compare(self.CASES, {"a": ir}, tol)[0][4]
 
     def test_within_tolerance_passes(self):
         self.assertEqual(self.verdict(1000), "ok")
-        self.assertEqual(self.verdict(1149), "ok")
-        self.assertEqual(decide(compare(self.CASES, {"a": 1149}, 0.15), [], False), 0)
+        self.assertEqual(self.verdict(1029), "ok")
+        self.assertEqual(decide(compare(self.CASES, {"a": 1029}, 0.03), [], []), 0)
 
     def test_above_tolerance_fails(self):
-        self.assertEqual(self.verdict(1151), "REGRESSION")
-        self.assertEqual(decide(compare(self.CASES, {"a": 1300}, 0.15), [], False), 1)
+        self.assertEqual(self.verdict(1031), "REGRESSION")
+        self.assertEqual(decide(compare(self.CASES, {"a": 1040}, 0.03), [], []), 1)
 
     def test_faster_passes_with_a_note(self):
         self.assertTrue(self.verdict(500).startswith("faster"))
-        self.assertEqual(decide(compare(self.CASES, {"a": 500}, 0.15), [], False), 0)
+        self.assertEqual(decide(compare(self.CASES, {"a": 500}, 0.03), [], []), 0)
 
-    def test_build_mismatch_is_not_enforced_unless_strict(self):
+    def test_build_mismatch_fails(self):
         base = {"compiler": "GNU 12.2.0", "flags": "x", "valgrind": "valgrind-3.19.0"}
         info = dict(base, compiler="GNU 13.1.0")
         mismatch = build_mismatch(base, info)
         self.assertEqual(len(mismatch), 1)
         self.assertIn("GNU 13.1.0", mismatch[0])
-        rows = compare(self.CASES, {"a": 2000}, 0.15)
-        self.assertEqual(decide(rows, mismatch, False), 0)
-        self.assertEqual(decide(rows, mismatch, True), 1)
+        rows = compare(self.CASES, {"a": 1000}, 0.03)
+        self.assertEqual(decide(rows, mismatch, []), 1)
         self.assertEqual(build_mismatch(base, dict(base)), [])
+
+    def test_changed_result_hash_fails(self):
+        rows = compare(self.CASES, {"a": 900}, 0.03)
+        self.assertEqual(hash_changes(self.CASES, {"a": {"hash": "h1"}}), [])
+        changed = hash_changes(self.CASES, {"a": {"hash": "h2"}})
+        self.assertEqual(changed, ["a"])
+        self.assertEqual(decide(rows, [], changed), 1)
 
     def test_parse_callgrind_totals(self):
         text = "version: 1\ncmd: x\nevents: Ir\nfl=a.cpp\nfn=f\n3 100\nsummary: 4242\ntotals: 4242\n"
@@ -347,7 +369,6 @@ def main():
     p.add_argument("--tolerance", type=float, help="relative tolerance (default: baseline's)")
     p.add_argument("--no-timing", action="store_true", help="skip the timing part")
     p.add_argument("--update-baseline", action="store_true", help="rewrite the baseline")
-    p.add_argument("--strict", action="store_true", help="enforce even when the build differs")
     p.add_argument("--repeat-check", action="store_true",
                    help="measure twice; both must pass and agree")
     p.add_argument("--expect-fail", action="store_true",

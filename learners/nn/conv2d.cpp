@@ -38,7 +38,7 @@ Conv2d::Conv2d(ParamLayout& layout, const std::string& name, ImageShape in,
   b_ = layout.tensor(layout.add(name + ".b", out_channels, 1));
 }
 
-void Conv2d::forward(const float* params, const ConstRef& x, Matrix& y, Matrix& cols) const {
+void Conv2d::im2col(const ConstRef& x, Matrix& cols) const {
   if (x.rows() != in_.size()) {
     throw InvalidArgument("conv input has " + std::to_string(x.rows()) + " rows, expected " +
                           std::to_string(in_.size()) + " (" + std::to_string(in_.height) + "x" +
@@ -50,7 +50,9 @@ void Conv2d::forward(const float* params, const ConstRef& x, Matrix& y, Matrix& 
   const std::int64_t patch = kernel_ * kernel_ * c;
   cols.resize(patch, pixels * batch);
 
-  // im2col: one patch column per output pixel of every sample; taps outside the image are zero.
+  // One patch column per output pixel of every sample; taps outside the image are zero. A
+  // one-channel tap is a single float, so that case stores it directly instead of calling
+  // memcpy for four bytes.
   for (std::int64_t b = 0; b < batch; ++b) {
     const float* image = x.col(b).data();
     for (std::int64_t oy = 0; oy < out_.height; ++oy) {
@@ -58,10 +60,14 @@ void Conv2d::forward(const float* params, const ConstRef& x, Matrix& y, Matrix& 
         float* dst = cols.col(b * pixels + oy * out_.width + ox).data();
         for (std::int64_t ky = 0; ky < kernel_; ++ky) {
           const std::int64_t iy = oy * stride_ - pad_top_ + ky;
+          const bool row_inside = iy >= 0 && iy < in_.height;
           for (std::int64_t kx = 0; kx < kernel_; ++kx) {
             const std::int64_t ix = ox * stride_ - pad_left_ + kx;
             float* tap = dst + (ky * kernel_ + kx) * c;
-            if (iy < 0 || iy >= in_.height || ix < 0 || ix >= in_.width) {
+            const bool inside = row_inside && ix >= 0 && ix < in_.width;
+            if (c == 1) {
+              *tap = inside ? image[iy * in_.width + ix] : 0.0f;
+            } else if (!inside) {
               std::fill(tap, tap + c, 0.0f);
             } else {
               std::memcpy(tap, image + (iy * in_.width + ix) * c, sizeof(float) * c);
@@ -71,6 +77,12 @@ void Conv2d::forward(const float* params, const ConstRef& x, Matrix& y, Matrix& 
       }
     }
   }
+}
+
+void Conv2d::forward(const float* params, const ConstRef& x, Matrix& y, Matrix& cols) const {
+  im2col(x, cols);
+  const std::int64_t batch = x.cols();
+  const std::int64_t pixels = out_.height * out_.width;
 
   // One GEMM for the batch; its (out_channels x pixels*batch) result is the HWC output columns.
   y.resize(out_.size(), batch);

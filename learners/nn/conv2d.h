@@ -37,8 +37,11 @@ class Conv2d {
   const TensorInfo& weight() const { return w_; }
   const TensorInfo& bias() const { return b_; }
 
+  // The im2col matrix of x (in.size() x B): (kernel*kernel*in_channels) x (out_h*out_w*B),
+  // resized. InvalidArgument when x has the wrong number of rows.
+  void im2col(const ConstRef& x, Matrix& cols) const;
   // x (in.size() x B) -> y (out.size() x B), resized. `cols` receives the im2col matrix; keep it
-  // for backward.
+  // (or rebuild it with im2col) for backward.
   void forward(const float* params, const ConstRef& x, Matrix& y, Matrix& cols) const;
   // From forward's `cols`, accumulates dW and db into `grads`; when dx is not null writes the
   // input gradient (resized). `dcols` is scratch.

@@ -6,8 +6,10 @@
 #include <functional>
 #include <vector>
 
+#include "kernels/parallel_for.h"
 #include "kernels/rng.h"
 #include "learners/nn/gemm_peak.h"
+#include "learners/world_model/model.h"
 #include "learners/world_model/planner.h"
 #include "learners/world_model/rollout.h"
 
@@ -91,6 +93,25 @@ KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps, s
     r.encodes_per_s = median_rate(seconds, repetitions, static_cast<double>(n), [&] {
       model.encode_parallel(params.data(), rows.data(), n, z.data(), par);
     });
+    const auto flops = model.encoder_flops();
+    r.encode_gflops = r.encodes_per_s * flops.forward / 1e9;
+    // Forward + backward in chunks of 64 images, as training does (one cache and one gradient
+    // array per chunk).
+    constexpr std::int64_t kChunk = 64;
+    const std::int64_t chunks = n / kChunk;
+    std::vector<EncoderCache> caches(chunks);
+    std::vector<ParamVector> grads(chunks, ParamVector(model.num_params()));
+    nn::Matrix dz(h, kChunk);
+    for (std::int64_t k = 0; k < dz.size(); ++k) dz.data()[k] = rng.uniform_float() - 0.5f;
+    r.encoder_train_per_s = median_rate(seconds, repetitions, static_cast<double>(n), [&] {
+      parallel_for(chunks, {threads, 1}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t c = begin; c < end; ++c) {
+          model.encode(params.data(), rows.data() + c * kChunk, kChunk, nullptr, caches[c]);
+          model.encoder_backward(params.data(), caches[c], dz, grads[c].data());
+        }
+      });
+    });
+    r.encoder_train_gflops = r.encoder_train_per_s * (flops.forward + flops.backward) / 1e9;
   }
   return r;
 }

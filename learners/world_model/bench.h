@@ -1,7 +1,8 @@
 #pragma once
-// Throughput of the world model's kernels (SPEC §3.3 benchmark): latent transitions/s of the
-// rollout kernel, depth-5 BFS plans/s, and an Eigen float GEMM timed in the same run as the
-// machine's achievable peak, so each kernel's GFLOP/s can be given as a fraction of it.
+// Throughput of the world model's kernels (docs/world_model.md): latent transitions/s of the
+// rollout kernel, depth-5 BFS plans/s, the encoder forward and forward + backward, and an Eigen
+// float GEMM timed in the same run as the machine's achievable peak, so each kernel's GFLOP/s
+// can be given as a fraction of it.
 
 #include <cstdint>
 
@@ -15,6 +16,9 @@ struct KernelBench {
   double plans_per_s = 0;  // depth-5 BFS plans
   double plan_gflops = 0;
   double encodes_per_s = 0;  // encoder images/s (planning needs two per game)
+  double encode_gflops = 0;
+  double encoder_train_per_s = 0;  // encoder forward + backward, images/s (training)
+  double encoder_train_gflops = 0;
 };
 
 // Medians over `repetitions` runs of about `seconds` each. Random model parameters (the kernels'

@@ -14,6 +14,7 @@ constexpr std::int64_t kPixels = kSide * kSide;
 constexpr std::int64_t kKernel = 5;
 constexpr std::int64_t kStride = 2;
 constexpr std::int64_t kEncodeChunk = 64;  // images per encoder call in encode_parallel
+constexpr std::int64_t kEncodeBlock = 4;   // images per convolution block (see encode)
 
 nn::ImageShape after_conv(nn::ImageShape in, std::int64_t channels) {
   return {(in.height + kStride - 1) / kStride, (in.width + kStride - 1) / kStride, channels};
@@ -64,18 +65,32 @@ void WorldModel::init(std::span<float> params, std::uint64_t seed) const {
   g2_.init_glorot(params, seed);
 }
 
+// The convolutions run over blocks of kEncodeBlock images, each block through all three layers
+// before the next: a block's im2col matrices (conv2's is 157 kB per image) and outputs then stay
+// in the core's L2 cache, where an im2col of the whole batch would stream through memory twice
+// (written, then packed by the GEMM). Only the layer outputs are kept for backward, which
+// rebuilds each block's im2col matrix instead of reading a stored one back from memory.
 void WorldModel::encode(const float* params, const std::uint8_t* const* images, std::int64_t n,
                         float* out, EncoderCache& c) const {
   c.x.resize(kPixels, n);
   for (std::int64_t b = 0; b < n; ++b)
     for (std::int64_t p = 0; p < kPixels; ++p)
       c.x(p, b) = static_cast<float>(images[b][p]) * (1.0f / 255.0f);
-  c1_.forward(params, c.x, c.a1, c.cols1);
-  nn::activate(nn::Activation::Elu, c.a1);
-  c2_.forward(params, c.a1, c.a2, c.cols2);
-  nn::activate(nn::Activation::Elu, c.a2);
-  c3_.forward(params, c.a2, c.a3, c.cols3);
-  nn::activate(nn::Activation::Elu, c.a3);
+  c.a1.resize(c1_.out_shape().size(), n);
+  c.a2.resize(c2_.out_shape().size(), n);
+  c.a3.resize(c3_.out_shape().size(), n);
+  for (std::int64_t b0 = 0; b0 < n; b0 += kEncodeBlock) {
+    const std::int64_t m = std::min(kEncodeBlock, n - b0);
+    c1_.forward(params, c.x.middleCols(b0, m), c.y, c.cols);
+    nn::activate(nn::Activation::Elu, c.y);
+    c.a1.middleCols(b0, m) = c.y;
+    c2_.forward(params, c.a1.middleCols(b0, m), c.y, c.cols);
+    nn::activate(nn::Activation::Elu, c.y);
+    c.a2.middleCols(b0, m) = c.y;
+    c3_.forward(params, c.a2.middleCols(b0, m), c.y, c.cols);
+    nn::activate(nn::Activation::Elu, c.y);
+    c.a3.middleCols(b0, m) = c.y;
+  }
   fc_.forward(params, c.a3, c.z);
   if (out) std::memcpy(out, c.z.data(), sizeof(float) * shape_.latent * n);
 }
@@ -93,15 +108,33 @@ void WorldModel::encode_parallel(const float* params, const std::uint8_t* const*
   });
 }
 
+WorldModel::EncoderFlops WorldModel::encoder_flops() const {
+  const auto conv = [](const nn::Conv2d& c) {
+    const nn::ImageShape o = c.out_shape();
+    return 2.0 * static_cast<double>(c.weight().size()) * static_cast<double>(o.height * o.width);
+  };
+  const double c1 = conv(c1_), c2 = conv(c2_), c3 = conv(c3_);
+  const double fc = 2.0 * static_cast<double>(fc_.weight().size());
+  return {c1 + c2 + c3 + fc, (c1 + c2 + c3 + fc) + (c2 + c3 + fc)};
+}
+
 void WorldModel::encoder_backward(const float* params, EncoderCache& c, const nn::Matrix& dz,
                                   float* grads) const {
   fc_.backward(params, c.a3, dz, grads, &c.d3);
   nn::activation_backward(nn::Activation::Elu, c.a3, c.d3);
-  c3_.backward(params, c.cols3, c.d3, grads, &c.d2, c.dcols);
-  nn::activation_backward(nn::Activation::Elu, c.a2, c.d2);
-  c2_.backward(params, c.cols2, c.d2, grads, &c.d1, c.dcols);
-  nn::activation_backward(nn::Activation::Elu, c.a1, c.d1);
-  c1_.backward(params, c.cols1, c.d1, grads, nullptr, c.dcols);
+  // Block by block, as in encode; the weight gradients add up over the blocks in order.
+  const std::int64_t n = c.x.cols();
+  for (std::int64_t b0 = 0; b0 < n; b0 += kEncodeBlock) {
+    const std::int64_t m = std::min(kEncodeBlock, n - b0);
+    c3_.im2col(c.a2.middleCols(b0, m), c.cols);
+    c3_.backward(params, c.cols, c.d3.middleCols(b0, m), grads, &c.d2, c.dcols);
+    nn::activation_backward(nn::Activation::Elu, c.a2.middleCols(b0, m), c.d2);
+    c2_.im2col(c.a1.middleCols(b0, m), c.cols);
+    c2_.backward(params, c.cols, c.d2, grads, &c.d1, c.dcols);
+    nn::activation_backward(nn::Activation::Elu, c.a1.middleCols(b0, m), c.d1);
+    c1_.im2col(c.x.middleCols(b0, m), c.cols);
+    c1_.backward(params, c.cols, c.d1, grads, nullptr, c.dcols);
+  }
 }
 
 LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pixels,

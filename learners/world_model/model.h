@@ -79,8 +79,9 @@ struct LossParts {
 
 // Scratch of one encoder pass (reused between calls; one per thread).
 struct EncoderCache {
-  nn::Matrix x, a1, cols1, a2, cols2, a3, cols3, z;
-  nn::Matrix d3, d2, d1, dcols;
+  nn::Matrix x, a1, a2, a3, z;     // the input and every layer's output, (size x n)
+  nn::Matrix cols, y, dcols;       // one block's im2col matrix, layer output, and their gradient
+  nn::Matrix d3, d2, d1;           // d3: (a3 size x n); d2, d1: one block's
 };
 
 // Scratch of one sequence-loss evaluation (one per thread).
@@ -117,6 +118,17 @@ class WorldModel {
   // The same for many images, split into fixed chunks across threads.
   void encode_parallel(const float* params, const std::uint8_t* const* images, std::int64_t n,
                        float* out, const ParallelConfig& parallel) const;
+  // Backward of the last encode on `cache`: dz (latent x n) -> d loss / d E's parameters, added
+  // to grads.
+  void encoder_backward(const float* params, EncoderCache& cache, const nn::Matrix& dz,
+                        float* grads) const;
+  // Floating-point operations of E per image, counted from the layer shapes (a multiply-add is
+  // two): the forward pass, and the backward pass (weight gradients of every layer, input
+  // gradients of every layer but the first).
+  struct EncoderFlops {
+    double forward = 0, backward = 0;
+  };
+  EncoderFlops encoder_flops() const;
 
   // The loss of sequences [begin, end) of `batch`, each real step weighted by `norm`
   // (1 / valid steps of the whole batch gives the batch mean). Accumulates d loss / d params
@@ -127,9 +139,6 @@ class WorldModel {
                           LossWorkspace& ws) const;
 
  private:
-  void encoder_backward(const float* params, EncoderCache& cache, const nn::Matrix& dz,
-                        float* grads) const;
-
   ModelShape shape_;
   nn::ParamLayout layout_;
   nn::Conv2d c1_, c2_, c3_;

@@ -6,6 +6,8 @@
 #include <bit>
 #include <cstdio>
 #include <deque>
+#include <map>
+#include <string>
 #include <unordered_map>
 
 #include "batch_envs/kong_env_util.h"
@@ -65,9 +67,20 @@ std::vector<int32_t> solve(const KongLayout& l, const KongParams& p, std::size_t
   return {};
 }
 
+// The shortest solutions docs/monster_kong.md lists (agent steps at action repeat 4), so that
+// the table cannot drift from the physics: a change of the frame semantics that moves one of
+// them fails here and the table is updated with it.
+const std::map<std::string, std::size_t> kDocumentedLengths = {
+    {"monster_kong/fire_1a.csv", 8},    {"monster_kong/fire_1b.csv", 9},
+    {"monster_kong/fire_2a.csv", 9},    {"monster_kong/fire_2b.csv", 16},
+    {"monster_kong/fire_3.csv", 9},     {"monster_kong/ladder_1a.csv", 11},
+    {"monster_kong/ladder_1b.csv", 20}, {"monster_kong/ladder_2a.csv", 14},
+    {"monster_kong/ladder_2b.csv", 25}, {"monster_kong/ladder_3.csv", 27},
+    {"monster_kong/target.csv", 25}};
+
 TEST(MonsterKongMaps, EveryShippedMapHasAWinningSequence) {
   const auto names = shipped_kong_maps();
-  ASSERT_GE(names.size(), 11u);
+  ASSERT_EQ(names.size(), kDocumentedLengths.size());
   for (const auto& name : names) {
     SCOPED_TRACE(name);
     const KongLayout l = build_kong_layout(load_kong_map(find_map_file(name)), false);
@@ -78,6 +91,8 @@ TEST(MonsterKongMaps, EveryShippedMapHasAWinningSequence) {
     std::printf("[ solvable ] %-28s %3zu agent steps: %s\n", name.c_str(), path.size(),
                 text.c_str());
     ::testing::Test::RecordProperty(name, static_cast<int>(path.size()));
+    ASSERT_TRUE(kDocumentedLengths.count(name)) << "not in docs/monster_kong.md's table";
+    EXPECT_EQ(path.size(), kDocumentedLengths.at(name)) << text;
 
     // The same actions through the batch env (default action repeat 4) win at the last step.
     auto env = make_kong(1, {{"maps", {name}}, {"obs", "grid"}});

@@ -85,6 +85,7 @@ void KongReference::start_episode() {
   speed_ = 0;
   jumping_ = on_ladder_ = false;
   length_ = 0;
+  frames_ = 0;
   ended_ = false;
   reward_ = 0;
   terminated_ = truncated_ = false;
@@ -144,29 +145,30 @@ int32_t KongReference::frame(int32_t action) {
   }
   if (action == kKongDown && on_ladder_) player_.cy += p.climb_speed;
 
-  // 4. Gravity.
-  if (jumping_ && !on_ladder_) {
-    const auto hit = colliding(walls_, player_.rect());
-    if (!hit.empty()) {
-      if (hit[0]->cy > player_.cy) {
-        jumping_ = false;
-        player_.cy = hit[0]->cy - p.land_offset;
-      } else if (hit[0]->cy < player_.cy) {
-        speed_ = 0;
-        player_.cy = hit[0]->cy + p.land_offset;
-      }
-    }
-    if (jumping_) {
-      player_.cy -= speed_;
-      speed_ -= p.gravity;
-      if (speed_ < -p.max_fall_speed) speed_ = -p.max_fall_speed;
-    }
-  }
-  if (!jumping_ && !on_ladder_) {
-    if (colliding(walls_, shifted(p.probe_px)).empty() &&
+  // 4. Gravity, off ladders: the fall start (nothing 2 px below where the action left the
+  // player), then in the same frame the airborne update.
+  if (!on_ladder_) {
+    if (!jumping_ && colliding(walls_, shifted(p.probe_px)).empty() &&
         colliding(ladders_, shifted(p.probe_px)).empty()) {
       jumping_ = true;
       speed_ = 0;
+    }
+    if (jumping_) {
+      const auto hit = colliding(walls_, player_.rect());
+      if (!hit.empty()) {
+        if (hit[0]->cy > player_.cy) {
+          jumping_ = false;
+          player_.cy = hit[0]->cy - p.land_offset;
+        } else if (hit[0]->cy < player_.cy) {
+          speed_ = 0;
+          player_.cy = hit[0]->cy + p.land_offset;
+        }
+      }
+      if (jumping_) {
+        player_.cy -= speed_;
+        speed_ -= p.gravity;
+        if (speed_ < -p.max_fall_speed) speed_ = -p.max_fall_speed;
+      }
     }
   }
 
@@ -194,17 +196,21 @@ KongRefOutput KongReference::step(int32_t action) {
   const auto& p = config_.params;
   reward_ = 0;
   terminated_ = false;
+  bool out_of_frames = false;
   for (int32_t f = 0; f < p.action_repeat; ++f) {
     const int32_t c = frame(action);
+    ++frames_;
+    out_of_frames = p.max_frames > 0 && frames_ >= p.max_frames;
     if (c != kKongRunning) {
       cause_ = c;
       reward_ += c == kKongWin ? p.win_reward : p.death_reward;
       terminated_ = true;
       break;
     }
+    if (out_of_frames) break;
   }
   ++length_;
-  truncated_ = length_ >= config_.max_episode_steps;
+  truncated_ = length_ >= config_.max_episode_steps || out_of_frames;
   ended_ = terminated_ || truncated_;
   return output();
 }

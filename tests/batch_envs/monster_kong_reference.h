@@ -1,7 +1,8 @@
 #pragma once
 // A plain, one-env Monster Kong written for readability, in the shape of the reference Python
 // game: every wall, ladder, fire, monster is a sprite with a float centre and a rectangle made
-// from it; collisions scan the sprite lists in map order. It follows SPEC §2.3 step by step,
+// from it; collisions scan the sprite lists in map order. It follows the frame semantics of
+// docs/monster_kong.md step by step,
 // including the episode draws (map, mirror, start, swap) and NextStep autoreset, and shares no
 // code with the SoA kernel except the map parser and the counter RNG. The kernel must match it
 // bit for bit.
@@ -66,6 +67,7 @@ class KongReference {
   uint64_t seed_ = 0;
   uint32_t episode_ = 0;
   int32_t length_ = 0;
+  int32_t frames_ = 0;  // frames played in this episode
   bool ended_ = false;
 
   // The episode's world.

@@ -114,6 +114,18 @@ TEST(MonsterKong, KernelMatchesReferenceWithRandomizationAndWeights) {
               static_cast<long long>(ends.truncations));
 }
 
+TEST(MonsterKong, FrameLimitMatchesReference) {
+  // Long episodes on a map where random play rarely ends them: with action repeat 4 and no step
+  // limit in the way, the reference preset's 2,001-frame limit ends them inside agent step 501.
+  EndCounts ends;
+  expect_matches_reference({{"maps", {"monster_kong/ladder_1b.csv"}},
+                            {"obs", "grid"},
+                            {"action_repeat", 4},
+                            {"max_episode_steps", 100000}},
+                           8, 1100, random_action, ends);
+  EXPECT_GT(ends.truncations, 0);
+}
+
 TEST(MonsterKong, PlePresetMatchesReference) {
   EndCounts ends;
   expect_matches_reference({{"preset", "ple"},

@@ -1,9 +1,12 @@
 // Integration test on the real default data set (scripts/fetch_mnist.sh): found through
-// $SHOAL_MNIST_DIR or the source tree's data/mnist; skipped with a message when absent.
+// $SHOAL_MNIST_DIR or the source tree's data/mnist; skipped with a message when absent, except
+// in CI (CI set, as CI services do), where a missing set fails: the run would otherwise go green
+// without its only real-data test.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cstdlib>
+#include <string>
 
 #include "io/mnist_files.h"
 #include "kernels/error.h"
@@ -16,6 +19,11 @@ TEST(MnistRealData, DefaultSetIsTheTenThousandDigits) {
   try {
     paths = find_mnist("", "train");
   } catch (const FileError& e) {
+    const char* ci = std::getenv("CI");
+    if (ci != nullptr && *ci != 0 && std::string(ci) != "false")
+      FAIL() << "CI: the MNIST data set is missing; fetch it with scripts/fetch_mnist.sh (the "
+                "test suite, scripts/test.sh, does so): "
+             << e.what();
     GTEST_SKIP() << "MNIST data not present (run scripts/fetch_mnist.sh): " << e.what();
   }
   const MnistSet set = load_mnist(paths);

@@ -5,11 +5,51 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <deque>
+#include <sstream>
+#include <string>
+#include <vector>
 
+#include "io/text_file.h"
 #include "kernels/error.h"
 
 namespace shoal {
 namespace {
+
+// Fewest moves from any start cell to the goal, by a breadth-first search over the map text
+// itself (not the env's transition table). By hand on maps/fish_maze.txt, (row, column): the
+// start (2,2) is 15 moves from the goal (7,8): down to (4,2), right to (4,4), up to (2,4),
+// right to (2,6), down to (5,6), right to (5,8), down to (7,8) = 2 + 2 + 2 + 2 + 3 + 2 + 2.
+// The other starts are 16 or 17 moves away.
+int shortest_path_from_any_start(const std::string& map_text) {
+  std::vector<std::string> rows;
+  std::istringstream in(map_text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != ';') rows.push_back(line);
+  const auto open = [&](int r, int c) {
+    return r >= 0 && r < static_cast<int>(rows.size()) && c >= 0 &&
+           c < static_cast<int>(rows[r].size()) && rows[r][c] != '#';
+  };
+  std::vector<std::vector<int>> dist(rows.size(), std::vector<int>(rows[0].size(), -1));
+  std::deque<std::pair<int, int>> queue;
+  for (int r = 0; r < static_cast<int>(rows.size()); ++r)
+    for (int c = 0; c < static_cast<int>(rows[r].size()); ++c)
+      if (rows[r][c] == 'S') {
+        dist[r][c] = 0;
+        queue.push_back({r, c});
+      }
+  while (!queue.empty()) {
+    const auto [r, c] = queue.front();
+    queue.pop_front();
+    if (rows[r][c] == 'G') return dist[r][c];
+    for (const auto& [dr, dc] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}})
+      if (open(r + dr, c + dc) && dist[r + dr][c + dc] < 0) {
+        dist[r + dr][c + dc] = dist[r][c] + 1;
+        queue.push_back({r + dr, c + dc});
+      }
+  }
+  return -1;
+}
 
 FishSchool::Options options(int threads) {
   FishSchool::Options o;
@@ -40,6 +80,8 @@ TEST(FishSchool, OneAndTwoThreadsGiveTheSameFish) {
 }
 
 TEST(FishSchool, TrialsEndAtTheGoalWithClearTracesAndNoGoalValue) {
+  const int shortest = shortest_path_from_any_start(read_text_file(find_map_file("fish_maze.txt")));
+  ASSERT_EQ(shortest, 15);  // the hand count above
   FishSchool school(options(2));
   while (!school.done()) school.step();
   const auto& model = school.model();
@@ -61,8 +103,9 @@ TEST(FishSchool, TrialsEndAtTheGoalWithClearTracesAndNoGoalValue) {
     for (int64_t p = 0; p < school.learner().num_predictions(); ++p)
       EXPECT_EQ(w[p * n + school.feature_of_cell()[goal]], 0.0f);
     for (float x : e) ASSERT_EQ(x, 0.0f);
-    // The episode length counts the moves: at least the maze's shortest path.
-    EXPECT_GE(school.lengths()[i * 2], 12);
+    // The episode length counts the moves: at least the maze's shortest path from any start.
+    EXPECT_GE(school.lengths()[i * 2], shortest);
+    EXPECT_GE(school.lengths()[i * 2 + 1], shortest);
   }
 }
 
