@@ -12,8 +12,10 @@ void activate(Activation f, Matrix& x) {
       x = x.cwiseMax(0.0f);
       return;
     case Activation::Elu:
-      // exp(min(x, 0)) keeps the unused branch finite for large x.
-      x = (x.array() > 0.0f).select(x.array(), x.array().min(0.0f).exp() - 1.0f);
+      // max(x, 0) + (exp(min(x, 0)) - 1): x for x > 0 (the second term is exactly 0), exp(x) - 1
+      // otherwise. Written without select(), which Eigen does not vectorise (it would call libm's
+      // scalar expf per element), so exp runs on whole SIMD registers.
+      x = x.array().max(0.0f) + (x.array().min(0.0f).exp() - 1.0f);
       return;
     case Activation::Tanh:
       x = x.array().tanh();
@@ -37,8 +39,9 @@ void activation_backward(Activation f, const ConstRef& y, Matrix& dy) {
       dy = (y.array() > 0.0f).select(dy.array(), 0.0f);
       return;
     case Activation::Elu:
-      // For x <= 0, y = exp(x) - 1, so f'(x) = y + 1.
-      dy = (y.array() > 0.0f).select(dy.array(), dy.array() * (y.array() + 1.0f));
+      // For x <= 0, y = exp(x) - 1 in (-1, 0], so f'(x) = y + 1 <= 1; for x > 0, f'(x) = 1 and
+      // y + 1 > 1. So f'(x) = min(y + 1, 1), without a select (see activate).
+      dy = dy.array() * (y.array() + 1.0f).min(1.0f);
       return;
     case Activation::Tanh:
       dy = dy.array() * (1.0f - y.array().square());

@@ -14,7 +14,7 @@ constexpr std::int64_t kPixels = kSide * kSide;
 constexpr std::int64_t kKernel = 5;
 constexpr std::int64_t kStride = 2;
 constexpr std::int64_t kEncodeChunk = 64;  // images per encoder call in encode_parallel
-constexpr std::int64_t kEncodeBlock = 4;   // images per convolution block (see encode)
+constexpr std::int64_t kEncodeBlock = 2;   // images per convolution block (see encode)
 
 nn::ImageShape after_conv(nn::ImageShape in, std::int64_t channels) {
   return {(in.height + kStride - 1) / kStride, (in.width + kStride - 1) / kStride, channels};
@@ -69,7 +69,9 @@ void WorldModel::init(std::span<float> params, std::uint64_t seed) const {
 // before the next: a block's im2col matrices (conv2's is 157 kB per image) and outputs then stay
 // in the core's L2 cache, where an im2col of the whole batch would stream through memory twice
 // (written, then packed by the GEMM). Only the layer outputs are kept for backward, which
-// rebuilds each block's im2col matrix instead of reading a stored one back from memory.
+// rebuilds each block's im2col matrix instead of reading a stored one back from memory. Two
+// images per block measured fastest for forward + backward (docs/world_model.md): with 8 or 16
+// the backward pass's im2col and its gradient no longer fit in L2 together.
 void WorldModel::encode(const float* params, const std::uint8_t* const* images, std::int64_t n,
                         float* out, EncoderCache& c) const {
   c.x.resize(kPixels, n);
