@@ -29,7 +29,10 @@ nlohmann::json config_of(const Common& c) {
 }
 
 void add_common(CLI::App* cmd, Common& c) {
-  cmd->add_option("--preset", c.preset, "Network/obs preset: conv (pixels) or mlp (grid)")
+  cmd->add_option("--preset", c.preset,
+                  "Presets, ','-joined: conv (pixels), mlp (grid) or symbolic (network and obs); "
+                  "reference (16 workers x 1 env, the reference A3C-ICM) or fast (schedule). "
+                  "E.g. symbolic,reference; see docs/a3c.md")
       ->capture_default_str();
   cmd->add_option("--config", c.config, "A3C config overrides as JSON (or @file); see docs/a3c.md");
 }
@@ -139,8 +142,8 @@ void add_a3c_command(CLI::App& app) {
   t->callback([train] { run_train(*train); });
 
   auto cur = std::make_shared<CurriculumArgs>();
-  auto* c =
-      cmd->add_subcommand("curriculum", "Seed 003: expert (concept maps) vs baseline on target");
+  auto* c = cmd->add_subcommand(
+      "curriculum", "The curriculum experiment: expert (concept maps) vs baseline on target");
   add_common(c, cur->common);
   c->add_option("--category", cur->options.category, "ladder or fire")->capture_default_str();
   c->add_option("--variant", cur->variant, "rpp, spr (RPP+SPR) or fm (RPP+SPR+FM)")

@@ -12,9 +12,9 @@ namespace {
 
 constexpr const char* kId = "MonsterKong-v0";
 
-// Defaults of a preset. "reference" is the Dubey et al. game the SPEC's frame semantics come
-// from; "ple" changes the constants PLE's MonsterKong uses (its fireballs, coins and lives are
-// not part of this env).
+// Defaults of a preset. "reference" is the Dubey et al. game whose frame semantics
+// docs/monster_kong.md follows; "ple" changes the constants PLE's MonsterKong uses (its fireballs,
+// coins and lives are not part of this env).
 nlohmann::json defaults(const std::string& preset) {
   nlohmann::json d = {{"preset", "reference"},
                       {"maps", nlohmann::json::array({"monster_kong/target.csv"})},
@@ -53,10 +53,11 @@ nlohmann::json defaults(const std::string& preset) {
 
 KongObs obs_kind(const std::string& name) {
   if (name == "grid") return KongObs::Grid;
+  if (name == "symbolic") return KongObs::Symbolic;
   if (name == "pixels") return KongObs::Pixels;
   if (name == "rgb") return KongObs::Rgb;
   throw ConfigError(std::string(kId) + ": config key 'obs' = \"" + name +
-                    "\" must be one of \"pixels\", \"grid\", \"rgb\"");
+                    "\" must be one of \"pixels\", \"grid\", \"symbolic\", \"rgb\"");
 }
 
 float positive(const nlohmann::json& config, const char* key) {
@@ -251,6 +252,12 @@ std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, i
                           0,
                           static_cast<double>(std::max({21, model.rows - 1, model.cols - 1}))};
       obs_bytes = 2;
+      break;
+    case KongObs::Symbolic:
+      // The codes as grid; the tail's offsets and speed span more values than the codes.
+      spec.observation = {
+          "symbolic", DType::UInt8, {model.rows * model.cols + kKongSymbolicTail}, 0, 255};
+      obs_bytes = kKongSymbolicTail;
       break;
     case KongObs::Pixels: {
       const int64_t s = model.sampler.size;

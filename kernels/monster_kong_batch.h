@@ -10,15 +10,17 @@
 #include "kernels/aligned_buffer.h"
 #include "kernels/monster_kong.h"
 #include "kernels/monster_kong_render.h"
+#include "kernels/monster_kong_symbolic.h"
 #include "kernels/rng.h"
 #include "kernels/step_result.h"
 
 namespace shoal {
 
 enum class KongObs : uint8_t {
-  Grid,    // uint8 (rows * cols + 2): live cell codes, then the player's cell row and column
-  Pixels,  // uint8 (stack, S, S): grayscale frames, oldest first
-  Rgb,     // uint8 (H, W, 3): the full screen of the current frame
+  Grid,      // uint8 (rows * cols + 2): live cell codes, then the player's cell row and column
+  Symbolic,  // uint8 (rows * cols + 7): Grid's codes, then the player's state (see _symbolic.h)
+  Pixels,    // uint8 (stack, S, S): grayscale frames, oldest first
+  Rgb,       // uint8 (H, W, 3): the full screen of the current frame
 };
 
 struct MonsterKongModel {
@@ -38,6 +40,8 @@ struct MonsterKongModel {
     switch (obs) {
       case KongObs::Grid:
         return static_cast<std::size_t>(rows) * cols + 2;
+      case KongObs::Symbolic:
+        return static_cast<std::size_t>(rows) * cols + kKongSymbolicTail;
       case KongObs::Pixels:
         return static_cast<std::size_t>(frame_stack) * sampler.size * sampler.size;
       case KongObs::Rgb:
@@ -115,7 +119,8 @@ inline void kong_player_cell(const KongLayout& l, const KongBody& b, uint8_t& ro
 inline void kong_write_full_obs(const MonsterKongModel& m, const KongLayout& l, int32_t layout,
                                 const KongBody& b, uint8_t* row) {
   switch (m.obs) {
-    case KongObs::Grid: {
+    case KongObs::Grid:
+    case KongObs::Symbolic: {
       // Static codes without the start markers, then the princess where it is this episode.
       const int32_t cells = l.rows * l.cols;
       for (int32_t c = 0; c < cells; ++c) {
@@ -127,7 +132,10 @@ inline void kong_write_full_obs(const MonsterKongModel& m, const KongLayout& l, 
       const int32_t pc = kong_cell_of(b.princess_top + m.params.princess_h / 2) * l.cols +
                          kong_cell_of(b.princess_left + m.params.princess_w / 2);
       if (pc >= 0 && pc < cells) row[pc] = kKongPrincess;
-      kong_player_cell(l, b, row[cells], row[cells + 1]);
+      if (m.obs == KongObs::Symbolic)
+        kong_write_symbolic_tail(l, b, row + cells);
+      else
+        kong_player_cell(l, b, row[cells], row[cells + 1]);
       break;
     }
     case KongObs::Pixels: {
@@ -178,9 +186,9 @@ inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, i
 }
 
 // The step of a chunk: loads row i into a KongBody, runs the frames, stores it back and updates
-// the observation (Grid: only the bytes that changed; Pixels: the whole stack, see write_stack).
-// The constants are copied and the columns held as raw pointers, so that the stores into
-// byte columns (which may alias anything) do not force the compiler to reload them.
+// the observation (Grid, Symbolic: only the bytes that changed; Pixels: the whole stack, see
+// write_stack). The constants are copied and the columns held as raw pointers, so that the stores
+// into byte columns (which may alias anything) do not force the compiler to reload them.
 class MonsterKongStepper {
  public:
   MonsterKongStepper(const MonsterKongModel& m, MonsterKongState& s)
@@ -236,11 +244,15 @@ class MonsterKongStepper {
 
     uint8_t* row = obs_ + i * row_bytes_;
     switch (obs_kind_) {
-      case KongObs::Grid: {
+      case KongObs::Grid:
+      case KongObs::Symbolic: {
         for (uint32_t gone = alive_before & ~b.alive; gone != 0; gone &= gone - 1)
           row[l.monster_cells[__builtin_ctz(gone)]] = kKongEmpty;
         const int32_t cells = l.rows * l.cols;
-        kong_player_cell(l, b, row[cells], row[cells + 1]);
+        if (obs_kind_ == KongObs::Symbolic)
+          kong_write_symbolic_tail(l, b, row + cells);
+        else
+          kong_player_cell(l, b, row[cells], row[cells + 1]);
         break;
       }
       case KongObs::Pixels:

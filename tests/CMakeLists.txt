@@ -23,6 +23,7 @@ add_executable(shoal_tests
   batch_envs/monster_kong_scenario_test.cpp
   batch_envs/monster_kong_maps_test.cpp
   batch_envs/monster_kong_render_test.cpp
+  batch_envs/monster_kong_symbolic_test.cpp
   learners/nexting/td_reference.cpp
   learners/nexting/td_kernel_test.cpp
   learners/nexting/exact_values_test.cpp
@@ -43,7 +44,9 @@ add_executable(shoal_tests
   learners/world_model/cluster_test.cpp
   learners/world_model/training_test.cpp
   learners/a3c/a3c_loss_test.cpp
-  learners/a3c/a3c_trainer_test.cpp)
+  learners/a3c/a3c_trainer_test.cpp
+  learners/a3c/a3c_schedule_test.cpp
+  learners/a3c/a3c_conv_learning_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)

@@ -41,6 +41,9 @@ nlohmann::json to_json(const A3cConfig& c) {
           {"value_coef", c.value_coef},
           {"entropy_coef", c.entropy_coef},
           {"grad_clip", c.grad_clip},
+          {"clip", c.clip == Clip::Joint ? "joint" : "separate"},
+          {"loss_scale", c.loss_scale},
+          {"cut_at_episode_end", c.cut_at_episode_end},
           {"reward_clip", c.reward_clip},
           {"lr", c.lr},
           {"eta", c.eta},
@@ -49,10 +52,14 @@ nlohmann::json to_json(const A3cConfig& c) {
           {"seed", c.seed},
           {"max_steps", c.max_steps},
           {"success_window", c.success_window},
-          {"log_interval_s", c.log_interval_s}};
+          {"log_interval_s", c.log_interval_s},
+          {"eval_action_repeat", c.eval_action_repeat},
+          {"eval_max_episode_steps", c.eval_max_episode_steps}};
 }
 
 A3cConfig parse_a3c_config(const nlohmann::json& user) {
+  // A preset named in the config sits under the config's other keys.
+  if (user.is_object() && user.contains("preset")) return parse_a3c_config(a3c_preset("", user));
   // The env block is the env's business: take it whole, merge the rest key by key.
   nlohmann::json rest = user.is_object() ? user : nlohmann::json::object();
   nlohmann::json env = nlohmann::json::object();
@@ -91,6 +98,13 @@ A3cConfig parse_a3c_config(const nlohmann::json& user) {
   a.value_coef = in_range(c, "value_coef", 0, 1e6);
   a.entropy_coef = in_range(c, "entropy_coef", 0, 1e6);
   a.grad_clip = in_range(c, "grad_clip", 1e-12, 1e30);
+  const std::string clip = config_string(kWhat, c, "clip");
+  if (clip != "joint" && clip != "separate")
+    throw ConfigError(std::string(kWhat) + ": config key 'clip' = \"" + clip +
+                      "\" must be \"separate\" (policy and ICM each to grad_clip) or \"joint\"");
+  a.clip = clip == "joint" ? Clip::Joint : Clip::Separate;
+  a.loss_scale = in_range(c, "loss_scale", 1e-6, 1e6);
+  a.cut_at_episode_end = c.at("cut_at_episode_end").get<bool>();
   a.reward_clip = in_range(c, "reward_clip", 1e-12, 1e30);
   a.lr = in_range(c, "lr", 0, 1);
   a.eta = in_range(c, "eta", 0, 1e6);
@@ -100,27 +114,110 @@ A3cConfig parse_a3c_config(const nlohmann::json& user) {
   a.max_steps = config_int(kWhat, c, "max_steps", 0, INT64_MAX);
   a.success_window = config_int(kWhat, c, "success_window", 1, 1 << 24);
   a.log_interval_s = in_range(c, "log_interval_s", 0, 1e9);
+  a.eval_action_repeat = config_int(kWhat, c, "eval_action_repeat", 0, 64);
+  a.eval_max_episode_steps = config_int(kWhat, c, "eval_max_episode_steps", 0, 1 << 30);
+  // A rollout cut at an episode end is one env's: the others of a batch would be cut too.
+  if (a.cut_at_episode_end && a.envs_per_worker != 1)
+    throw ConfigError(std::string(kWhat) + ": config key 'cut_at_episode_end' = true needs " +
+                      "'envs_per_worker' = 1; it is " + std::to_string(a.envs_per_worker));
   return a;
 }
 
 }  // namespace shoal::a3c
 
 namespace shoal::a3c {
-nlohmann::json a3c_preset(const std::string& name, const nlohmann::json& overrides) {
-  nlohmann::json j;
+namespace {
+
+// Network and observation presets, each with the batched schedule it was tuned with.
+nlohmann::json network_preset(const std::string& name) {
   if (name == "conv")
-    j = {{"encoder", "conv"},
-         {"envs_per_worker", 32},
-         {"env", {{"obs", "pixels"}, {"max_episode_steps", 500}}}};
-  else if (name == "mlp")
-    j = {{"encoder", "mlp"},
-         {"envs_per_worker", 16},
-         {"env", {{"obs", "grid"}, {"max_episode_steps", 500}}}};
-  else
-    throw ConfigError("a3c: preset '" + name + "' must be \"conv\" or \"mlp\"");
+    return {{"encoder", "conv"},
+            {"envs_per_worker", 32},
+            {"env", {{"obs", "pixels"}, {"max_episode_steps", 500}}}};
+  if (name == "mlp")
+    return {{"encoder", "mlp"},
+            {"envs_per_worker", 16},
+            {"env", {{"obs", "grid"}, {"max_episode_steps", 500}}}};
+  if (name == "symbolic")
+    return {{"encoder", "mlp"},
+            {"envs_per_worker", 16},
+            {"env", {{"obs", "symbolic"}, {"max_episode_steps", 500}}}};
+  return nullptr;
+}
+
+// Schedule presets. "reference" is the reference A3C-ICM's (Pathak et al. 2017, noreward-rl, as
+// the curriculum paper ran it): 16 asynchronous workers of one env, an Adam per worker, an update
+// after every rollout of at most 20 steps (cut at an episode end), both losses x 20, the policy and
+// ICM gradients clipped to norm 40 each. "fast" batches 8 envs per worker on 2 workers and
+// raises the learning rate to make up for 8x fewer updates (docs/a3c.md).
+nlohmann::json schedule_preset(const std::string& name) {
+  if (name == "reference")
+    return {{"workers", 16},
+            {"envs_per_worker", 1},
+            {"rollout", 20},
+            {"lr", 1e-4},
+            {"grad_clip", 40},
+            {"clip", "separate"},
+            {"loss_scale", 20},
+            {"cut_at_episode_end", true},
+            {"env", {{"action_repeat", 4}, {"max_episode_steps", 500}}}};
+  if (name == "fast")
+    return {{"workers", 2},
+            {"envs_per_worker", 8},
+            {"rollout", 20},
+            {"lr", 4e-4},
+            {"grad_clip", 40},
+            {"clip", "separate"},
+            {"loss_scale", 20},
+            {"cut_at_episode_end", false},
+            {"env", {{"action_repeat", 4}, {"max_episode_steps", 500}}}};
+  return nullptr;
+}
+
+// Splits "a,b" and appends the names of a "preset" value (string or list of strings).
+void add_names(const nlohmann::json& v, std::vector<std::string>& out) {
+  if (v.is_array()) {
+    for (const auto& e : v) add_names(e, out);
+    return;
+  }
+  if (!v.is_string())
+    throw ConfigError("a3c: config key 'preset' = " + v.dump() +
+                      " must be a preset name, a ','-joined list of names or a JSON list");
+  std::string s = v.get<std::string>();
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t end = std::min(s.find(',', start), s.size());
+    if (end > start) out.push_back(s.substr(start, end - start));
+    start = end + 1;
+  }
+}
+
+}  // namespace
+
+nlohmann::json a3c_preset(const std::string& names, const nlohmann::json& overrides) {
   if (!overrides.is_null() && !overrides.is_object())
     throw ConfigError("a3c: config must be a JSON object, got " + overrides.dump());
-  if (overrides.is_object()) j.merge_patch(overrides);
+  std::vector<std::string> list;
+  add_names(names, list);
+  nlohmann::json rest = overrides.is_object() ? overrides : nlohmann::json::object();
+  if (rest.contains("preset")) {
+    add_names(rest["preset"], list);
+    rest.erase("preset");
+  }
+  // Network presets first, then schedules: a schedule's envs per worker wins.
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& n : list)
+    if (!network_preset(n).is_null()) j.merge_patch(network_preset(n));
+  for (const auto& n : list) {
+    if (!network_preset(n).is_null()) continue;
+    const nlohmann::json s = schedule_preset(n);
+    if (s.is_null())
+      throw ConfigError("a3c: preset '" + n +
+                        "' must be one of \"conv\", \"mlp\", \"symbolic\" (network) or "
+                        "\"reference\", \"fast\" (schedule)");
+    j.merge_patch(s);
+  }
+  j.merge_patch(rest);
   return j;
 }
 }  // namespace shoal::a3c

@@ -5,6 +5,7 @@
 
 #include "kernels/error.h"
 #include "learners/nn/activations.h"
+#include "learners/nn/optimizers.h"
 
 namespace shoal::a3c {
 
@@ -68,6 +69,23 @@ void a3c_step_loss(const nn::Matrix& log_probs, const nn::Matrix& value,
     dvalue(0, b) = value_coef * inv_n * (v - returns[b]);
   }
   nn::log_softmax_backward(log_probs, scratch, dlogits);
+}
+
+GradNorms scale_and_clip(std::span<float> grads, std::size_t policy_size, float scale,
+                         float max_norm, Clip mode) {
+  if (policy_size > grads.size())
+    throw InvalidArgument("scale_and_clip: policy size " + std::to_string(policy_size) +
+                          " exceeds the " + std::to_string(grads.size()) + " gradients");
+  if (scale != 1.0f)
+    for (float& g : grads) g *= scale;
+  GradNorms n;
+  if (mode == Clip::Joint) {
+    n.policy = nn::clip_global_norm(grads, max_norm);
+  } else {
+    n.policy = nn::clip_global_norm(grads.first(policy_size), max_norm);
+    n.icm = nn::clip_global_norm(grads.subspan(policy_size), max_norm);
+  }
+  return n;
 }
 
 }  // namespace shoal::a3c

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <span>
 
+#include "learners/a3c/a3c_config.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::a3c {
@@ -35,5 +36,17 @@ void a3c_step_loss(const nn::Matrix& log_probs, const nn::Matrix& value,
                    std::span<const std::int32_t> actions, std::span<const float> returns,
                    std::int64_t count, float value_coef, float entropy_coef, A3cLossParts& parts,
                    nn::Matrix& dlogits, nn::Matrix& dvalue, nn::Matrix& scratch);
+
+// Global norms of a gradient before clipping: the policy part's (the whole gradient's with joint
+// clipping) and the ICM part's (0 with joint clipping).
+struct GradNorms {
+  float policy = 0, icm = 0;
+};
+
+// Multiplies the gradient by `scale` (the loss scale), then clips it to global norm `max_norm`:
+// with Clip::Separate the policy part [0, policy_size) and the ICM part (the rest) each on its
+// own, as the reference does; with Clip::Joint as one vector.
+GradNorms scale_and_clip(std::span<float> grads, std::size_t policy_size, float scale,
+                         float max_norm, Clip mode);
 
 }  // namespace shoal::a3c

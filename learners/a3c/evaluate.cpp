@@ -11,6 +11,14 @@
 
 namespace shoal::a3c {
 
+nlohmann::json eval_env_config(const A3cConfig& cfg) {
+  nlohmann::json env = cfg.env;
+  if (cfg.env_id != "MonsterKong-v0") return env;  // the protocol's keys are Monster Kong's
+  if (cfg.eval_action_repeat > 0) env["action_repeat"] = cfg.eval_action_repeat;
+  if (cfg.eval_max_episode_steps > 0) env["max_episode_steps"] = cfg.eval_max_episode_steps;
+  return env;
+}
+
 EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
                            std::int64_t episodes, std::uint64_t seed) {
   auto model = make_model(cfg);
@@ -20,7 +28,7 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
   MakeOptions opt;
   opt.num_envs = episodes;
   opt.autoreset = AutoresetMode::SameStep;  // ended envs go on; only their first episode counts
-  opt.config = cfg.env;
+  opt.config = eval_env_config(cfg);
   auto env = make_env(cfg.env_id, opt);
   env->reset(seed);
   const std::size_t row = model->obs_row_bytes();

@@ -19,8 +19,13 @@ struct EvalResult {
   double mean_length = 0;
 };
 
-// Runs `episodes` envs of cfg.env (one episode each, seeds seed..seed+episodes-1) with actions
-// sampled from the policy of `params`; a success is an episode terminated with a positive reward.
+// The env config evaluation runs: cfg.env with the evaluation protocol's action repeat and
+// episode cap (cfg.eval_action_repeat, cfg.eval_max_episode_steps; 0 keeps the training value).
+nlohmann::json eval_env_config(const A3cConfig& cfg);
+
+// Runs `episodes` envs of eval_env_config(cfg) (one episode each, seeds seed..seed+episodes-1)
+// with actions sampled from the policy of `params` (the seed evaluated the sampled policy, with
+// action repeat 1); a success is an episode terminated with a positive reward.
 EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
                            std::int64_t episodes, std::uint64_t seed);
 

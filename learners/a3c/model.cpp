@@ -3,6 +3,7 @@
 #include "batch_envs/monster_kong_env.h"
 #include "batch_envs/registry.h"
 #include "kernels/error.h"
+#include "kernels/monster_kong_symbolic.h"
 
 namespace shoal::a3c {
 
@@ -20,15 +21,24 @@ A3cModel::A3cModel(const A3cConfig& cfg, const EnvSpec& spec, std::int64_t rows,
                         "' (set the env's \"obs\": \"pixels\", or encoder \"mlp\" for grid)");
     image_ = {shape[1], shape[2], shape[0]};
     input_size_ = image_.size();
+  } else if (spec.observation.name == "symbolic") {
+    if (shape.size() != 1 || shape[0] != rows * cols + kKongSymbolicTail)
+      throw ConfigError("a3c: encoder \"mlp\" on the symbolic observation needs rows*cols + " +
+                        std::to_string(kKongSymbolicTail) + " bytes; env " + spec.id + " gives " +
+                        std::to_string(shape.empty() ? 0 : shape[0]));
+    input_ = Input::Symbolic;
+    input_size_ = symbolic_feature_size(rows, cols);
   } else {
     if (shape.size() != 1 || shape[0] != rows * cols + 2)
       throw ConfigError("a3c: encoder \"mlp\" needs the grid observation (rows*cols + 2 = " +
-                        std::to_string(rows * cols + 2) + " codes); env " + spec.id + " gives '" +
-                        spec.observation.name + "' (set the env's \"obs\": \"grid\")");
-    pixels_ = false;
+                        std::to_string(rows * cols + 2) + " codes) or the symbolic one; env " +
+                        spec.id + " gives '" + spec.observation.name +
+                        "' (set the env's \"obs\": \"grid\" or \"symbolic\")");
+    input_ = Input::Grid;
     input_size_ = grid_feature_size(rows, cols);
   }
   policy_ = std::make_unique<PolicyNet>(layout_, cfg, input_size_, image_, num_actions_);
+  policy_size_ = layout_.size();
   if (cfg.icm) icm_ = std::make_unique<IcmNet>(layout_, cfg, input_size_, image_, num_actions_);
 }
 
@@ -41,10 +51,17 @@ std::vector<float> A3cModel::initial_params(std::uint64_t seed) const {
 
 void A3cModel::encode(const std::byte* row, float* column) const {
   const auto* u8 = reinterpret_cast<const std::uint8_t*>(row);
-  if (pixels_)
-    pixels_to_hwc(u8, image_, column);
-  else
-    grid_features(u8, rows_, cols_, column);
+  switch (input_) {
+    case Input::Pixels:
+      pixels_to_hwc(u8, image_, column);
+      break;
+    case Input::Grid:
+      grid_features(u8, rows_, cols_, column);
+      break;
+    case Input::Symbolic:
+      symbolic_features(u8, rows_, cols_, column);
+      break;
+  }
 }
 
 double A3cModel::macs_per_trained_step() const {

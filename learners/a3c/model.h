@@ -15,12 +15,15 @@ namespace shoal::a3c {
 
 class A3cModel {
  public:
-  // spec: the env's spec (pixels (S, S, stack) uint8 -> Conv; grid (rows*cols + 2) -> Mlp).
+  // spec: the env's spec (pixels (S, S, stack) uint8 -> Conv; grid (rows*cols + 2) or symbolic
+  // (rows*cols + 7) -> Mlp).
   // ConfigError when the encoder does not fit the observation; `rows`/`cols` give the grid map
   // size (the grid obs does not carry it).
   A3cModel(const A3cConfig& cfg, const EnvSpec& spec, std::int64_t rows, std::int64_t cols);
 
   const nn::ParamLayout& layout() const { return layout_; }
+  // The policy's parameters are [0, policy_size()) of the layout, the ICM's the rest.
+  std::int64_t policy_size() const { return policy_size_; }
   PolicyNet& policy() { return *policy_; }
   IcmNet* icm() { return icm_.get(); }
   std::int64_t input_size() const { return input_size_; }
@@ -36,9 +39,9 @@ class A3cModel {
 
  private:
   nn::ParamLayout layout_;
-  bool pixels_ = true;
+  enum class Input { Pixels, Grid, Symbolic } input_ = Input::Pixels;
   nn::ImageShape image_;
-  std::int64_t rows_ = 0, cols_ = 0, input_size_ = 0, num_actions_ = 0;
+  std::int64_t rows_ = 0, cols_ = 0, input_size_ = 0, num_actions_ = 0, policy_size_ = 0;
   std::size_t row_bytes_ = 0;
   std::unique_ptr<PolicyNet> policy_;
   std::unique_ptr<IcmNet> icm_;

@@ -266,6 +266,19 @@ void grid_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols
   out[5 * cells + r * cols + c] = 1;
 }
 
+void symbolic_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out) {
+  // The tail's first two bytes are the player's cell, where grid_features reads it.
+  grid_features(row, rows, cols, out);
+  const std::uint8_t* tail = row + rows * cols;
+  float* s = out + grid_feature_size(rows, cols);
+  constexpr float kHalfPx = 1.0f / (2 * 15);
+  s[0] = tail[2] * kHalfPx;
+  s[1] = tail[3] * kHalfPx;
+  s[2] = (static_cast<float>(tail[4]) - 128.0f) / 128.0f;
+  s[3] = tail[5];
+  s[4] = tail[6];
+}
+
 void pixels_to_hwc(const std::uint8_t* chw, nn::ImageShape s, float* hwc) {
   const std::int64_t plane = s.height * s.width;
   constexpr float kScale = 1.0f / 255.0f;

@@ -1,5 +1,5 @@
 #pragma once
-// The A3C policy and the ICM of SPEC §3.2 on top of learners/nn.
+// The A3C policy and the ICM (Pathak et al. 2017, noreward-rl; docs/a3c.md) on top of learners/nn.
 //
 // Both models register their tensors in ONE ParamLayout (policy first, then ICM), so a worker's
 // gradient, the shared parameters, the Adam moments and a checkpoint are each one flat array.
@@ -133,6 +133,15 @@ class IcmNet {
 void grid_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out);
 inline std::int64_t grid_feature_size(std::int64_t rows, std::int64_t cols) {
   return 6 * rows * cols;
+}
+
+// Features of a MonsterKong `symbolic` observation row (grid's codes, then the player's cell,
+// sub-cell offset, speed and flags; kernels/monster_kong_symbolic.h): grid_features() of the
+// codes and cell, then 5 scalars: x and y offsets / 30 (in [0, 1)), speed / 8 (in [-1, 1]),
+// jumping, on-ladder.
+void symbolic_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out);
+inline std::int64_t symbolic_feature_size(std::int64_t rows, std::int64_t cols) {
+  return grid_feature_size(rows, cols) + 5;
 }
 
 // Pixels (uint8 CHW stack) -> one HWC float column in [0, 1].

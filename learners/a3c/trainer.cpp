@@ -68,9 +68,10 @@ struct Trainer::Worker {
       model->encode(rows + b * row, obs.col(first_col + b).data());
   }
 
-  // One rollout and one shared update.
+  // One rollout and one shared update. The rollout has `steps` steps, or fewer when
+  // cut_at_episode_end ends it at an episode end (one env per worker, as the reference's runner).
   void update() {
-    nn::load_shared(trainer.shared_.data(), local);
+    nn::load_shared(trainer.shared_.data(), local.span());
     const float* p = local.data();
     PolicyNet& policy = model->policy();
     const std::int64_t a_count = model->num_actions();
@@ -78,6 +79,7 @@ struct Trainer::Worker {
     final_rows.clear();
     double ep_returns = 0;
     std::int64_t ep_count = 0;
+    std::int64_t T = steps;
 
     // Act: batched inference over the sub-batch, one env step per rollout step.
     for (std::int64_t t = 0; t < steps; ++t) {
@@ -106,6 +108,7 @@ struct Trainer::Worker {
       const auto trunc = env->truncated();
       encode_rows(env->observation_bytes().data(), (t + 1) * envs);
       const std::byte* fin = env->final_observation_bytes().data();
+      bool ended = false;
       for (std::int64_t b = 0; b < envs; ++b) {
         const std::size_t i = static_cast<std::size_t>(t * envs + b);
         const float clip = static_cast<float>(cfg.reward_clip);
@@ -115,6 +118,7 @@ struct Trainer::Worker {
         first[i] = static_cast<std::int64_t>(i);
         second[i] = static_cast<std::int64_t>(i) + envs;
         if (dones[i]) {
+          ended = true;
           // A new episode starts from a zero LSTM state.
           h_cur.col(b).setZero();
           c_cur.col(b).setZero();
@@ -130,47 +134,60 @@ struct Trainer::Worker {
           model->encode(fin + b * row, obs.col(col).data());
         }
       }
+      if (ended && cfg.cut_at_episode_end) {
+        T = t + 1;
+        break;
+      }
     }
     const auto finals = static_cast<std::int64_t>(final_rows.size());
+    const std::int64_t n = T * envs;  // samples of this rollout
+    // A cut rollout's terminal observations move up to follow its own columns.
+    const std::int64_t base = (T + 1) * envs;
+    if (T < steps)
+      for (std::int64_t k = 0; k < finals; ++k) obs.col(base + k) = obs.col((steps + 1) * envs + k);
 
     // Bootstrap values of the observation after the rollout.
-    policy.forward(p, obs.middleCols(steps * envs, envs), boot_cache, &h_cur, &c_cur);
+    policy.forward(p, obs.middleCols(T * envs, envs), boot_cache, &h_cur, &c_cur);
     for (std::int64_t b = 0; b < envs; ++b) bootstrap[b] = boot_cache.value(0, b);
 
-    std::fill(grads.begin(), grads.end(), 0.0f);
+    grads.fill(0.0f);
     double intrinsic_mean = 0, inv_loss = 0, fwd_loss = 0;
+    const auto un = static_cast<std::size_t>(n);
     if (IcmNet* icm = model->icm()) {
       // All observations of the rollout plus the terminal ones through the ICM at once. The
       // terminal block is padded to whole sub-batches, at least one: the ICM's activations then
       // keep one size (a rollout rarely ends more than `envs` episodes), since reallocating them
       // (tens of MB for the conv encoder) costs page faults on every update.
-      const std::int64_t base = (steps + 1) * envs;
       const std::int64_t pad = std::max<std::int64_t>(envs, (finals + envs - 1) / envs * envs);
       for (std::int64_t k = 0; k < finals; ++k) second[final_rows[k]] = base + k;
       // Unused padding columns hold stale data; they are encoded but no transition uses them.
       const IcmOutput out =
-          icm->run(p, obs.leftCols(base + pad), first, second, actions, grads.data());
-      for (std::size_t i = 0; i < rewards.size(); ++i) {
+          icm->run(p, obs.leftCols(base + pad), std::span<const std::int64_t>(first.data(), un),
+                   std::span<const std::int64_t>(second.data(), un),
+                   std::span<const std::int32_t>(actions.data(), un), grads.data());
+      for (std::size_t i = 0; i < un; ++i) {
         rewards[i] += out.intrinsic[i];
         intrinsic_mean += out.intrinsic[i];
       }
-      intrinsic_mean /= static_cast<double>(rewards.size());
+      intrinsic_mean /= static_cast<double>(n);
       inv_loss = out.inverse_loss;
       fwd_loss = out.forward_loss;
     }
 
     // Returns, then the policy's backward pass step by step over the cached activations.
-    n_step_returns(rewards, dones, bootstrap, steps, envs, static_cast<float>(cfg.gamma), returns);
+    n_step_returns(std::span<const float>(rewards.data(), un),
+                   std::span<const std::uint8_t>(dones.data(), un), bootstrap, T, envs,
+                   static_cast<float>(cfg.gamma), std::span<float>(returns.data(), un));
     // Reverse order, so the LSTM core's gradient flows back through time; it is cut where an
     // episode ended (the next step started from a zero state) and at the rollout's start.
     A3cLossParts parts;
     dh_carry.setZero(h_cur.rows(), envs);
     dc_carry.setZero(c_cur.rows(), envs);
-    for (std::int64_t t = steps; t-- > 0;) {
+    for (std::int64_t t = T; t-- > 0;) {
       const std::size_t o = static_cast<std::size_t>(t * envs);
       a3c_step_loss(caches[t].log_probs, caches[t].value,
                     std::span<const std::int32_t>(actions.data() + o, envs),
-                    std::span<const float>(returns.data() + o, envs), steps * envs,
+                    std::span<const float>(returns.data() + o, envs), n,
                     static_cast<float>(cfg.value_coef), static_cast<float>(cfg.entropy_coef), parts,
                     dlogits, dvalue, dlogp);
       policy.backward(p, obs.middleCols(t * envs, envs), caches[t], dlogits, dvalue, grads.data(),
@@ -182,12 +199,16 @@ struct Trainer::Worker {
             dc_carry.col(b).setZero();
           }
     }
-    const float norm = nn::clip_global_norm(grads, static_cast<float>(cfg.grad_clip));
-    adam.step_shared(trainer.shared_.data(), grads);
+    // Both losses are means over the rollout; the reference scales them by 20 and clips the
+    // policy and ICM gradients each on its own.
+    const GradNorms norms = scale_and_clip(
+        grads.span(), static_cast<std::size_t>(model->policy_size()),
+        static_cast<float>(cfg.loss_scale), static_cast<float>(cfg.grad_clip), cfg.clip);
+    adam.step_shared(trainer.shared_.data(), grads.span());
 
     // The last observation starts the next rollout.
-    obs.leftCols(envs) = obs.middleCols(steps * envs, envs);
-    trainer.steps_.fetch_add(steps * envs, std::memory_order_relaxed);
+    obs.leftCols(envs) = obs.middleCols(T * envs, envs);
+    trainer.steps_.fetch_add(n, std::memory_order_relaxed);
     {
       std::lock_guard<std::mutex> lock(trainer.mutex_);
       auto& in = trainer.interval_;
@@ -199,7 +220,8 @@ struct Trainer::Worker {
       in.inverse += inv_loss;
       in.forward += fwd_loss;
       in.intrinsic += intrinsic_mean;
-      in.grad_norm += norm;
+      in.grad_norm += norms.policy;
+      in.icm_grad_norm += norms.icm;
       in.updates += 1;
       ++trainer.updates_;
     }
@@ -217,7 +239,8 @@ struct Trainer::Worker {
   std::unique_ptr<A3cModel> model;
   std::int64_t envs, steps;
   nn::Adam adam;
-  std::vector<float> local, grads;
+  // 64-byte aligned (see Trainer::shared_).
+  AlignedBuffer<float> local, grads;
   std::unique_ptr<BatchEnv> env;
   std::vector<PolicyCache> caches;
   PolicyCache boot_cache;
@@ -231,7 +254,9 @@ struct Trainer::Worker {
 };
 
 Trainer::Trainer(const A3cConfig& cfg) : cfg_(cfg), model_(make_model(cfg)) {
-  shared_ = model_->initial_params(cfg.seed);
+  const std::vector<float> init = model_->initial_params(cfg.seed);
+  shared_ = AlignedBuffer<float>(init.size());
+  std::copy(init.begin(), init.end(), shared_.data());
   for (std::int64_t w = 0; w < cfg.workers; ++w)
     workers_.push_back(std::make_unique<Worker>(*this, w));
 }
@@ -242,7 +267,7 @@ void Trainer::set_params(std::span<const float> params) {
   if (params.size() != shared_.size())
     throw InvalidArgument("Trainer::set_params: " + std::to_string(params.size()) +
                           " values for a model of " + std::to_string(shared_.size()));
-  std::copy(params.begin(), params.end(), shared_.begin());
+  std::copy(params.begin(), params.end(), shared_.data());
 }
 
 void Trainer::record_episode(bool success) {
@@ -279,6 +304,7 @@ TrainProgress Trainer::progress() const {
   p.forward_loss = interval_.forward / u;
   p.intrinsic = interval_.intrinsic / u;
   p.grad_norm = interval_.grad_norm / u;
+  p.icm_grad_norm = interval_.icm_grad_norm / u;
   p.elapsed_s = elapsed_s_;
   return p;
 }
@@ -360,7 +386,7 @@ void Trainer::save(const std::string& path) const {
     ck.meta["elapsed_s"] = elapsed_s_;
   }
   nlohmann::json workers = nlohmann::json::array();
-  nn::add_parameters(ck, "params/", model_->layout(), shared_);
+  nn::add_parameters(ck, "params/", model_->layout(), shared_.span());
   for (std::size_t w = 0; w < workers_.size(); ++w) {
     auto& wk = *workers_[w];
     workers.push_back({{"adam_steps", wk.adam.steps()},
@@ -382,19 +408,26 @@ void Trainer::load(const std::string& path) {
     throw FileError(path + ": checkpoint of " + std::to_string(workers.size()) +
                     " workers; this run has " + std::to_string(workers_.size()) +
                     " (set \"workers\" to match)");
+  // Everything is read and checked before anything of this trainer changes.
   std::vector<float> params(shared_.size());
   nn::read_parameters(ck, "params/", model_->layout(), params, path);
+  std::vector<std::vector<float>> moments(2 * workers_.size(), std::vector<float>(params.size()));
+  for (std::size_t w = 0; w < workers_.size(); ++w) {
+    nn::read_array(ck, "adam" + std::to_string(w) + ".m", moments[2 * w], path);
+    nn::read_array(ck, "adam" + std::to_string(w) + ".v", moments[2 * w + 1], path);
+  }
   for (std::size_t w = 0; w < workers_.size(); ++w) {
     auto& wk = *workers_[w];
-    nn::read_array(ck, "adam" + std::to_string(w) + ".m", wk.adam.first_moment(), path);
-    nn::read_array(ck, "adam" + std::to_string(w) + ".v", wk.adam.second_moment(), path);
+    std::copy(moments[2 * w].begin(), moments[2 * w].end(), wk.adam.first_moment().begin());
+    std::copy(moments[2 * w + 1].begin(), moments[2 * w + 1].end(),
+              wk.adam.second_moment().begin());
     wk.adam.set_steps(workers[w].at("adam_steps").get<std::int64_t>());
     wk.act_counter = workers[w].at("act_counter").get<std::uint32_t>();
     // The envs are not in the checkpoint: they restart with fresh seeds.
     wk.generation = workers[w].at("generation").get<std::uint64_t>() + 1;
     wk.reset_envs(wk.generation);
   }
-  shared_ = std::move(params);
+  std::copy(params.begin(), params.end(), shared_.data());
   std::lock_guard<std::mutex> lock(mutex_);
   steps_.store(ck.meta.at("steps").get<std::int64_t>());
   episodes_ = ck.meta.at("episodes").get<std::int64_t>();
@@ -422,6 +455,7 @@ nlohmann::json to_json(const TrainProgress& p) {
           {"forward_loss", p.forward_loss},
           {"intrinsic_reward", p.intrinsic},
           {"grad_norm", p.grad_norm},
+          {"icm_grad_norm", p.icm_grad_norm},
           {"steps_per_s", p.steps_per_s},
           {"elapsed_s", p.elapsed_s}};
 }

@@ -1,8 +1,9 @@
 #pragma once
 // Asynchronous A3C (+ ICM) training: `workers` std::threads, each owning a sub-batch of
 // `envs_per_worker` envs, its own copy of the network and its own Adam. A worker acts on its
-// sub-batch with batched inference for up to `rollout` steps, computes the gradient of the A3C
-// and predictor losses locally, clips it, and applies it to the shared parameters with
+// sub-batch with batched inference for up to `rollout` steps (fewer when cut_at_episode_end
+// ends the rollout with the episode), computes the gradient of the A3C and predictor losses
+// locally, scales and clips it (scale_and_clip), and applies it to the shared parameters with
 // nn::Adam::step_shared (relaxed atomic_ref element updates, Hogwild style: no lock, no data
 // race), then reloads them with nn::load_shared.
 
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "kernels/aligned_buffer.h"
 #include "learners/a3c/a3c_config.h"
 #include "learners/a3c/model.h"
 
@@ -33,6 +35,9 @@ struct TrainProgress {
   // Means since the previous snapshot (of updates / episodes in that interval).
   double mean_return = 0, policy_loss = 0, value_loss = 0, entropy = 0, inverse_loss = 0,
          forward_loss = 0, intrinsic = 0, grad_norm = 0;
+  // Gradient norms before clipping (after loss_scale): the policy's (or, with joint clipping,
+  // the whole gradient's) and the ICM's (0 with joint clipping).
+  double icm_grad_norm = 0;
   double steps_per_s = 0;
   double elapsed_s = 0;
 };
@@ -45,7 +50,7 @@ class Trainer {
   const A3cConfig& config() const { return cfg_; }
   A3cModel& model() { return *model_; }
   // The shared parameters (read them only while no training runs).
-  std::span<const float> params() const { return shared_; }
+  std::span<const float> params() const { return shared_.span(); }
   void set_params(std::span<const float> params);
 
   // Runs the workers until `max_steps` agent steps in all (counting earlier calls), or until
@@ -71,7 +76,12 @@ class Trainer {
   void record_episode(bool success);
   A3cConfig cfg_;
   std::unique_ptr<A3cModel> model_;  // layout and metadata; workers own their own copies
-  std::vector<float> shared_;
+  // The parameter arrays (shared, and each worker's copy and gradient) start on a cache line:
+  // the layout's tensor offsets are multiples of 16 floats, so every tensor view is 64-byte
+  // aligned and Eigen takes the same code paths (and roundings: packet FMAs vs scalar peels) for
+  // every array. With std::vector the alignment, and the last bits of some products, would vary
+  // between allocations, and one worker's run would not be a function of its seed.
+  AlignedBuffer<float> shared_;
   std::vector<std::unique_ptr<Worker>> workers_;
   std::atomic<std::int64_t> steps_{0};
   std::atomic<bool> stop_{false};
@@ -85,7 +95,7 @@ class Trainer {
   std::int64_t window_sum_ = 0;
   struct Interval {
     double returns = 0, episodes = 0, policy = 0, value = 0, entropy = 0, inverse = 0, forward = 0,
-           intrinsic = 0, grad_norm = 0, updates = 0;
+           intrinsic = 0, grad_norm = 0, icm_grad_norm = 0, updates = 0;
   } interval_;
 };
 

@@ -32,6 +32,8 @@ GradCheckResult check_gradients(std::span<float> values, std::span<const float> 
     const double a = analytic[i];
     const double error = std::abs(a - numeric) / std::max(std::abs(a) + std::abs(numeric), floor);
     ++result.checked;
+    if (a == 0.0)
+      result.max_numeric_at_zero = std::max(result.max_numeric_at_zero, std::abs(numeric));
     if (error > result.max_error || result.worst_index < 0) {
       result.max_error = error;
       result.worst_index = i;

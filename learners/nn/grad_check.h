@@ -11,6 +11,9 @@ struct GradCheckResult {
   double max_error = 0;  // max over checked indices of |analytic - numeric| / scale
   std::int64_t worst_index = -1;
   std::int64_t checked = 0;
+  // The largest |numeric| among checked indices whose analytic gradient is exactly 0: a missing
+  // gradient that the floor would let pass when it is small (an error of |numeric| / floor).
+  double max_numeric_at_zero = 0;
 };
 
 // Compares `analytic` (d loss / d values) with central differences (loss(v + eps) - loss(v -

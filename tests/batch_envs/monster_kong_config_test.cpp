@@ -21,7 +21,7 @@ std::string config_error(const nlohmann::json& config) {
 TEST(MonsterKongConfig, BadObservationModeNamesTheChoices) {
   EXPECT_THAT(config_error({{"obs", "rgbd"}}),
               AllOf(HasSubstr("MonsterKong-v0"), HasSubstr("'obs'"), HasSubstr("\"rgbd\""),
-                    HasSubstr("\"pixels\", \"grid\", \"rgb\"")));
+                    HasSubstr("\"pixels\", \"grid\", \"symbolic\", \"rgb\"")));
   EXPECT_THAT(config_error({{"obs", 3}}), AllOf(HasSubstr("'obs'"), HasSubstr("= 3")));
 }
 

@@ -1,6 +1,12 @@
-// A3C pieces: n-step returns against hand-computed values, and finite-difference checks of the
+// A3C pieces: n-step returns against hand-computed values, finite-difference checks of the
 // composite A3C loss (policy, value, entropy through the whole policy network) and the ICM
-// predictor loss with respect to every parameter.
+// predictor loss with respect to every parameter, and the ICM's outputs against a plain
+// re-computation from its weights.
+//
+// The checks use the world-model checks' floor (1e-3; an index's error is |a - n| / max(|a| +
+// |n|, floor)) and a bound of 2e-2, and require every index with a zero analytic gradient to have
+// a numeric one at the float noise level: with the old floor of 1e-2 and bound 3e-2 a parameter
+// whose true gradient is below 3e-4 passed with a zero analytic gradient.
 #include "learners/a3c/a3c_loss.h"
 
 #include <gtest/gtest.h>
@@ -118,20 +124,51 @@ struct PolicyProblem {
   nn::Matrix dlogits[2], dvalue[2], scratch;
 };
 
+// The gradient-check bounds (see the top of the file).
+constexpr double kFloor = 1e-3, kMaxError = 2e-2, kNoise = 2e-5;
+
+void expect_gradients_match(const nn::GradCheckResult& r) {
+  EXPECT_GT(r.checked, 50);
+  EXPECT_LT(r.max_error, kMaxError) << "worst index " << r.worst_index;
+  EXPECT_LT(r.max_numeric_at_zero, kNoise);
+}
+
 void check_policy(Encoder e, bool lstm) {
   PolicyProblem p(e, lstm);
   std::vector<float> grads(p.params.size(), 0.0f);
   p.loss(&grads);
-  const auto r = nn::check_gradients(
-      p.params, grads, [&] { return p.loss(nullptr); }, 400, 1e-2f, 1e-2);
-  EXPECT_GT(r.checked, 50);
-  EXPECT_LT(r.max_error, 3e-2) << "worst index " << r.worst_index;
+  expect_gradients_match(nn::check_gradients(
+      p.params, grads, [&] { return p.loss(nullptr); }, 400, 1e-2f, kFloor));
 }
 
 TEST(A3cLoss, GradientOfCompositeLossMlp) { check_policy(Encoder::Mlp, false); }
 TEST(A3cLoss, GradientOfCompositeLossConv) { check_policy(Encoder::Conv, false); }
 TEST(A3cLoss, GradientOfCompositeLossLstmThroughTime) { check_policy(Encoder::Mlp, true); }
 TEST(A3cLoss, GradientOfCompositeLossConvLstm) { check_policy(Encoder::Conv, true); }
+
+TEST(A3cLoss, AZeroGradientForASmallTrueGradientIsCaught) {
+  // A parameter whose true gradient is small but well above the noise, its analytic gradient
+  // zeroed (a dropped term): the old bounds passed it, these do not.
+  PolicyProblem p(Encoder::Mlp, true);
+  std::vector<float> grads(p.params.size(), 0.0f);
+  p.loss(&grads);
+  std::int64_t small = -1;
+  for (std::size_t i = 0; i < grads.size() && small < 0; ++i)
+    if (std::abs(grads[i]) > 5e-5 && std::abs(grads[i]) < 2.5e-4)
+      small = static_cast<std::int64_t>(i);
+  ASSERT_GE(small, 0) << "no parameter with a gradient in (5e-5, 2.5e-4)";
+  grads[small] = 0.0f;
+  const auto one = [&](double floor) {
+    return nn::check_gradients(
+        std::span<float>(p.params).subspan(small, 1),
+        std::span<const float>(grads).subspan(small, 1), [&] { return p.loss(nullptr); }, 1, 1e-2f,
+        floor);
+  };
+  EXPECT_LT(one(1e-2).max_error, 3e-2);  // the old bounds: passes
+  const auto r = one(kFloor);
+  EXPECT_GT(r.max_error, kMaxError);
+  EXPECT_GT(r.max_numeric_at_zero, kNoise);
+}
 
 TEST(A3cLoss, ValuesOfTheTerms) {
   // One sample, two actions, log-probs log(0.25), log(0.75); action 1, V = 1, R = 3.
@@ -148,9 +185,12 @@ TEST(A3cLoss, ValuesOfTheTerms) {
   EXPECT_NEAR(dv(0, 0), 0.5 * (1.0 - 3.0), 1e-6);
 }
 
+// The predictor loss weight * ((1 - beta) L_inv + beta L_fwd). The gradient checks use weight 1:
+// the finite differences' float noise grows with the loss, and the weight is a plain factor
+// (checked on its own below).
 struct IcmProblem {
-  explicit IcmProblem(Encoder e) : cfg(small_config(e)) {
-    cfg.predictor_weight = 10;
+  explicit IcmProblem(Encoder e, double weight = 1) : cfg(small_config(e)) {
+    cfg.predictor_weight = weight;
     cfg.beta = 0.2;
     const nn::ImageShape image{8, 8, 2};
     const std::int64_t input = e == Encoder::Conv ? image.size() : 12;
@@ -165,7 +205,7 @@ struct IcmProblem {
     const IcmOutput o =
         net->run(params.data(), obs, first, second, actions, grads ? grads->data() : nullptr);
     intrinsic = o.intrinsic;
-    return 10.0 * (0.8 * o.inverse_loss + 0.2 * o.forward_loss);
+    return cfg.predictor_weight * (0.8 * o.inverse_loss + 0.2 * o.forward_loss);
   }
   A3cConfig cfg;
   nn::ParamLayout layout;
@@ -179,29 +219,98 @@ void check_icm(Encoder e) {
   std::vector<float> grads(p.params.size(), 0.0f);
   const double l = p.loss(&grads);
   EXPECT_GT(l, 0);
-  const auto r = nn::check_gradients(
-      p.params, grads, [&] { return p.loss(nullptr); }, 400, 1e-2f, 1e-2);
-  EXPECT_GT(r.checked, 50);
-  EXPECT_LT(r.max_error, 3e-2) << "worst index " << r.worst_index;
+  expect_gradients_match(nn::check_gradients(
+      p.params, grads, [&] { return p.loss(nullptr); }, 400, 1e-2f, kFloor));
 }
 
 TEST(IcmLoss, GradientOfPredictorLossMlp) { check_icm(Encoder::Mlp); }
 TEST(IcmLoss, GradientOfPredictorLossConv) { check_icm(Encoder::Conv); }
 
-TEST(IcmLoss, IntrinsicRewardIsEtaHalfSquaredError) {
-  IcmProblem p(Encoder::Mlp);
-  p.loss(nullptr);
-  ASSERT_EQ(p.intrinsic.size(), 4u);
-  double mean = 0;
-  for (float r : p.intrinsic) {
-    EXPECT_GE(r, 0.0f);
-    mean += r;
+TEST(IcmLoss, PredictorWeightScalesTheGradient) {
+  IcmProblem one(Encoder::Mlp, 1), ten(Encoder::Mlp, 10);
+  std::vector<float> g1(one.params.size(), 0.0f), g10(ten.params.size(), 0.0f);
+  one.loss(&g1);
+  ten.loss(&g10);
+  double norm = 0;
+  for (std::size_t i = 0; i < g1.size(); ++i) {
+    EXPECT_NEAR(g10[i], 10 * g1[i], 1e-5 * (1 + std::abs(g10[i]))) << i;
+    norm += std::abs(g1[i]);
   }
-  // Mean intrinsic reward = eta * forward loss (both are means of 1/2 ||f - phi2||^2).
+  EXPECT_GT(norm, 0);
+}
+
+// The ICM recomputed in double from its weights, with plain loops: phi = ELU(W x + b) per
+// observation; forward model f = W2 ReLU(W1 [phi1; onehot a] + b1) + b2; inverse model logits
+// = V2 ReLU(V1 [phi1; phi2] + c1) + c2.
+struct PlainIcm {
+  const nn::ParamLayout& layout;
+  const std::vector<float>& p;
+  std::vector<double> dense(const std::string& name, const std::vector<double>& x) const {
+    const auto& w = layout.find(name + ".w");
+    const auto& b = layout.find(name + ".b");
+    std::vector<double> y(static_cast<std::size_t>(w.rows));
+    for (std::int64_t i = 0; i < w.rows; ++i) {
+      double acc = p[b.offset + i];
+      for (std::int64_t j = 0; j < w.cols; ++j) acc += p[w.offset + j * w.rows + i] * x[j];
+      y[i] = acc;
+    }
+    return y;
+  }
+  static std::vector<double> relu(std::vector<double> v) {
+    for (double& x : v) x = std::max(x, 0.0);
+    return v;
+  }
+  static std::vector<double> cat(std::vector<double> a, const std::vector<double>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+  }
+};
+
+TEST(IcmLoss, OutputsMatchAPlainRecomputation) {
+  IcmProblem p(Encoder::Mlp);
+  const double eta = 0.37;  // not the default, so that a missing or wrong eta shows
+  {
+    // Rebuild the net with this eta over the same layout (same names, same parameters).
+    p.cfg.eta = eta;
+    nn::ParamLayout layout;
+    p.net = std::make_unique<IcmNet>(layout, p.cfg, 12, nn::ImageShape{8, 8, 2}, 4);
+    ASSERT_EQ(layout.size(), p.layout.size());
+  }
   const std::vector<std::int64_t> first = {0, 1, 2, 3}, second = {1, 2, 5, 4};
   const std::vector<std::int32_t> actions = {0, 3, 2, 1};
   const IcmOutput o = p.net->run(p.params.data(), p.obs, first, second, actions, nullptr);
-  EXPECT_NEAR(mean / 4, p.cfg.eta * o.forward_loss, 1e-6);
+
+  const PlainIcm plain{p.layout, p.params};
+  std::vector<std::vector<double>> phi;
+  for (std::int64_t c = 0; c < p.obs.cols(); ++c) {
+    std::vector<double> x(static_cast<std::size_t>(p.obs.rows()));
+    for (std::int64_t r = 0; r < p.obs.rows(); ++r) x[r] = p.obs(r, c);
+    auto h = plain.dense("icm.enc.dense1", x);
+    for (double& v : h) v = v > 0 ? v : std::expm1(v);  // ELU
+    phi.push_back(h);
+  }
+  double forward = 0, inverse = 0;
+  ASSERT_EQ(o.intrinsic.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    std::vector<double> onehot(4, 0.0);
+    onehot[actions[k]] = 1;
+    const auto f = plain.dense(
+        "icm.fwd2", PlainIcm::relu(plain.dense("icm.fwd1", PlainIcm::cat(phi[first[k]], onehot))));
+    double e = 0;
+    for (std::size_t j = 0; j < f.size(); ++j)
+      e += 0.5 * (f[j] - phi[second[k]][j]) * (f[j] - phi[second[k]][j]);
+    EXPECT_NEAR(o.intrinsic[k], eta * e, 1e-5 * (1 + eta * e)) << k;
+    forward += e / 4;
+    const auto logits = plain.dense(
+        "icm.inv2",
+        PlainIcm::relu(plain.dense("icm.inv1", PlainIcm::cat(phi[first[k]], phi[second[k]]))));
+    double lse = 0;
+    for (double l : logits) lse += std::exp(l);
+    inverse += (std::log(lse) - logits[actions[k]]) / 4;
+  }
+  EXPECT_GT(forward, 1e-3);  // a non-trivial prediction error
+  EXPECT_NEAR(o.forward_loss, forward, 1e-5 * (1 + forward));
+  EXPECT_NEAR(o.inverse_loss, inverse, 1e-5 * (1 + inverse));
 }
 
 }  // namespace

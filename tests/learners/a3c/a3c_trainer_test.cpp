@@ -30,6 +30,9 @@ nlohmann::json tiny_config(std::int64_t workers, std::int64_t episode_steps) {
                             {"icm_hidden", 32},
                             {"lr", 3e-3},
                             {"log_interval_s", 1e6},
+                            // Evaluate as trained (action repeat 4, the same cap).
+                            {"eval_action_repeat", 0},
+                            {"eval_max_episode_steps", 0},
                             {"env", {{"maps", {kTiny}}, {"max_episode_steps", episode_steps}}}});
 }
 
