@@ -123,20 +123,23 @@ TEST(A3cSchedule, RolloutsAreCutAtEpisodeEnds) {
 }
 
 TEST(A3cSchedule, ReferenceScheduleRunsSixteenWorkers) {
-  const auto cfg = parse_a3c_config(tiny("symbolic,reference"));
-  Trainer t(cfg);
-  const std::vector<float> p0(t.params().begin(), t.params().end());
-  t.train(3000);
-  const auto p = t.progress();
-  EXPECT_GE(p.steps, 3000);
-  // Every update is one env's rollout of at most 12 steps (the episode cap).
-  EXPECT_GE(p.updates, 3000 / 12);
-  double moved = 0;
-  for (std::size_t i = 0; i < p0.size(); ++i) {
-    ASSERT_TRUE(std::isfinite(t.params()[i]));
-    moved += std::abs(t.params()[i] - p0[i]);
+  // Both cores the reference allows: the frame-stack feed-forward one and the LSTM.
+  for (const char* core : {"ff", "lstm"}) {
+    const auto cfg = parse_a3c_config(tiny("symbolic,reference", {{"core", core}}));
+    Trainer t(cfg);
+    const std::vector<float> p0(t.params().begin(), t.params().end());
+    t.train(3000);
+    const auto p = t.progress();
+    EXPECT_GE(p.steps, 3000) << core;
+    // Every update is one env's rollout of at most 12 steps (the episode cap).
+    EXPECT_GE(p.updates, 3000 / 12) << core;
+    double moved = 0;
+    for (std::size_t i = 0; i < p0.size(); ++i) {
+      ASSERT_TRUE(std::isfinite(t.params()[i])) << core;
+      moved += std::abs(t.params()[i] - p0[i]);
+    }
+    EXPECT_GT(moved, 0) << core;
   }
-  EXPECT_GT(moved, 0);
 }
 
 TEST(A3cSchedule, OneWorkerRunIsAFunctionOfItsSeed) {
