@@ -1,5 +1,6 @@
 #pragma once
-// The seed-003 curriculum experiment: an expert pre-trained on the 5 base concept maps of a
+// The curriculum experiment of "Incorporating Human Prior Knowledge to Reinforcement Learning
+// Agent for Atari Games": an expert pre-trained on the 5 base concept maps of a
 // category (a random map per episode, RPP / +SPR / +FM) and then fine-tuned on the target map,
 // against a baseline trained on the target map from scratch. Steps to convergence = agent steps
 // until the running success rate of the last `success_window` training episodes (sampled from
