@@ -1,4 +1,4 @@
-// `shoal worldmodel train|eval|report|sweep|bench`: the seed-000 world model (SPEC §3.3).
+// `shoal worldmodel train|eval|report|sweep|bench`: the thesis' world model (docs/world_model.md).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -6,10 +6,11 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "io/svg_plot.h"
 #include "kernels/error.h"
 #include "learners/world_model/bench.h"
 #include "learners/world_model/evaluate.h"
+#include "learners/world_model/report.h"
+#include "learners/world_model/split.h"
 #include "learners/world_model/trainer.h"
 
 namespace shoal::cli {
@@ -18,20 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// The author's planner success by training h_max (SPEC §3.3 table).
-const std::map<std::string, std::vector<double>>& author_success() {
-  static const std::map<std::string, std::vector<double>> t = {
-      {"linear", {.534, .508, .794, .866, .974, .946}},
-      {"complex", {.432, .688, .912, .978, .984, .986, .986, .982}}};
-  return t;
-}
-
-// "linear4" (the author's 4-action linear game) and "linear" report as the linear game.
-std::string game_name(const std::string& ops) {
-  if (ops == "linear4" || ops == "linear") return "linear";
-  if (ops == "complex") return "complex";
-  return ops;
-}
+using wm::game_name;
 
 struct TrainArgs {
   std::string config, out = "worldmodel_runs/complex_h4", ops = "complex";
@@ -77,8 +65,11 @@ void run_eval(const EvalArgs& a) {
   const fs::path out = a.out.empty() ? fs::path(a.checkpoint).parent_path() : fs::path(a.out);
   fs::create_directories(out.empty() ? fs::path(".") : out);
   const ParallelConfig par{a.threads, 0};
-  wm::GameSource source(loaded.config.ops, loaded.config.data_dir, loaded.config.max_game_steps,
-                        a.threads);
+  // Evaluation draws from the images the model did not train on (those of its data split).
+  const wm::DataSplit split = wm::load_data_split(loaded.config.data_dir, loaded.config.split);
+  wm::GameSource source(loaded.config.ops, split.eval, loaded.config.max_game_steps, a.threads);
+  std::printf("split %s: evaluating on %d images (%s)\n", split.name.c_str(), split.eval->count,
+              split.eval->source.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   const auto pe = wm::evaluate_planner(*loaded.model, loaded.params.data(), source, a.games,
                                        2'000'000'000ull + a.seed, a.depth, par);
@@ -90,6 +81,9 @@ void run_eval(const EvalArgs& a) {
   json result = {{"ops", loaded.config.ops},
                  {"game", game_name(loaded.config.ops)},
                  {"h_max", loaded.config.h_max},
+                 {"split", split.name},
+                 {"train_images", split.train->count},
+                 {"eval_images", split.eval->count},
                  {"samples", loaded.meta.value("samples", 0)},
                  {"train_seconds", loaded.meta.value("train_seconds", 0.0)},
                  {"games", pe.games},
@@ -107,10 +101,10 @@ void run_eval(const EvalArgs& a) {
     const auto ne = wm::evaluate_nmi(*loaded.model, loaded.params.data(), source, a.nmi_sequences,
                                      a.nmi_steps, kc, norm, a.seed, par);
     std::ofstream csv(out / "nmi.csv");
-    csv << "step,nmi\n";
+    csv << "step,nmi,split\n";
     std::printf("NMI by simulated step:");
     for (std::size_t j = 0; j < ne.nmi.size(); ++j) {
-      csv << j << ',' << ne.nmi[j] << '\n';
+      csv << j << ',' << ne.nmi[j] << ',' << split.name << '\n';
       std::printf(" %zu:%.3f", j, ne.nmi[j]);
     }
     std::printf("\n");
@@ -141,100 +135,21 @@ double run_train(const TrainArgs& a, const std::string& out) {
   return seconds;
 }
 
-// Collects <runs>/*/eval.json into CSVs and plots beside the author's numbers.
+// Collects <runs>/*/eval.json into the report's CSVs and plots (learners/world_model/report.h).
 void run_report(const std::string& runs, const std::string& out_dir) {
   std::vector<json> evals;
   for (const auto& entry : fs::directory_iterator(runs)) {
     const auto p = entry.path() / "eval.json";
     if (!fs::exists(p)) continue;
     std::ifstream f(p);
-    evals.push_back(json::parse(f));
+    json e = json::parse(f);
+    // eval.json files written before the data split evaluated on the trained-on images.
+    if (!e.contains("split")) e["split"] = "none";
+    evals.push_back(e);
   }
   if (evals.empty()) throw FileError(runs + ": no */eval.json found");
-  const fs::path out = out_dir.empty() ? fs::path(runs) : fs::path(out_dir);
-  fs::create_directories(out);
-  std::ofstream csv(out / "success.csv");
-  csv << "game,h_max,success,games,samples,train_seconds,author\n";
-  LinePlot sp;
-  sp.title = "BFS planner success (depth 5) by training h_max";
-  sp.x_label = "h_max";
-  sp.y_label = "success over games";
-  std::map<std::string, PlotSeries> ours;
-  const char* colors[] = {"#1f77b4", "#d62728"};
-  for (const auto& e : evals) {
-    const std::string g = e.value("game", std::string("?"));
-    const auto h = e.value("h_max", 0);
-    const auto& au = author_success();
-    const std::string author = au.count(g) && h >= 1 && h <= static_cast<int>(au.at(g).size())
-                                   ? std::to_string(au.at(g)[h - 1])
-                                   : "";
-    csv << g << ',' << h << ',' << e.value("success", 0.0) << ',' << e.value("games", 0) << ','
-        << e.value("samples", 0) << ',' << e.value("train_seconds", 0.0) << ',' << author << '\n';
-    auto& s = ours[g];
-    s.name = g + " (shoal)";
-    s.x.push_back(h);
-    s.y.push_back(e.value("success", 0.0));
-  }
-  int ci = 0;
-  for (auto& [g, s] : ours) {
-    // Points sorted by h_max.
-    std::vector<std::pair<double, double>> pts;
-    for (std::size_t i = 0; i < s.x.size(); ++i) pts.emplace_back(s.x[i], s.y[i]);
-    std::sort(pts.begin(), pts.end());
-    s.x.clear();
-    s.y.clear();
-    for (auto [x, y] : pts) s.x.push_back(x), s.y.push_back(y);
-    s.color = colors[ci++ % 2];
-    sp.series.push_back(s);
-  }
-  ci = 0;
-  for (const auto& [g, v] : author_success()) {
-    PlotSeries s;
-    s.name = g + " (author)";
-    for (std::size_t i = 0; i < v.size(); ++i) s.x.push_back(i + 1), s.y.push_back(v[i]);
-    s.dashed = true;
-    s.color = colors[ci++ % 2];
-    sp.series.push_back(s);
-  }
-  write_svg((out / "success.svg").string(), sp);
-
-  std::ofstream ncsv(out / "nmi_by_step.csv");
-  ncsv << "game,h_max,step,nmi\n";
-  LinePlot np;
-  np.title = "NMI of k-means clusters vs true digit, by simulated step";
-  np.x_label = "simulated step";
-  np.y_label = "NMI (geometric)";
-  const char* pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
-                       "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
-  int k = 0;
-  for (const auto& e : evals) {
-    if (!e.contains("nmi")) continue;
-    PlotSeries s;
-    s.name = e.value("game", std::string("?")) + " h_max=" + std::to_string(e.value("h_max", 0));
-    const auto nmi = e["nmi"].get<std::vector<double>>();
-    for (std::size_t j = 0; j < nmi.size(); ++j) {
-      s.x.push_back(j);
-      s.y.push_back(nmi[j]);
-      ncsv << e.value("game", std::string("?")) << ',' << e.value("h_max", 0) << ',' << j << ','
-           << nmi[j] << '\n';
-    }
-    s.color = pal[k++ % 8];
-    np.series.push_back(s);
-  }
-  // The author's complex-game NMI at steps 0-3 (SPEC §3.3).
-  const std::pair<const char*, std::vector<double>> author_nmi[] = {
-      {"complex h=3 (author)", {.826, .306, .120, .076}},
-      {"complex h=8 (author)", {.804, .363, .212, .369}}};
-  for (const auto& [name, v] : author_nmi) {
-    PlotSeries s;
-    s.name = name;
-    for (std::size_t j = 0; j < v.size(); ++j) s.x.push_back(j), s.y.push_back(v[j]);
-    s.dashed = true;
-    s.color = pal[k++ % 8];
-    np.series.push_back(s);
-  }
-  if (!np.series.empty()) write_svg((out / "nmi.svg").string(), np);
-  std::printf("wrote %s/{success.csv,success.svg,nmi_by_step.csv,nmi.svg}\n", out.string().c_str());
+  const auto files = wm::write_report(evals, out_dir.empty() ? runs : out_dir);
+  for (const auto& f : files) std::printf("wrote %s\n", f.c_str());
 }
 
 void run_bench(const std::vector<int>& threads, int64_t batch, int64_t steps, int64_t games,
@@ -253,7 +168,8 @@ void run_bench(const std::vector<int>& threads, int64_t batch, int64_t steps, in
 }  // namespace
 
 void add_worldmodel_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("worldmodel", "Seed 000's reward-prediction world model");
+  auto* cmd = app.add_subcommand("worldmodel",
+                                 "The thesis' reward-prediction world model (docs/world_model.md)");
   cmd->require_subcommand(1);
 
   auto ta = std::make_shared<TrainArgs>();

@@ -225,9 +225,16 @@ MnistGameModel build_mnist_game_model(const EnvSpec& spec,
 
 std::unique_ptr<BatchEnv> make_mnist_game(const nlohmann::json& user_config, int64_t num_envs,
                                           AutoresetMode mode) {
+  const EnvSpec spec = mnist_game_spec(user_config);
+  return make_mnist_game_on_pool(user_config, num_envs, mode,
+                                 load_mnist_pool(config_string(kId, spec.config, "data_dir"),
+                                                 config_string(kId, spec.config, "split")));
+}
+
+std::unique_ptr<BatchEnv> make_mnist_game_on_pool(const nlohmann::json& user_config,
+                                                  int64_t num_envs, AutoresetMode mode,
+                                                  std::shared_ptr<const MnistImagePool> pool) {
   EnvSpec spec = mnist_game_spec(user_config);
-  auto pool = load_mnist_pool(config_string(kId, spec.config, "data_dir"),
-                              config_string(kId, spec.config, "split"));
   const MnistObs obs = parse_obs(config_string(kId, spec.config, "obs"));
   if (obs == MnistObs::Index) {
     spec.observation.high = pool->count - 1;

@@ -89,5 +89,10 @@ MnistGameModel build_mnist_game_model(const EnvSpec& spec,
 
 std::unique_ptr<BatchEnv> make_mnist_game(const nlohmann::json& user_config, int64_t num_envs,
                                           AutoresetMode mode);
+// The same over a given pool (part of a data set, such as the world model's held-out digits)
+// instead of the files that "data_dir" and "split" name, which are then not read.
+std::unique_ptr<BatchEnv> make_mnist_game_on_pool(const nlohmann::json& user_config,
+                                                  int64_t num_envs, AutoresetMode mode,
+                                                  std::shared_ptr<const MnistImagePool> pool);
 
 }  // namespace shoal

@@ -54,7 +54,7 @@ install(TARGETS shoal_nn EXPORT shoalTargets)
 add_library(shoal_world_model
   world_model/config.cpp world_model/fixed_gemm.cpp world_model/rollout.cpp world_model/model.cpp
   world_model/games.cpp world_model/planner.cpp world_model/cluster.cpp world_model/evaluate.cpp
-  world_model/trainer.cpp world_model/bench.cpp)
+  world_model/trainer.cpp world_model/bench.cpp world_model/split.cpp world_model/report.cpp)
 add_library(shoal::world_model ALIAS shoal_world_model)
 target_link_libraries(shoal_world_model PUBLIC shoal_envs shoal::nn Eigen3::Eigen
   PRIVATE shoal_io shoal_options)

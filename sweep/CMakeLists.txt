@@ -3,9 +3,10 @@
 # sharding across MPI ranks.
 option(SHOAL_WITH_MPI "Run sweeps across MPI ranks (OpenMPI)" OFF)
 add_library(shoal_sweep aggregate.cpp grid.cpp nexting_runner.cpp progress.cpp rollout_runner.cpp
-  runner.cpp stats.cpp store.cpp sweep.cpp)
+  runner.cpp stats.cpp store.cpp sweep.cpp worldmodel_runner.cpp)
 add_library(shoal::sweep ALIAS shoal_sweep)
-target_link_libraries(shoal_sweep PUBLIC shoal_learners shoal_envs PRIVATE shoal_options)
+target_link_libraries(shoal_sweep PUBLIC shoal_learners shoal_world_model shoal_envs
+  PRIVATE shoal_options)
 if(SHOAL_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
   target_sources(shoal_sweep PRIVATE sweep_mpi.cpp)

@@ -157,8 +157,13 @@ SweepConfig parse_sweep_config(const json& j, const std::string& where) {
 
   // Every configuration's parameters must be ones the runner accepts, before anything runs:
   // the fixed ones first, then each grid value on top of them.
+  // A kind with a validate function also checks the values.
+  const auto check = [&](const json& p) {
+    const json merged = merge_config(c.runner, runner.defaults, p);
+    if (runner.validate) runner.validate(merged);
+  };
   try {
-    merge_config(c.runner, runner.defaults, c.fixed);
+    check(c.fixed);
   } catch (const ConfigError& e) {
     fail(where, std::string("run parameters in 'fixed': ") + e.what());
   }
@@ -167,7 +172,7 @@ SweepConfig parse_sweep_config(const json& j, const std::string& where) {
       json p = c.fixed;
       p[k] = v;
       try {
-        merge_config(c.runner, runner.defaults, p);
+        check(p);
       } catch (const ConfigError& e) {
         fail(where, "run parameter 'grid." + k + "': " + e.what());
       }

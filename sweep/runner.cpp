@@ -6,6 +6,7 @@
 #include "kernels/error.h"
 #include "sweep/nexting_runner.h"
 #include "sweep/rollout_runner.h"
+#include "sweep/worldmodel_runner.h"
 
 namespace shoal::sweep {
 namespace {
@@ -17,6 +18,7 @@ struct Registry {
   std::map<std::string, RunnerKind> kinds{
       {"rollout", rollout_runner()},
       {"nexting", nexting_runner()},
+      {"worldmodel", worldmodel_runner()},
   };
 };
 

@@ -34,10 +34,20 @@ struct RunOutput {
 using RunFunction =
     std::function<RunOutput(const nlohmann::json& params, uint64_t seed, const RunContext&)>;
 
+// Optional: checks the values of one configuration's parameters (merged into the defaults)
+// before anything runs; throws ConfigError naming the key.
+using ValidateFunction = std::function<void(const nlohmann::json& params)>;
+// Optional: writes the kind's own summary files into the output folder from the stored records
+// (in run order) after every sweep; returns their paths.
+using ReportFunction = std::function<std::vector<std::string>(
+    const std::string& out_dir, const std::vector<nlohmann::json>& records)>;
+
 struct RunnerKind {
   std::string description;
   nlohmann::json defaults = nlohmann::json::object();
   RunFunction run;
+  ValidateFunction validate;
+  ReportFunction report;
 };
 
 // The kind registered as `kind`; ConfigError listing the registered kinds when there is none.

@@ -56,6 +56,15 @@ std::vector<std::string> finish_sweep(const SweepConfig& config, const std::vect
   for (auto& f :
        write_plots((std::filesystem::path(store.dir()) / "plots").string(), config, aggregates))
     files.push_back(f);
+  // The kind's own summary, from the records of this config in run order.
+  const RunnerKind& runner = find_runner(config.runner);
+  if (runner.report) {
+    std::vector<nlohmann::json> ordered;
+    for (const auto& r : runs)
+      if (const auto it = records.find(r.id); it != records.end()) ordered.push_back(it->second);
+    if (!ordered.empty())
+      for (auto& f : runner.report(store.dir(), ordered)) files.push_back(f);
+  }
   return files;
 }
 

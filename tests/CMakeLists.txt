@@ -42,6 +42,11 @@ add_executable(shoal_tests
   learners/world_model/model_test.cpp
   learners/world_model/cluster_test.cpp
   learners/world_model/training_test.cpp
+  learners/world_model/planner_test.cpp
+  learners/world_model/games_test.cpp
+  learners/world_model/loss_reference_test.cpp
+  learners/world_model/split_test.cpp
+  sweep/worldmodel_sweep_test.cpp
   learners/a3c/a3c_loss_test.cpp
   learners/a3c/a3c_trainer_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,6 +3,7 @@
 #include "batch_envs/config.h"
 #include "batch_envs/mnist_game_env.h"
 #include "kernels/error.h"
+#include "learners/world_model/split.h"
 
 namespace shoal::wm {
 namespace {
@@ -12,6 +13,7 @@ constexpr const char* kWho = "worldmodel";
 nlohmann::json WorldModelConfig::to_json() const {
   return {{"ops", ops},
           {"data_dir", data_dir},
+          {"split", split},
           {"latent", latent},
           {"channels", channels},
           {"goal_hidden", goal_hidden},
@@ -47,6 +49,10 @@ WorldModelConfig parse_config(const nlohmann::json& user) {
   w.ops = config_string(kWho, c, "ops");
   parse_mnist_ops(w.ops);  // ConfigError quoting a bad op list now, not at the first game
   w.data_dir = config_string(kWho, c, "data_dir");
+  w.split = config_string(kWho, c, "split");
+  if (!is_split_name(w.split))
+    throw ConfigError(std::string(kWho) + ": config key 'split' = \"" + w.split +
+                      "\", expected \"auto\", \"t10k\", \"holdout\" or \"none\"");
   w.latent = config_int(kWho, c, "latent", 1, 4096);
   w.channels = config_int(kWho, c, "channels", 1, 1024);
   w.goal_hidden = config_int(kWho, c, "goal_hidden", 1, 8192);

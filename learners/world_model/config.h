@@ -1,7 +1,8 @@
 #pragma once
-// Configuration of the world-model learner (SPEC §3.3): model sizes, loss, the author's data
-// pipeline and optimizer, and run control. A JSON object merged into the defaults; unknown keys,
-// wrong types and out-of-range values are ConfigErrors naming the key, the value and the range.
+// Configuration of the world-model learner (docs/world_model.md): model sizes, loss, the author's
+// data pipeline and optimizer, and run control. A JSON object merged into the defaults; unknown
+// keys, wrong types and out-of-range values are ConfigErrors naming the key, the value and the
+// range.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -13,6 +14,9 @@ struct WorldModelConfig {
   // Game: an MnistGame-v0 op list ("complex", "linear4", or "+1,-1,*2").
   std::string ops = "complex";
   std::string data_dir;  // MNIST location; empty = the env's default search
+  // Which images are trained on and which evaluated on: "auto", "t10k", "holdout" or "none"
+  // (learners/world_model/split.h).
+  std::string split = "auto";
   // Model.
   std::int64_t latent = 128;
   std::int64_t channels = 32;

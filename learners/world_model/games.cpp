@@ -3,32 +3,32 @@
 #include <algorithm>
 
 #include "batch_envs/mnist_game_env.h"
-#include "batch_envs/registry.h"
 #include "kernels/error.h"
 
 namespace shoal::wm {
 
-GameSource::GameSource(const std::string& ops, const std::string& data_dir, std::int64_t max_steps,
-                       int threads)
-    : ops_(ops), data_dir_(data_dir), max_steps_(max_steps), threads_(threads) {
+GameSource::GameSource(const std::string& ops, std::shared_ptr<const MnistImagePool> pool,
+                       std::int64_t max_steps, int threads)
+    : ops_(ops), max_steps_(max_steps), threads_(threads), pool_(std::move(pool)) {
   const auto parsed = parse_mnist_ops(ops);
   num_actions_ = static_cast<std::int32_t>(parsed.size());
   next_.resize(kMnistDigits * num_actions_);
   for (std::int32_t d = 0; d < kMnistDigits; ++d)
     for (std::int32_t a = 0; a < num_actions_; ++a)
       next_[d * num_actions_ + a] = parsed[a].apply(d);
-  pool_ = load_mnist_pool(data_dir, "train");
 }
+
+GameSource::GameSource(const std::string& ops, const std::string& data_dir, std::int64_t max_steps,
+                       int threads)
+    : GameSource(ops, load_mnist_pool(data_dir, "train"), max_steps, threads) {}
 
 std::unique_ptr<BatchEnv> GameSource::make_batch(std::int64_t count,
                                                  std::uint64_t first_seed) const {
-  MakeOptions o;
-  o.num_envs = count;
-  o.autoreset = AutoresetMode::NextStep;
-  o.config = {
-      {"ops", ops_}, {"obs", "index"}, {"max_episode_steps", max_steps_}, {"data_dir", data_dir_}};
-  o.parallel = {threads_, 0};
-  auto env = make_env("MnistGame-v0", o);
+  // The env draws its images from this source's pool, not from files.
+  const nlohmann::json config = {
+      {"ops", ops_}, {"obs", "index"}, {"max_episode_steps", max_steps_}};
+  auto env = make_mnist_game_on_pool(config, count, AutoresetMode::NextStep, pool_);
+  env->set_parallel({threads_, 0});
   env->reset(first_seed);
   return env;
 }

@@ -29,7 +29,11 @@ struct Game {
 // The engine side: a batch env of the configured game plus its image pool and transition table.
 class GameSource {
  public:
-  // ConfigError / FileError as MnistGame-v0 (bad op list, missing data set).
+  // Games over the images of `pool` (the trained-on or the held-out part of a data split).
+  // ConfigError as MnistGame-v0 for a bad op list.
+  GameSource(const std::string& ops, std::shared_ptr<const MnistImagePool> pool,
+             std::int64_t max_steps, int threads);
+  // Games over every image of the train files found for data_dir; FileError when missing.
   GameSource(const std::string& ops, const std::string& data_dir, std::int64_t max_steps,
              int threads);
 
@@ -50,7 +54,7 @@ class GameSource {
   std::unique_ptr<BatchEnv> make_batch(std::int64_t count, std::uint64_t first_seed) const;
 
  private:
-  std::string ops_, data_dir_;
+  std::string ops_;
   std::int64_t max_steps_;
   int threads_;
   std::int32_t num_actions_ = 0;

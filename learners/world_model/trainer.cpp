@@ -24,11 +24,15 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 Trainer::Trainer(const WorldModelConfig& c)
     : config_(c),
-      source_(std::make_unique<GameSource>(c.ops, c.data_dir, c.max_game_steps, c.threads)),
+      split_(load_data_split(c.data_dir, c.split)),
+      source_(std::make_unique<GameSource>(c.ops, split_.train, c.max_game_steps, c.threads)),
+      eval_source_(std::make_unique<GameSource>(c.ops, split_.eval, c.max_game_steps, c.threads)),
       model_(shape_of(c, source_->num_actions())),
       params_(model_.num_params()),
       adam_(model_.num_params(), nn::AdamConfig{static_cast<float>(c.lr)}),
       buffer_(c.buffer_games) {
+  // The checkpoint and the log record the split actually used ("auto" resolved).
+  config_.split = split_.name;
   model_.init(params_, c.seed);
   grads_.resize(params_.size());
 }
@@ -150,12 +154,14 @@ double Trainer::run() {
       add_games(config_.games_per_round);
       if (config_.eval_every_rounds > 0 && config_.eval_games > 0 &&
           round % config_.eval_every_rounds == 0) {
-        const PlannerEval e = evaluate_planner(model_, params_.data(), *source_, config_.eval_games,
-                                               kEvalSeed, 5, {config_.threads, 0});
+        const PlannerEval e =
+            evaluate_planner(model_, params_.data(), *eval_source_, config_.eval_games, kEvalSeed,
+                             5, {config_.threads, 0});
         const nlohmann::json line = {{"event", "eval"},
                                      {"round", round},
                                      {"samples", samples_},
                                      {"games", e.games},
+                                     {"split", split_.name},
                                      {"success", e.success_rate()},
                                      {"mean_plan_length", e.mean_plan_length},
                                      {"elapsed_s", seconds_since(t0)}};
@@ -190,7 +196,9 @@ LoadedModel load_world_model(const std::string& path) {
   LoadedModel m;
   m.meta = ck.meta;
   try {
-    m.config = parse_config(ck.meta.at("config"));
+    nlohmann::json config = ck.meta.at("config");
+    if (config.is_object() && !config.contains("split")) config["split"] = "none";
+    m.config = parse_config(config);
   } catch (const ConfigError& e) {
     throw FileError(path + ": bad config in checkpoint: " + e.what());
   }

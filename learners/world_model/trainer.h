@@ -1,7 +1,7 @@
 #pragma once
-// Training of the world model with the author's pipeline (SPEC §3.3): initial random games, a
-// replay buffer of games, rounds of subsequence batches (Adam, global-norm clipping), then more
-// games. Each batch is split into fixed chunks of sequences whose gradients are computed in
+// Training of the world model with the author's pipeline (docs/world_model.md): initial random
+// games, a replay buffer of games, rounds of subsequence batches (Adam, global-norm clipping), then
+// more games. Each batch is split into fixed chunks of sequences whose gradients are computed in
 // parallel and summed in chunk order, so training is bit-identical for any thread count.
 // Progress goes to a JSONL log (one object per logged batch, plus evaluations) and stderr.
 
@@ -17,6 +17,7 @@
 #include "learners/world_model/config.h"
 #include "learners/world_model/games.h"
 #include "learners/world_model/model.h"
+#include "learners/world_model/split.h"
 
 namespace shoal::wm {
 
@@ -33,7 +34,11 @@ class Trainer {
   const WorldModel& model() const { return model_; }
   std::span<const float> params() const { return params_; }
   std::span<float> mutable_params() { return params_; }
+  // Games over the trained-on images, and over the evaluation images of the data split (the
+  // same pool for split "none"). config().split holds the resolved split name.
   GameSource& source() { return *source_; }
+  GameSource& eval_source() { return *eval_source_; }
+  const DataSplit& split() const { return split_; }
   const GameBuffer& buffer() const { return buffer_; }
   std::int64_t samples() const { return samples_; }
 
@@ -52,7 +57,8 @@ class Trainer {
   void add_games(std::int64_t count);
 
   WorldModelConfig config_;
-  std::unique_ptr<GameSource> source_;
+  DataSplit split_;
+  std::unique_ptr<GameSource> source_, eval_source_;
   WorldModel model_;
   ParamVector params_;
   nn::Adam adam_;
@@ -64,7 +70,8 @@ class Trainer {
   std::int64_t samples_ = 0, batches_ = 0, games_made_ = 0;
 };
 
-// A model restored from a checkpoint written by Trainer::save.
+// A model restored from a checkpoint written by Trainer::save. A checkpoint from before the
+// data split has no "split" in its config and loads as "none": it trained on every image.
 struct LoadedModel {
   WorldModelConfig config;
   std::unique_ptr<WorldModel> model;

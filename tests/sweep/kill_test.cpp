@@ -11,6 +11,7 @@
 
 #include "sweep/grid.h"
 #include "sweep_test_util.h"
+#include "worldmodel_sweep_util.h"
 
 namespace shoal::sweep {
 namespace {
@@ -90,6 +91,44 @@ TEST(SweepKill, SigkillMidwayThenRerunCompletesExactlyOnce) {
   expect_same_records(config, dir / "killed", reference);
   for (const auto& e : fs::directory_iterator(dir / "killed" / "runs"))
     EXPECT_EQ(e.path().extension(), ".json") << e.path();
+}
+
+// The same with the worldmodel kind: 8 tiny train + evaluate runs on the glyph data set.
+TEST(SweepKill, WorldModelSweepResumesWithoutLosingOrDuplicatingACell) {
+  const auto dir = testing::scratch_dir();
+  const json c = {{"name", "wm_kill"},
+                  {"runner", "worldmodel"},
+                  {"grid", {{"game", {"linear", "complex"}}, {"h_max", {1, 2}}}},
+                  {"fixed", testing::tiny_worldmodel_params(testing::write_glyph_data(dir))},
+                  {"seeds", {1, 2}},
+                  {"num_threads", 1}};
+  const fs::path config = dir / "wm_kill.json";
+  std::ofstream(config) << c.dump(2);
+  ASSERT_EQ(wait_exit_code(spawn(sweep_args(config, dir / "ref"))), 0);
+  const auto reference = testing::records_without_timing(dir / "ref");
+  ASSERT_EQ(reference.size(), 8u);
+
+  for (std::size_t kill_after : {2u, 5u}) {
+    const pid_t pid = spawn(sweep_args(config, dir / "killed"));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (testing::count_record_files(dir / "killed") < kill_after &&
+           std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ::kill(pid, SIGKILL);
+    EXPECT_EQ(wait_exit_code(pid), 128 + SIGKILL) << "the sweep ended before it was killed";
+    const std::size_t stored = testing::count_record_files(dir / "killed");
+    EXPECT_GE(stored, kill_after);
+    EXPECT_LT(stored, 8u) << "nothing was left to resume";
+  }
+  ASSERT_EQ(wait_exit_code(spawn(sweep_args(config, dir / "killed"))), 0);
+  expect_same_records(config, dir / "killed", reference);
+  // The table has every cell once, from 2 seeds each.
+  std::ifstream in(dir / "killed" / "success.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 5u);
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    EXPECT_EQ(rows[i].substr(rows[i].size() - 2), ",2") << rows[i];
 }
 
 #ifdef SHOAL_MPIEXEC

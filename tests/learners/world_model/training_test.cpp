@@ -59,8 +59,10 @@ TEST(WorldModelTraining, LearnsTheGoalSignalOnAToyGame) {
   const double after = t.loss_and_grad(batch, g).loss.total();
   EXPECT_LT(after, 0.4 * before) << "before " << before << " after " << after;
 
+  // On the held-out glyphs (the holdout split): images the model never trained on.
+  ASSERT_EQ(t.config().split, "holdout");
   const auto eval =
-      evaluate_planner(t.model(), t.params().data(), t.source(), 300, 4242, 5, {2, 0});
+      evaluate_planner(t.model(), t.params().data(), t.eval_source(), 300, 4242, 5, {2, 0});
   const double chance = random_plan_success(t.source(), 5);
   // Chance is about 0.13 for the complex game; a trained model should reach several times that.
   EXPECT_GT(eval.success_rate(), 3 * chance) << "chance " << chance;

@@ -1,0 +1,172 @@
+#include "sweep/worldmodel_runner.h"
+
+#include <chrono>
+
+#include "batch_envs/config.h"
+#include "kernels/error.h"
+#include "learners/world_model/evaluate.h"
+#include "learners/world_model/report.h"
+#include "learners/world_model/split.h"
+#include "learners/world_model/trainer.h"
+
+namespace shoal::sweep {
+namespace {
+
+using nlohmann::json;
+const char* const kKind = "worldmodel";
+// Planner games of every run start here: the same games for every configuration of a seed.
+constexpr std::uint64_t kEvalSeed = 2'000'000'000ull;
+
+// The learner keys a run parameter sets, or the runner fixes (run control), so that `learner`
+// may not set them.
+const char* const kReserved[] = {"ops",
+                                 "h_max",
+                                 "samples",
+                                 "batch",
+                                 "lr",
+                                 "split",
+                                 "data_dir",
+                                 "seed",
+                                 "threads",
+                                 "time_budget_s",
+                                 "log",
+                                 "checkpoint",
+                                 "progress",
+                                 "eval_every_rounds",
+                                 "checkpoint_every_rounds"};
+
+std::string ops_of(const std::string& game) {
+  if (game == "linear" || game == "linear4") return "linear4";  // the author's 4-action game
+  if (game == "complex") return "complex";
+  throw ConfigError(std::string(kKind) + ": config key 'game' = \"" + game +
+                    "\", expected \"linear\", \"linear4\" or \"complex\"");
+}
+
+// The learner config of a run: `learner` plus the run parameters and fixed run control.
+json learner_config(const json& p, std::uint64_t seed, int threads) {
+  const json& extra = p.at("learner");
+  if (!extra.is_object())
+    throw ConfigError(std::string(kKind) + ": config key 'learner' = " + extra.dump() +
+                      " must be an object of learner config keys");
+  for (const char* key : kReserved)
+    if (extra.contains(key))
+      throw ConfigError(std::string(kKind) + ": config key 'learner." + key +
+                        "' is set by the run (a run parameter or run control), not by 'learner'");
+  json c = extra;
+  c["ops"] = ops_of(config_string(kKind, p, "game"));
+  c["h_max"] = config_int(kKind, p, "h_max", 1, 64);
+  c["samples"] = config_int(kKind, p, "samples", 1, std::int64_t{1} << 50);
+  c["batch"] = config_int(kKind, p, "batch", 1, 1 << 20);
+  c["lr"] = config_double(kKind, p, "lr");
+  c["split"] = config_string(kKind, p, "split");
+  c["data_dir"] = config_string(kKind, p, "data_dir");
+  c["seed"] = seed;
+  c["threads"] = threads;
+  c["time_budget_s"] = 0;  // a sample budget only: the metrics must not depend on the clock
+  c["eval_every_rounds"] = 0;
+  c["checkpoint_every_rounds"] = 0;
+  c["log"] = "";
+  c["checkpoint"] = "";
+  c["progress"] = false;
+  return c;
+}
+
+void validate(const json& p) {
+  wm::parse_config(learner_config(p, 0, 1));  // the learner's own checks (lr > 0, split, ...)
+  config_int(kKind, p, "eval_games", 1, 1 << 24);
+  config_int(kKind, p, "depth", 1, 8);
+  const auto nmi = config_int(kKind, p, "nmi_sequences", 0, 1 << 24);
+  if (nmi > 0 && nmi < 10)
+    throw ConfigError(std::string(kKind) + ": config key 'nmi_sequences' = " + std::to_string(nmi) +
+                      " must be 0 (no NMI) or at least 10 (the clusters)");
+  config_int(kKind, p, "nmi_steps", 0, 1000);
+  config_int(kKind, p, "kmeans_restarts", 1, 1 << 20);
+  config_int(kKind, p, "kmeans_iterations", 1, 1 << 20);
+}
+
+RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ctx) {
+  validate(p);
+  wm::Trainer trainer(wm::parse_config(learner_config(p, mix_seed(seed), ctx.threads)));
+  const double train_s = trainer.run();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const ParallelConfig par{ctx.threads, 0};
+  const auto& model = trainer.model();
+  const float* params = trainer.params().data();
+  const auto pe = wm::evaluate_planner(model, params, trainer.eval_source(),
+                                       config_int(kKind, p, "eval_games", 1, 1 << 24),
+                                       kEvalSeed + seed, config_int(kKind, p, "depth", 1, 8), par);
+  RunOutput out;
+  auto& m = out.metrics;
+  m["game"] = wm::game_name(config_string(kKind, p, "game"));
+  m["h_max"] = trainer.config().h_max;
+  m["split"] = trainer.split().name;
+  m["train_images"] = trainer.split().train->count;
+  m["eval_images"] = trainer.split().eval->count;
+  m["samples"] = trainer.samples();
+  m["games"] = pe.games;
+  m["successes"] = pe.successes;
+  m["success"] = pe.success_rate();
+  m["mean_plan_length"] = pe.mean_plan_length;
+  const auto sequences = config_int(kKind, p, "nmi_sequences", 0, 1 << 24);
+  if (sequences > 0) {
+    wm::KMeansConfig kc;
+    kc.restarts = config_int(kKind, p, "kmeans_restarts", 1, 1 << 20);
+    kc.max_iterations = config_int(kKind, p, "kmeans_iterations", 1, 1 << 20);
+    kc.seed = seed;
+    const auto ne = wm::evaluate_nmi(model, params, trainer.eval_source(), sequences,
+                                     config_int(kKind, p, "nmi_steps", 0, 1000), kc,
+                                     wm::NmiNorm::Geometric, mix_seed(seed) ^ 0x5eedull, par);
+    m["nmi"] = ne.nmi;
+  }
+  const double eval_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.timing["train_seconds"] = train_s;
+  out.timing["eval_seconds"] = eval_s;
+  out.timing["samples_per_s"] =
+      train_s > 0 ? static_cast<double>(trainer.samples()) / train_s : 0.0;
+  return out;
+}
+
+// success.csv / nmi.csv and their plots from the records (learners/world_model/report.h).
+std::vector<std::string> report(const std::string& out_dir, const std::vector<json>& records) {
+  std::vector<json> results;
+  for (const auto& r : records) {
+    const json& m = r.at("metrics");
+    json e = {{"game", m.at("game")},
+              {"h_max", m.at("h_max")},
+              {"split", m.at("split")},
+              {"success", m.at("success")},
+              {"games", m.at("games")},
+              {"samples", m.at("samples")},
+              {"train_seconds", r.at("timing").value("train_seconds", 0.0)}};
+    if (m.contains("nmi")) e["nmi"] = m.at("nmi");
+    results.push_back(e);
+  }
+  return wm::write_report(results, out_dir);
+}
+
+}  // namespace
+
+RunnerKind worldmodel_runner() {
+  return {"the thesis' world model: train for a sample budget, evaluate on held-out digits",
+          {{"game", "complex"},
+           {"h_max", 4},
+           {"samples", 1000000},
+           {"batch", 16},
+           {"lr", 1e-4},
+           {"split", "auto"},
+           {"data_dir", ""},
+           {"eval_games", 500},
+           {"depth", 5},
+           {"nmi_sequences", 3200},
+           {"nmi_steps", 20},
+           {"kmeans_restarts", 100},
+           {"kmeans_iterations", 300},
+           {"learner", json::object()}},
+          run_worldmodel,
+          validate,
+          report};
+}
+
+}  // namespace shoal::sweep

@@ -1,0 +1,21 @@
+#pragma once
+// Run kind "worldmodel": train the thesis' world model (learners/world_model/) for a fixed number
+// of subsequences, then evaluate it on the images it did not train on: BFS-planner success over
+// `eval_games` games and NMI per simulated step. A pure function of (parameters, seed): training
+// stops at a sample budget, never at a time budget, and is bit-identical for any thread count.
+//
+// Parameters (defaults): game "complex" ("linear", "linear4" or "complex"), h_max 4, samples
+// 1,000,000, batch 16, lr 1e-4, split "auto", data_dir "", eval_games 500, depth 5,
+// nmi_sequences 3200 (0: no NMI), nmi_steps 20, kmeans_restarts 100, kmeans_iterations 300,
+// learner {} (any other key of the learner config, docs/world_model.md).
+// Metrics: game, h_max, split, train_images, eval_images, samples, games, successes, success,
+// mean_plan_length, nmi (per step). Timing: train_seconds, eval_seconds, samples_per_s.
+// After a sweep it writes success.csv, success.svg, nmi.csv and nmi.svg into the output folder.
+
+#include "sweep/runner.h"
+
+namespace shoal::sweep {
+
+RunnerKind worldmodel_runner();
+
+}  // namespace shoal::sweep
