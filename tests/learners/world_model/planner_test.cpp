@@ -62,11 +62,10 @@ struct Outcome {
   std::int64_t clear = 0;  // games whose best node stands out from every non-tied node
 };
 
-// Plans kGames random (latent, goal) pairs and checks each against the enumeration. Returns
-// the planner's chosen action sequences.
-std::vector<std::vector<std::int32_t>> check_against_enumeration(const WorldModel& m,
-                                                                 const ParamVector& p,
-                                                                 Outcome& outcome) {
+// Plans kGames random (latent, goal) pairs and checks each against the enumeration; `chosen`
+// receives the planner's action sequences.
+void check_against_enumeration(const WorldModel& m, const ParamVector& p, Outcome& outcome,
+                               std::vector<std::vector<std::int32_t>>& chosen) {
   const std::int64_t lat = m.shape().latent;
   std::vector<float> z(lat * kGames), zg(lat * kGames);
   for (std::int64_t g = 0; g < kGames; ++g) {
@@ -78,7 +77,6 @@ std::vector<std::vector<std::int32_t>> check_against_enumeration(const WorldMode
   const BfsPlanner planner(m, p.data(), kDepth);
   EXPECT_EQ(planner.nodes(), 1364);
   const PlanBatch plan = planner.plan(z.data(), zg.data(), kGames, {2, 0});
-  std::vector<std::vector<std::int32_t>> chosen;
   for (std::int64_t g = 0; g < kGames; ++g) {
     const std::vector<float> h0(z.begin() + g * lat, z.begin() + (g + 1) * lat);
     const std::vector<float> goal(zg.begin() + g * lat, zg.begin() + (g + 1) * lat);
@@ -112,14 +110,14 @@ std::vector<std::vector<std::int32_t>> check_against_enumeration(const WorldMode
       EXPECT_EQ(got, nodes[best].actions) << "game " << g;
     }
   }
-  return chosen;
 }
 
 TEST(BfsPlanner, MatchesBruteForceEnumerationOnARandomModel) {
   const WorldModel m(testing::small_shape());
   const ParamVector p = testing::random_params(m, 5);
   Outcome outcome;
-  check_against_enumeration(m, p, outcome);
+  std::vector<std::vector<std::int32_t>> chosen;
+  check_against_enumeration(m, p, outcome, chosen);
   // Most games must be decided by a clear margin, or the exact comparison checks little.
   EXPECT_GE(outcome.clear, kGames * 3 / 4);
 }
@@ -139,7 +137,8 @@ TEST(BfsPlanner, TiesGoToTheShallowerThenTheLowerSequence) {
   for (std::int64_t i = 0; i < n; ++i)
     p[g.wcx().offset + 3 * n + i] = p[g.wcx().offset + 2 * n + i];
   Outcome outcome;
-  const auto chosen = check_against_enumeration(m, p, outcome);
+  std::vector<std::vector<std::int32_t>> chosen;
+  check_against_enumeration(m, p, outcome, chosen);
   EXPECT_GE(outcome.clear, kGames * 3 / 4);
   for (std::size_t k = 0; k < chosen.size(); ++k)
     for (std::int32_t a : chosen[k]) {
