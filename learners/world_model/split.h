@@ -7,7 +7,7 @@
 //             test set), which must lie next to the train files.
 //   "holdout" the train files alone, split by index: within each digit, in file order, every 5th
 //             image (the 5th, 10th, ...) is held out for evaluation and the rest are trained on.
-//             A digit with n images has floor(n / 5) held out: about 2,000 of the default 10,000.
+//             A digit with n images has floor(n / 5) held out: 1,996 of the default 10,000.
 //   "auto"    "t10k" when the t10k files are there, else "holdout" (the default).
 //   "none"    train and evaluate on all the train images (how models were trained before the
 //             split existed; their checkpoints load as "none").
