@@ -68,8 +68,8 @@ TEST(SweepWorldModel, MetricsArePureInSeedAndThreads) {
   const auto dir = testing::scratch_dir();
   const auto& kind = find_runner("worldmodel");
   json p = kind.defaults;
-  for (const auto& [k, v] : testing::tiny_worldmodel_params(testing::write_glyph_data(dir)).items())
-    p[k] = v;
+  const json tiny = testing::tiny_worldmodel_params(testing::write_glyph_data(dir));
+  for (const auto& [k, v] : tiny.items()) p[k] = v;
   p["h_max"] = 2;
   const json m1 = kind.run(p, 4, RunContext{1}).metrics;
   const json m2 = kind.run(p, 4, RunContext{2}).metrics;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "kernels/rng.h"
@@ -125,7 +126,8 @@ TEST(BfsPlanner, MatchesBruteForceEnumerationOnARandomModel) {
 // A model with exact ties: action 0 leaves the latent unchanged (its update gate saturates to
 // exactly 1, so h' = 1 * h + 0 * c), and action 3 is a copy of action 2. A sequence containing a
 // 0 then scores exactly like the shorter one without it, and a 3 like a 2 in its place, so the
-// tie rule never chooses a 0 (a shallower node ties with it) nor a 3 (a lower sequence ties).
+// tie rule never chooses a 0 (a shallower node ties with it) nor a 3 (a lower sequence ties),
+// except the plan "0" alone when the start latent itself scores best.
 TEST(BfsPlanner, TiesGoToTheShallowerThenTheLowerSequence) {
   const WorldModel m(testing::small_shape());
   ParamVector p = testing::random_params(m, 6);
@@ -140,11 +142,16 @@ TEST(BfsPlanner, TiesGoToTheShallowerThenTheLowerSequence) {
   std::vector<std::vector<std::int32_t>> chosen;
   check_against_enumeration(m, p, outcome, chosen);
   EXPECT_GE(outcome.clear, kGames * 3 / 4);
-  for (std::size_t k = 0; k < chosen.size(); ++k)
-    for (std::int32_t a : chosen[k]) {
-      EXPECT_NE(a, 0) << "game " << k << ": a no-op step, a shallower node scores the same";
-      EXPECT_NE(a, 3) << "game " << k << ": action 3 where the equal, lower action 2 fits";
-    }
+  for (std::size_t k = 0; k < chosen.size(); ++k) {
+    std::string plan;
+    for (std::int32_t a : chosen[k]) plan += std::to_string(a);
+    // The one exception: "0" alone, the start latent itself scoring best (no depth-0 node).
+    if (plan == "0") continue;
+    EXPECT_EQ(plan.find('0'), std::string::npos)
+        << "game " << k << ": plan " << plan << " has a no-op, a shallower node scores the same";
+    EXPECT_EQ(plan.find('3'), std::string::npos)
+        << "game " << k << ": plan " << plan << " has a 3 where the equal, lower 2 fits";
+  }
 }
 
 // Every node scoring the same (G's output weights zero): the first node, action 0 at depth 1.
