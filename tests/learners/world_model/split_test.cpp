@@ -71,6 +71,9 @@ TEST(DataSplit, HoldoutNeedsFiveImagesOfEachDigit) {
 
 TEST(DataSplit, AutoUsesTheTestFilesWhenTheyAreThere) {
   const auto dir = testing::write_fixture_dir(testing::make_fixture_set(6));
+  // The folder outlives a test run: no t10k files from an earlier one.
+  for (const char* f : {"t10k-images-idx3-ubyte", "t10k-labels-idx1-ubyte"})
+    std::filesystem::remove(std::filesystem::path(dir) / f);
   const DataSplit auto_holdout = load_data_split(dir, "auto");
   EXPECT_EQ(auto_holdout.name, "holdout");
   EXPECT_EQ(auto_holdout.train->count, 50);
