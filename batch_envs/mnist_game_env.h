@@ -1,5 +1,6 @@
 #pragma once
-// "MnistGame-v0": the MNIST game of SPEC §2.2 (seed 000) as a batch env.
+// "MnistGame-v0": the MNIST game of docs/mnist_game.md (from the thesis "Learning Environment
+// Simulators from Sparse Signals") as a batch env.
 //
 // Each episode draws a goal digit from the configured targets and a start digit uniformly from
 // the other nine. An action applies its op mod 10 to the hidden digit; every step shows a fresh

@@ -49,8 +49,8 @@ target_link_libraries(shoal_nn PUBLIC shoal_kernels Eigen3::Eigen nlohmann_json:
   PRIVATE ZLIB::ZLIB shoal_options)
 install(TARGETS shoal_nn EXPORT shoalTargets)
 
-# The seed-000 world model (encoder, GRU transition, goal head), its rollout kernel, BFS planner,
-# k-means/NMI evaluation and trainer.
+# The thesis' world model (docs/world_model.md): encoder, GRU transition, goal head, its rollout
+# kernel, BFS planner, k-means/NMI evaluation, trainer, data split and results report.
 add_library(shoal_world_model
   world_model/config.cpp world_model/fixed_gemm.cpp world_model/rollout.cpp world_model/model.cpp
   world_model/games.cpp world_model/planner.cpp world_model/cluster.cpp world_model/evaluate.cpp
