@@ -1,5 +1,6 @@
 #pragma once
-// "MnistGame-v0": the MNIST game of SPEC §2.2 (seed 000) as a batch env.
+// "MnistGame-v0": the MNIST game of docs/mnist_game.md (from the thesis "Learning Environment
+// Simulators from Sparse Signals") as a batch env.
 //
 // Each episode draws a goal digit from the configured targets and a start digit uniformly from
 // the other nine. An action applies its op mod 10 to the hidden digit; every step shows a fresh
@@ -89,5 +90,10 @@ MnistGameModel build_mnist_game_model(const EnvSpec& spec,
 
 std::unique_ptr<BatchEnv> make_mnist_game(const nlohmann::json& user_config, int64_t num_envs,
                                           AutoresetMode mode);
+// The same over a given pool (part of a data set, such as the world model's held-out digits)
+// instead of the files that "data_dir" and "split" name, which are then not read.
+std::unique_ptr<BatchEnv> make_mnist_game_on_pool(const nlohmann::json& user_config,
+                                                  int64_t num_envs, AutoresetMode mode,
+                                                  std::shared_ptr<const MnistImagePool> pool);
 
 }  // namespace shoal
