@@ -1,12 +1,15 @@
 #include "batch_envs/registry.h"
 
+#include <cstdio>
 #include <map>
 #include <mutex>
+#include <new>
 
 #include "batch_envs/cartpole_env.h"
 #include "batch_envs/fish_maze_env.h"
 #include "batch_envs/mnist_game_env.h"
 #include "batch_envs/monster_kong_env.h"
+#include "kernels/aligned_buffer.h"
 #include "kernels/error.h"
 
 namespace shoal {
@@ -28,6 +31,42 @@ struct Registry {
 Registry& registry() {
   static Registry r;
   return r;
+}
+
+// The bytes of column storage a batch of n envs allocates, as its AlignedBuffers count them.
+std::size_t batch_bytes(const EnvFactory& factory, const MakeOptions& options, int64_t n) {
+  std::size_t bytes = 0;
+  aligned_bytes_counter = &bytes;
+  try {
+    factory(options.config, n, options.autoreset);
+  } catch (...) {
+    aligned_bytes_counter = nullptr;
+    throw;
+  }
+  aligned_bytes_counter = nullptr;
+  return bytes;
+}
+
+// A batch that could not be allocated: measure what one env costs on two small batches (64 and
+// 128 envs, whole cache lines, so the difference is exact) and say what the full one needs.
+[[noreturn]] void throw_allocation_error(const std::string& id, const EnvFactory& factory,
+                                         const MakeOptions& options) {
+  const std::string what = id + ": a batch of " + std::to_string(options.num_envs) + " envs";
+  std::size_t small = 0, large = 0;
+  try {
+    small = batch_bytes(factory, options, 64);
+    large = batch_bytes(factory, options, 128);
+  } catch (const std::exception&) {
+    throw AllocationError(what + " could not be allocated");
+  }
+  const double per_env = static_cast<double>(large - small) / 64.0;
+  const double fixed = static_cast<double>(small) - 64.0 * per_env;
+  const double needed = fixed + per_env * static_cast<double>(options.num_envs);
+  char text[160];
+  std::snprintf(text, sizeof text,
+                " needs %.0f bytes (%.0f per env) and they could not be allocated", needed,
+                per_env);
+  throw AllocationError(what + text);
 }
 
 }  // namespace
@@ -60,7 +99,15 @@ std::unique_ptr<BatchEnv> make_env(const std::string& id, const MakeOptions& opt
     }
     factory = it->second;
   }
-  auto env = factory(options.config, options.num_envs, options.autoreset);
+  if (options.num_envs < 1)
+    throw InvalidArgument(id + ": num_envs = " + std::to_string(options.num_envs) +
+                          ", expected at least 1");
+  std::unique_ptr<BatchEnv> env;
+  try {
+    env = factory(options.config, options.num_envs, options.autoreset);
+  } catch (const std::bad_alloc&) {
+    throw_allocation_error(id, factory, options);
+  }
   env->set_parallel(options.parallel);
   return env;
 }

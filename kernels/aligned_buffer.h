@@ -14,6 +14,10 @@ namespace shoal {
 
 inline constexpr std::size_t kAlignment = 64;
 
+// While set, every AlignedBuffer made on this thread adds its bytes here: how the registry
+// measures what a batch needs when it cannot be allocated.
+inline thread_local std::size_t* aligned_bytes_counter = nullptr;
+
 // A fixed-size array of trivially copyable T on a cache-line boundary. Move-only; sized once at
 // construction so that no step ever allocates. Padding up to a whole cache line is zeroed so that
 // vector loads past the last element read defined bytes.
@@ -25,7 +29,10 @@ class AlignedBuffer {
   AlignedBuffer() = default;
   explicit AlignedBuffer(std::size_t size) : size_(size) {
     if (size == 0) return;
+    // A size whose byte count would wrap (e.g. a negative count cast to size_t) cannot exist.
+    if (size > (SIZE_MAX - kAlignment) / sizeof(T)) throw std::bad_alloc();
     std::size_t bytes = (size * sizeof(T) + kAlignment - 1) / kAlignment * kAlignment;
+    if (aligned_bytes_counter != nullptr) *aligned_bytes_counter += bytes;
     data_ = static_cast<T*>(std::aligned_alloc(kAlignment, bytes));
     if (data_ == nullptr) throw std::bad_alloc();
     std::memset(static_cast<void*>(data_), 0, bytes);

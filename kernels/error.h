@@ -32,4 +32,10 @@ class FileError : public Error {
   using Error::Error;
 };
 
+// A batch too large for the memory at hand; the message says how many bytes it needs.
+class AllocationError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace shoal
