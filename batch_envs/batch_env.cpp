@@ -11,9 +11,12 @@ BatchEnv::BatchEnv(EnvSpec spec, int64_t num_envs, AutoresetMode mode)
   if (num_envs <= 0)
     throw InvalidArgument(spec_.id + ": num_envs = " + std::to_string(num_envs) +
                           ", expected at least 1");
-  if (mode_ == AutoresetMode::SameStep)
+  if (mode_ == AutoresetMode::SameStep) {
     final_obs_ = AlignedBuffer<std::byte>(static_cast<std::size_t>(num_envs) *
                                           spec_.observation.row_bytes());
+    final_info_ =
+        AlignedBuffer<int32_t>(spec_.info_keys.size() * static_cast<std::size_t>(num_envs));
+  }
 }
 
 void BatchEnv::set_parallel(const ParallelConfig& config) {
@@ -53,12 +56,43 @@ void BatchEnv::reset(std::span<const uint64_t> seeds) {
   run_reset(nullptr);
 }
 
-void BatchEnv::reset_masked(std::span<const uint8_t> mask) {
+void BatchEnv::check_masked_reset(std::span<const uint8_t> mask) const {
   check_length("reset mask", mask.size());
   if (!was_reset_) throw InvalidArgument(spec_.id + ": reset_masked before the first reset(seed)");
+}
+
+void BatchEnv::reset_masked(std::span<const uint8_t> mask) {
+  check_masked_reset(mask);
   // A masked env begins a new episode: a fresh counter gives it fresh randomness.
   for (int64_t i = 0; i < num_envs_; ++i)
     if (mask[i]) ++columns_.episode[i];
+  run_reset(mask.data());
+}
+
+void BatchEnv::reset_masked(std::span<const uint8_t> mask, uint64_t seed) {
+  check_masked_reset(mask);
+  for (int64_t i = 0; i < num_envs_; ++i)
+    if (mask[i]) {
+      columns_.seed[i] = seed + static_cast<uint64_t>(i);
+      columns_.episode[i] = 0;
+    }
+  run_reset(mask.data());
+}
+
+void BatchEnv::reset_masked(std::span<const uint8_t> mask,
+                            std::span<const std::optional<uint64_t>> seeds) {
+  check_masked_reset(mask);
+  check_length("seeds", seeds.size());
+  // A new seed starts the env's stream over; none continues it with the next episode.
+  for (int64_t i = 0; i < num_envs_; ++i) {
+    if (!mask[i]) continue;
+    if (seeds[i]) {
+      columns_.seed[i] = *seeds[i];
+      columns_.episode[i] = 0;
+    } else {
+      ++columns_.episode[i];
+    }
+  }
   run_reset(mask.data());
 }
 
@@ -102,12 +136,23 @@ std::span<const std::byte> BatchEnv::observation_bytes() const {
   return {observation_data(), static_cast<std::size_t>(num_envs_) * spec_.observation.row_bytes()};
 }
 
-std::span<const int32_t> BatchEnv::info(const std::string& key) const {
+std::size_t BatchEnv::info_index(const std::string& key) const {
   for (std::size_t k = 0; k < spec_.info_keys.size(); ++k)
-    if (spec_.info_keys[k] == key) return {info_data(k), static_cast<std::size_t>(num_envs_)};
+    if (spec_.info_keys[k] == key) return k;
   std::string keys;
   for (const auto& k : spec_.info_keys) keys += (keys.empty() ? "" : ", ") + k;
   throw InvalidArgument(spec_.id + ": no info key '" + key + "'; valid keys: " + keys);
+}
+
+std::span<const int32_t> BatchEnv::info(const std::string& key) const {
+  return {info_data(info_index(key)), static_cast<std::size_t>(num_envs_)};
+}
+
+std::span<const int32_t> BatchEnv::final_info(const std::string& key) const {
+  const std::size_t k = info_index(key);
+  if (mode_ != AutoresetMode::SameStep) return {};
+  return {final_info_.data() + k * static_cast<std::size_t>(num_envs_),
+          static_cast<std::size_t>(num_envs_)};
 }
 
 std::span<const std::byte> BatchEnv::output_bytes(const std::string& name) const {

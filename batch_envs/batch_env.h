@@ -1,8 +1,9 @@
 #pragma once
 // The vector-env interface: a batch of N envs of one type stepped together.
 //
-// This class owns the contract that is the same for every env type (SPEC §1): seeding, the
-// autoreset modes, time limits, episode statistics and the validation of every call. Env types
+// This class owns the contract that is the same for every env type (README "The engine
+// contract"): seeding, the autoreset modes, time limits, episode statistics and the validation
+// of every call. Env types
 // plug in through VectorEnv<Env> (vector_env.h), which fuses their per-env kernels into one loop.
 //
 // Thread-safety: one BatchEnv is driven by one caller thread; it parallelises internally.
@@ -10,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -72,6 +74,11 @@ class BatchEnv {
   // Resets the envs whose mask byte is non-zero; they start their next episode. The others keep
   // their state (one that has just ended still autoresets on its next step).
   void reset_masked(std::span<const uint8_t> mask);
+  // The same, with new seeds as gymnasium's SyncVectorEnv.reset(seed, options={"reset_mask"}):
+  // masked env i gets seed + i (or seeds[i]) and starts its episode counter at 0; an empty
+  // seeds[i] keeps env i's own stream (its next episode). Seeds of unmasked envs are ignored.
+  void reset_masked(std::span<const uint8_t> mask, uint64_t seed);
+  void reset_masked(std::span<const uint8_t> mask, std::span<const std::optional<uint64_t>> seeds);
   // Steps every env with actions[i] in [0, num_actions). Throws InvalidArgument, stepping
   // nothing, on a wrong length, an action out of range, or (Disabled) a finished env.
   void step(std::span<const int32_t> actions);
@@ -91,6 +98,9 @@ class BatchEnv {
   // SameStep only (empty otherwise): terminal observations, valid where final_mask is set.
   std::span<const std::byte> final_observation_bytes() const { return final_obs_.span(); }
   std::span<const uint8_t> final_mask() const { return columns_.final_mask.span(); }
+  // SameStep only: the info(key) values of the episodes that ended on the last step, taken
+  // before their reset (state keys such as a map index change with it), valid where final_mask.
+  std::span<const int32_t> final_info(const std::string& key) const;
   // Env-specific int32 per-env values named in spec().info_keys: episode statistics (the fish
   // maze's "errors", final on the ending step) or state (the MNIST game's "digit").
   std::span<const int32_t> info(const std::string& key) const;
@@ -115,9 +125,15 @@ class BatchEnv {
 
   EpisodeColumns& columns() { return columns_; }
   std::byte* final_observation_data() { return final_obs_.data(); }
+  // (info key x N) int32, SameStep only.
+  int32_t* final_info_data(std::size_t key_index) {
+    return final_info_.data() + key_index * static_cast<std::size_t>(num_envs_);
+  }
 
  private:
   void check_length(const char* what, std::size_t got) const;
+  void check_masked_reset(std::span<const uint8_t> mask) const;
+  std::size_t info_index(const std::string& key) const;
   void run_reset(const uint8_t* mask);
 
   EnvSpec spec_;
@@ -127,6 +143,7 @@ class BatchEnv {
   bool was_reset_ = false;
   EpisodeColumns columns_;
   AlignedBuffer<std::byte> final_obs_;  // (N x obs row) SameStep only
+  AlignedBuffer<int32_t> final_info_;   // (info keys x N) SameStep only
 };
 
 }  // namespace shoal

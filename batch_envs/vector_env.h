@@ -199,11 +199,13 @@ class VectorEnv final : public BatchEnv {
     ep.pending[i] = kRunning;
   }
 
-  // SameStep end of episode: keep the terminal obs, then reset the dynamics at once. The
-  // statistics of the ended episode stay visible until the next step.
+  // SameStep end of episode: keep the terminal obs and infos, then reset the dynamics at once.
+  // The statistics of the ended episode stay visible until the next step.
   void end_same_step(EpisodeColumns& ep, int64_t i) {
     const std::size_t row = spec().observation.row_bytes();
     std::memcpy(final_observation_data() + i * row, Env::observation(state_) + i * row, row);
+    for (std::size_t k = 0; k < spec().info_keys.size(); ++k)
+      final_info_data(k)[i] = Env::info(state_, k)[i];
     ++ep.episode[i];
     CounterRng rng(ep.seed[i], ep.episode[i], 0);
     Env::reset(model_, state_, i, rng);

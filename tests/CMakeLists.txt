@@ -15,6 +15,7 @@ add_executable(shoal_tests
   batch_envs/fish_maze_reference.cpp
   batch_envs/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp
+  batch_envs/reset_masked_test.cpp
   batch_envs/determinism_test.cpp
   batch_envs/bad_input_test.cpp
   batch_envs/cartpole_test.cpp
