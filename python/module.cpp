@@ -1,13 +1,17 @@
-// The _shoal extension: a thin binding of BatchEnv. Outputs are numpy views of the engine's
-// own buffers (made once per env, read-only, valid while the env lives and overwritten by each
-// step or reset); inputs are validated here; the GIL is released while the engine works.
-// The Gymnasium-style API is written in Python on top (shoal/vector.py).
+// The _shoal extension: a thin binding of BatchEnv. Outputs come two ways: fresh arrays filled
+// by one memcpy each per call (snapshot, the default of the Python API), or read-only numpy views
+// of the engine's own buffers (views, overwritten by each step or reset; each keeps the env
+// alive). Inputs are validated here; the GIL is released while the engine works. The
+// Gymnasium-style API is written in Python on top (shoal/vector.py).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <cstring>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "batch_envs/registry.h"
 #include "bench/throughput.h"
@@ -53,41 +57,90 @@ class PyBatchEnv {
 
   BatchEnv& env() { return *env_; }
 
-  // The views are built on first use and then returned every time: no allocation per step.
-  py::dict views(const py::object& self) {
-    if (views_) return *views_;
+  // Every output of the last call, by name, as (dtype, shape, bytes): the one list both views
+  // and snapshot are made from. SameStep adds the terminal rows and their infos; with_stats the
+  // episode totals.
+  struct Output {
+    std::string name;
+    std::string group;  // "" top level, or "info", "outputs", "final_info"
+    py::dtype dtype;
+    std::vector<py::ssize_t> shape;
+    std::span<const std::byte> bytes;
+  };
+  std::vector<Output> outputs(bool with_stats) const {
     const auto& spec = env_->spec();
     const auto n = static_cast<py::ssize_t>(env_->num_envs());
     std::vector<py::ssize_t> obs_shape{n};
     for (int64_t d : spec.observation.shape) obs_shape.push_back(d);
-    py::dict v;
-    v["obs"] = view(numpy_dtype(spec.observation.dtype), obs_shape,
-                    env_->observation_bytes().data(), self);
-    v["reward"] = view(py::dtype::of<float>(), {n}, env_->reward().data(), self);
-    v["terminated"] = view(py::dtype("bool"), {n}, env_->terminated().data(), self);
-    v["truncated"] = view(py::dtype("bool"), {n}, env_->truncated().data(), self);
-    v["episode_return"] = view(py::dtype::of<float>(), {n}, env_->episode_return().data(), self);
-    v["episode_length"] = view(py::dtype::of<int32_t>(), {n}, env_->episode_length().data(), self);
-    if (env_->autoreset_mode() == AutoresetMode::SameStep) {
-      v["final_obs"] = view(numpy_dtype(spec.observation.dtype), obs_shape,
-                            env_->final_observation_bytes().data(), self);
-      v["final_mask"] = view(py::dtype("bool"), {n}, env_->final_mask().data(), self);
+    const auto obs_dtype = numpy_dtype(spec.observation.dtype);
+    const auto f32 = py::dtype::of<float>(), i32 = py::dtype::of<int32_t>();
+    const auto flag = py::dtype("bool");
+    std::vector<Output> out = {
+        {"obs", "", obs_dtype, obs_shape, env_->observation_bytes()},
+        {"reward", "", f32, {n}, std::as_bytes(env_->reward())},
+        {"terminated", "", flag, {n}, std::as_bytes(env_->terminated())},
+        {"truncated", "", flag, {n}, std::as_bytes(env_->truncated())},
+    };
+    if (with_stats) {
+      out.push_back({"episode_return", "", f32, {n}, std::as_bytes(env_->episode_return())});
+      out.push_back({"episode_length", "", i32, {n}, std::as_bytes(env_->episode_length())});
     }
-    py::dict info;
     for (const auto& key : spec.info_keys)
-      info[py::str(key)] = view(py::dtype::of<int32_t>(), {n}, env_->info(key).data(), self);
-    v["info"] = info;
+      out.push_back({key, "info", i32, {n}, std::as_bytes(env_->info(key))});
     // Env-specific outputs (e.g. the MNIST goal image), shaped like their ArraySpec.
-    py::dict outputs;
-    for (const auto& out : spec.outputs) {
+    for (const auto& o : spec.outputs) {
       std::vector<py::ssize_t> shape{n};
-      for (int64_t d : out.shape) shape.push_back(d);
-      outputs[py::str(out.name)] =
-          view(numpy_dtype(out.dtype), shape, env_->output_bytes(out.name).data(), self);
+      for (int64_t d : o.shape) shape.push_back(d);
+      out.push_back({o.name, "outputs", numpy_dtype(o.dtype), shape, env_->output_bytes(o.name)});
     }
-    v["outputs"] = outputs;
-    views_ = v;
-    return v;
+    if (env_->autoreset_mode() == AutoresetMode::SameStep) {
+      out.push_back({"final_obs", "", obs_dtype, obs_shape, env_->final_observation_bytes()});
+      out.push_back({"final_mask", "", flag, {n}, std::as_bytes(env_->final_mask())});
+      for (const auto& key : spec.info_keys)
+        out.push_back({key, "final_info", i32, {n}, std::as_bytes(env_->final_info(key))});
+    }
+    return out;
+  }
+
+  // Arrays by name into a dict, grouped as outputs() says.
+  static py::dict group(const std::vector<Output>& outs, std::vector<py::array>& arrays) {
+    py::dict d, info, extra, final_info;
+    for (std::size_t k = 0; k < outs.size(); ++k) {
+      const auto& g = outs[k].group;
+      py::dict& target = g.empty() ? d : g == "info" ? info : g == "outputs" ? extra : final_info;
+      target[py::str(outs[k].name)] = arrays[k];
+    }
+    d["info"] = info;
+    d["outputs"] = extra;
+    d["final_info"] = final_info;
+    return d;
+  }
+
+  // Read-only views of the engine's buffers, each keeping `self` (this env) alive. They are not
+  // cached here: a cache held by this object would make a cycle through C++ that Python's
+  // collector cannot see, and leak the env.
+  py::dict views(const py::object& self) const {
+    const auto outs = outputs(/*with_stats=*/true);
+    std::vector<py::array> arrays;
+    for (const auto& o : outs) arrays.push_back(view(o.dtype, o.shape, o.bytes.data(), self));
+    return group(outs, arrays);
+  }
+
+  // Fresh, writable copies of the last call's outputs: arrays allocated here, then one memcpy
+  // each with the GIL released.
+  py::dict snapshot(bool with_stats) const {
+    const auto outs = outputs(with_stats);
+    std::vector<py::array> arrays;
+    std::vector<std::pair<void*, std::span<const std::byte>>> copies;
+    for (const auto& o : outs) {
+      arrays.emplace_back(o.dtype, o.shape);
+      copies.emplace_back(arrays.back().mutable_data(), o.bytes);
+    }
+    {
+      py::gil_scoped_release release;
+      for (const auto& [dst, src] : copies) std::memcpy(dst, src.data(), src.size());
+    }
+    return group(outs, arrays);
   }
 
   // Actions: 1-D, length num_envs, C-contiguous, any integer dtype of 4 or 8 bytes. int32 is
@@ -124,17 +177,45 @@ class PyBatchEnv {
     py::gil_scoped_release release;
     env_->reset(s);
   }
+  // Masked resets: the mask is a 1-D bool array of length num_envs (checked here, so that a bad
+  // one resets nothing); seeds as BatchEnv::reset_masked takes them.
   void reset_masked(const py::array& mask) {
-    if (mask.ndim() != 1 || (mask.dtype().kind() != 'b' && mask.itemsize() != 1))
-      throw py::type_error("reset_mask must be a 1-D bool array, got " + shape_text(mask) + " " +
-                           std::string(py::str(mask.dtype())));
-    const auto m = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(mask);
-    std::span<const uint8_t> s(m.data(), static_cast<std::size_t>(m.shape(0)));
+    const auto m = mask_span(mask);
     py::gil_scoped_release release;
-    env_->reset_masked(s);
+    env_->reset_masked(m);
+  }
+  void reset_masked_seed(const py::array& mask, uint64_t seed) {
+    const auto m = mask_span(mask);
+    py::gil_scoped_release release;
+    env_->reset_masked(m, seed);
+  }
+  // seeds[i] where given[i], else env i keeps its own stream.
+  void reset_masked_seeds(
+      const py::array& mask,
+      const py::array_t<uint64_t, py::array::c_style | py::array::forcecast>& seeds,
+      const py::array_t<bool, py::array::c_style | py::array::forcecast>& given) {
+    const auto m = mask_span(mask);
+    if (seeds.ndim() != 1 || given.ndim() != 1 || seeds.shape(0) != given.shape(0))
+      throw py::value_error("seeds and given must be 1-D of one length, got " + shape_text(seeds) +
+                            " and " + shape_text(given));
+    std::vector<std::optional<uint64_t>> s(static_cast<std::size_t>(seeds.shape(0)));
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (given.data()[i]) s[i] = seeds.data()[i];
+    py::gil_scoped_release release;
+    env_->reset_masked(m, s);
   }
 
  private:
+  std::span<const uint8_t> mask_span(const py::array& mask) const {
+    const auto n = env_->num_envs();
+    if (mask.ndim() != 1 || mask.shape(0) != n || mask.dtype().kind() != 'b' ||
+        !(mask.flags() & py::array::c_style))
+      throw py::value_error("reset_mask must be a 1-D numpy bool array of shape (" +
+                            std::to_string(n) + ",), got shape " + shape_text(mask) + " dtype " +
+                            std::string(py::str(mask.dtype())));
+    return {static_cast<const uint8_t*>(mask.data()), static_cast<std::size_t>(n)};
+  }
+
   static std::string shape_text(const py::array& a) {
     std::string s = "(";
     for (py::ssize_t d = 0; d < a.ndim(); ++d) s += std::to_string(a.shape(d)) + ",";
@@ -173,7 +254,6 @@ class PyBatchEnv {
 
   std::unique_ptr<BatchEnv> env_;
   std::vector<int32_t> actions_;
-  std::optional<py::dict> views_;
 };
 
 py::dict spec_dict(const EnvSpec& spec) {
@@ -189,6 +269,9 @@ py::dict spec_dict(const EnvSpec& spec) {
   d["num_actions"] = spec.num_actions;
   d["max_episode_steps"] = spec.max_episode_steps;
   d["info_keys"] = spec.info_keys;
+  py::list outputs;
+  for (const auto& o : spec.outputs) outputs.append(o.name);
+  d["outputs"] = outputs;
   return d;
 }
 
@@ -236,7 +319,7 @@ py::dict reference_rollout(const std::string& id, int64_t num_envs, uint64_t see
 }  // namespace shoal
 
 namespace shoal {
-void bind_td(py::module_& m);  // td_binding.cpp
+void bind_td(py::module_& m);           // td_binding.cpp
 void bind_world_model(py::module_& m);  // world_model_binding.cpp
 }  // namespace shoal
 
@@ -246,6 +329,7 @@ PYBIND11_MODULE(_shoal, m) {
   py::register_exception<shoal::InvalidArgument>(m, "InvalidArgument", PyExc_ValueError);
   py::register_exception<shoal::ConfigError>(m, "ConfigError", PyExc_ValueError);
   py::register_exception<shoal::FileError>(m, "FileError", PyExc_OSError);
+  py::register_exception<shoal::AllocationError>(m, "AllocationError", PyExc_MemoryError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -268,8 +352,12 @@ PYBIND11_MODULE(_shoal, m) {
       .def_property_readonly("num_envs", [](PyBatchEnv& e) { return e.env().num_envs(); })
       .def_property_readonly("spec", [](PyBatchEnv& e) { return shoal::spec_dict(e.env().spec()); })
       .def("views", [](py::object self) { return self.cast<PyBatchEnv&>().views(self); })
+      .def("snapshot", &PyBatchEnv::snapshot, py::arg("with_stats") = false)
       .def("step", &PyBatchEnv::step, py::arg("actions"))
       .def("reset_seed", &PyBatchEnv::reset_seed, py::arg("seed"))
       .def("reset_seeds", &PyBatchEnv::reset_seeds, py::arg("seeds"))
-      .def("reset_masked", &PyBatchEnv::reset_masked, py::arg("mask"));
+      .def("reset_masked", &PyBatchEnv::reset_masked, py::arg("mask"))
+      .def("reset_masked_seed", &PyBatchEnv::reset_masked_seed, py::arg("mask"), py::arg("seed"))
+      .def("reset_masked_seeds", &PyBatchEnv::reset_masked_seeds, py::arg("mask"), py::arg("seeds"),
+           py::arg("given"));
 }

@@ -4,9 +4,12 @@
 importable it *is* a `gymnasium.vector.VectorEnv` with gymnasium's spaces; without it, the same
 attributes with the stand-in spaces of `shoal.spaces`.
 
-Arrays returned by `reset` and `step` are zero-copy, read-only views of the engine's buffers:
-they stay valid while the env lives and are overwritten in place by the next `step`/`reset`.
-Pass `copy=True` to get fresh arrays instead. Rewards are float32 (the engine's type).
+By default (`copy=True`, as in Gymnasium) `reset` and `step` return fresh arrays that no later
+call changes: one memcpy per array and call, with the GIL released. `copy=False` opts into
+zero-copy, read-only views of the engine's buffers instead: the same arrays every call,
+overwritten in place by the next `step`/`reset`, so copy what you keep. Either kind stays valid
+after `close()` (a view keeps the engine's memory alive until the view itself is dropped).
+Rewards are float32 (the engine's type).
 """
 
 import json
@@ -62,13 +65,27 @@ def _batched(space, n):
     return _spaces.Box(low, high, shape=(n,) + space.shape, dtype=space.dtype)
 
 
+_SEED_RANGE = "a seed is an integer in [0, 2**64)"
+
+
+def _check_seed(seed, what="seed"):
+    """An int (or numpy integer) in [0, 2**64), returned as a Python int."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise ValueError(f"{what} = {seed!r}: {_SEED_RANGE}")
+    if not 0 <= int(seed) < 2**64:
+        raise ValueError(f"{what} = {seed}: {_SEED_RANGE}")
+    return int(seed)
+
+
 class VectorEnv(_Base):
     """A batch of `num_envs` envs of one type, stepped together in C++."""
 
     def __init__(self, env_id, num_envs, *, seed=None, autoreset_mode="NextStep",
-                 num_threads=2, chunk=0, record_episode_statistics=False, copy=False,
+                 num_threads=2, chunk=0, record_episode_statistics=False, copy=True,
                  **config):
         mode = _mode_name(autoreset_mode)
+        if seed is not None:
+            seed = _check_seed(seed)
         self._native = _shoal.BatchEnv(env_id, int(num_envs), mode, int(num_threads),
                                        int(chunk), json.dumps(config))
         spec = self._native.spec
@@ -90,62 +107,74 @@ class VectorEnv(_Base):
         self._record = bool(record_episode_statistics)
         self._seed = seed
         self._was_reset = False
-        self._views = self._native.views()
+        # Zero-copy views are made once and held here, not by the native object: a cache there
+        # would be a cycle (views -> native -> views) that Python's collector cannot see.
+        self._views = None if self._copy else self._native.views()
         self._info_keys = list(spec["info_keys"])
-        self._output_keys = list(self._views["outputs"])
+        self._output_keys = list(spec["outputs"])
         self._all_envs = np.ones(self.num_envs, dtype=np.bool_)
         self._all_envs.flags.writeable = False
         self._episode_start = np.zeros(self.num_envs)
 
     # -- Gymnasium VectorEnv API ------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
-        """Resets all envs (env i gets seed + i, or seed[i] for a list), or with
-        options={"reset_mask": mask} only the masked ones. Returns (obs, infos)."""
+        """Resets every env, or with options={"reset_mask": mask} only the masked ones, as
+        gymnasium's SyncVectorEnv does: an int seed gives env i the seed seed + i, a list one
+        seed per env (None keeps that env's own stream), no seed continues every env's own
+        stream. Unmasked envs keep their state and episode. Returns (obs, infos)."""
         self._check_open()
         mask = None if options is None else options.get("reset_mask")
+        seeds = self._seed_arg(seed)  # validated before anything is reset
         now = time.perf_counter()
         if mask is not None:
-            if seed is not None:
-                raise ValueError("reset: give either seed or options['reset_mask'], not both")
-            mask = np.asarray(mask)
-            if mask.dtype != np.bool_:
-                raise TypeError(f"reset_mask must be a bool array, got dtype {mask.dtype}")
+            mask = self._check_mask(mask)
             if not self._was_reset:
-                raise ValueError("reset with a reset_mask before the first reset")
-            self._native.reset_masked(mask)
+                raise ValueError("reset with a reset_mask before the first reset: reset every "
+                                 "env once (reset(seed=...)) first")
+            if seeds is None:
+                self._native.reset_masked(mask)
+            elif isinstance(seeds, int):
+                self._native.reset_masked_seed(mask, seeds)
+            else:
+                self._native.reset_masked_seeds(mask, *seeds)
             self._episode_start[mask] = now
         else:
-            if seed is None and self._was_reset:
+            if seeds is None and self._was_reset:
                 # No new seed: every env starts its next episode in its own stream.
-                self._native.reset_masked(np.ones(self.num_envs, dtype=np.bool_))
-            elif seed is None or np.ndim(seed) == 0:
-                if seed is None:
-                    seed = self._seed if self._seed is not None else int(
+                self._native.reset_masked(self._all_envs)
+            elif seeds is None or isinstance(seeds, int):
+                if seeds is None:
+                    seeds = self._seed if self._seed is not None else int(
                         np.random.SeedSequence().entropy % (1 << 63))
-                self._native.reset_seed(int(seed))
+                self._native.reset_seed(seeds)
             else:
-                seeds = np.asarray(seed)
-                if seeds.shape != (self.num_envs,) or not np.issubdtype(seeds.dtype, np.integer):
-                    raise ValueError(f"seed list must be {self.num_envs} integers, got "
-                                     f"shape {seeds.shape} dtype {seeds.dtype}")
-                self._native.reset_seeds(seeds.astype(np.uint64))
+                values, given = seeds
+                if not given.all() and self._was_reset:
+                    self._native.reset_masked_seeds(self._all_envs, values, given)
+                else:
+                    # First reset: an env without a seed has no stream yet; it gets base + i.
+                    base = self._seed if self._seed is not None else int(
+                        np.random.SeedSequence().entropy % (1 << 63))
+                    fill = (np.uint64(base) + np.arange(self.num_envs, dtype=np.uint64))
+                    self._native.reset_seeds(np.where(given, values, fill))
             self._episode_start[:] = now
             self._was_reset = True
-        return self._out(self._views["obs"]), self._infos()
+        v = self._result()
+        return v["obs"], self._infos(v, reset=True, reset_mask=mask)
 
     def step(self, actions):
         """Steps every env. Returns (obs, rewards, terminations, truncations, infos)."""
         self._check_open()
-        v = self._views
         self._native.step(np.asarray(actions))
-        return (self._out(v["obs"]), self._out(v["reward"]), self._out(v["terminated"]),
-                self._out(v["truncated"]), self._infos())
+        v = self._result()
+        return v["obs"], v["reward"], v["terminated"], v["truncated"], self._infos(v)
 
     def close(self, **kwargs):
+        """Drops the engine. Arrays already returned stay valid (copies own their memory; a
+        zero-copy view keeps the engine's buffers alive until the view is dropped)."""
         self.closed = True
-
-    def __del__(self):
-        pass
+        self._native = None
+        self._views = None
 
     @property
     def unwrapped(self):
@@ -160,37 +189,73 @@ class VectorEnv(_Base):
         if self.closed:
             raise RuntimeError(f"{self.env_id}: the vector env is closed")
 
-    def _out(self, a):
-        return a.copy() if self._copy else a
+    def _check_mask(self, mask):
+        """reset_mask as gymnasium requires it: a 1-D numpy bool array of length num_envs."""
+        want = f"a 1-D numpy bool array of shape ({self.num_envs},)"
+        if not isinstance(mask, np.ndarray):
+            raise ValueError(f"reset_mask must be {want}, got {type(mask).__name__}")
+        if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
+            raise ValueError(f"reset_mask must be {want}, got shape {mask.shape} "
+                             f"dtype {mask.dtype}")
+        return np.ascontiguousarray(mask)
+
+    def _seed_arg(self, seed):
+        """None, a checked int, or (uint64 seeds, bool given) for a list with None entries."""
+        if seed is None:
+            return None
+        if np.ndim(seed) == 0:
+            return _check_seed(seed)
+        if len(seed) != self.num_envs:
+            raise ValueError(f"seed list has length {len(seed)}, expected num_envs = "
+                             f"{self.num_envs} (one seed or None per env)")
+        given = np.array([s is not None for s in seed], dtype=np.bool_)
+        values = np.array([0 if s is None else _check_seed(s, f"seed[{i}]")
+                           for i, s in enumerate(seed)], dtype=np.uint64)
+        return values, given
+
+    # The arrays of the last call: fresh copies (default), or the engine's views (copy=False).
+    def _result(self):
+        if self._copy:
+            return self._native.snapshot(self._record)
+        return self._views
 
     # infos as Gymnasium vector envs write them: a value array per key plus a "_key" bool mask
     # of the envs it is valid for. The env's own infos (e.g. the fish maze's running "errors",
-    # the MNIST game's true digit) and outputs (the MNIST goal image) are valid for every env;
-    # on the step an episode ends they hold that episode's final values.
-    def _infos(self):
-        v = self._views
+    # the MNIST game's true digit) and outputs (the MNIST goal image) are valid for every env
+    # (after a masked reset: for the reset ones); on the step an episode ends they hold that
+    # episode's final values. SameStep adds final_obs and final_info (the ended episodes' last
+    # infos), each with its mask; episode statistics come with record_episode_statistics.
+    def _infos(self, v, reset=False, reset_mask=None):
+        valid = self._all_envs if reset_mask is None else reset_mask
         infos = {}
         for key in self._info_keys:
-            infos[key] = self._out(v["info"][key])
-            infos["_" + key] = self._all_envs
+            infos[key] = v["info"][key]
+            infos["_" + key] = valid
         for key in self._output_keys:
-            infos[key] = self._out(v["outputs"][key])
-            infos["_" + key] = self._all_envs
-        if not (self._record or self._mode == "SameStep"):
+            infos[key] = v["outputs"][key]
+            infos["_" + key] = valid
+        # A reset ends no episode: no final_* and no episode statistics.
+        if reset or not (self._record or self._mode == "SameStep"):
             return infos
         done = np.logical_or(v["terminated"], v["truncated"])
-        if self._mode == "SameStep":
-            infos["final_obs"] = self._out(v["final_obs"])
-            infos["_final_obs"] = self._out(v["final_mask"])
         if self._record:
             now = time.perf_counter()
-            infos["episode"] = {"r": np.where(done, v["episode_return"], 0.0),
-                                "l": np.where(done, v["episode_length"], 0),
-                                "t": np.where(done, np.round(now - self._episode_start, 6), 0.0)}
-            infos["_episode"] = done
+            episode = {"r": np.where(done, v["episode_return"], 0.0),
+                       "l": np.where(done, v["episode_length"], 0),
+                       "t": np.where(done, np.round(now - self._episode_start, 6), 0.0)}
+            infos["episode"], infos["_episode"] = episode, done
             # Envs that ended start their next episode clock now (NextStep resets on the next
             # step, which is close enough for wall-clock statistics).
             self._episode_start[done] = now
+        if self._mode == "SameStep":
+            final_mask = v["final_mask"]
+            infos["final_obs"], infos["_final_obs"] = v["final_obs"], final_mask
+            final_info = {}
+            for key in self._info_keys:
+                final_info[key], final_info["_" + key] = v["final_info"][key], final_mask
+            if self._record:
+                final_info["episode"], final_info["_episode"] = episode, final_mask
+            infos["final_info"], infos["_final_info"] = final_info, final_mask
         return infos
 
 
@@ -210,15 +275,17 @@ class AsyncVectorEnv:
     batch with seeds seed + first id + i (the same runs as one batch with `seed`, since an env's
     stream depends on its seed alone). A background thread steps groups in the order they were
     sent, with the GIL released, so the caller's own work overlaps the stepping. Results are
-    copies: a group's buffers are reused by its next step.
+    copies (the groups run with copy=True): a group's buffers are reused by its next step.
+    `close()` (or dropping the last reference) stops the thread and frees the groups.
     """
 
     def __init__(self, env_id, num_envs, batch_size, *, seed=0, num_threads=2, **config):
         if batch_size <= 0 or num_envs % batch_size != 0:
             raise ValueError(f"batch_size {batch_size} must divide num_envs {num_envs}")
         self.num_envs, self.batch_size = int(num_envs), int(batch_size)
-        self._groups = [VectorEnv(env_id, batch_size, num_threads=num_threads, **config)
-                        for _ in range(num_envs // batch_size)]
+        config.pop("copy", None)
+        self._groups = [VectorEnv(env_id, batch_size, num_threads=num_threads, copy=True,
+                                  **config) for _ in range(num_envs // batch_size)]
         self._seed = int(seed)
         self._pool = ThreadPoolExecutor(max_workers=1)
         self._pending = []
@@ -233,7 +300,7 @@ class AsyncVectorEnv:
     def _reset_group(self, g, env):
         obs, _ = env.reset(seed=self._seed + g * self.batch_size)
         n = self.batch_size
-        return (obs.copy(), np.zeros(n, np.float32), np.zeros(n, bool), np.zeros(n, bool),
+        return (obs, np.zeros(n, np.float32), np.zeros(n, bool), np.zeros(n, bool),
                 {"env_id": np.arange(g * n, (g + 1) * n)})
 
     def send(self, actions, env_ids):
@@ -249,9 +316,8 @@ class AsyncVectorEnv:
 
     def _step_group(self, g, actions):
         obs, rew, term, trunc, info = self._groups[g].step(actions)
-        info = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
         info["env_id"] = np.arange(g * self.batch_size, (g + 1) * self.batch_size)
-        return obs.copy(), rew.copy(), term.copy(), trunc.copy(), info
+        return obs, rew, term, trunc, info
 
     def recv(self):
         """The oldest pending result: (obs, rewards, terminations, truncations, infos)."""
@@ -260,7 +326,17 @@ class AsyncVectorEnv:
         return self._pending.pop(0).result()
 
     def close(self):
+        """Waits for the queued work, stops the thread and closes every group."""
         self._pool.shutdown(wait=True)
+        self._pending = []
+        for env in self._groups:
+            env.close()
+
+    def __del__(self):
+        # Not closed by the caller: stop the worker thread without waiting for it.
+        pool = getattr(self, "_pool", None)
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
 
 
 def make_async(env_id, num_envs, batch_size, **kwargs):
