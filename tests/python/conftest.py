@@ -1,5 +1,42 @@
+import os
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
+
+# Which gymnasium the tests run against, chosen here once: SHOAL_GYMNASIUM_PATH, else Gymnasium
+# 1.3 itself where the checkout sits beside a `shared/python` folder that provides it, else the
+# small stand-in of its API in stand_in/. It goes first on sys.path before any test imports
+# shoal, which decides at import time whether to subclass gymnasium's VectorEnv.
+_HERE = Path(__file__).resolve().parent
+
+
+def _gymnasium_path():
+    chosen = os.environ.get("SHOAL_GYMNASIUM_PATH")
+    if chosen:
+        if not (Path(chosen) / "gymnasium").is_dir():
+            raise RuntimeError(f"SHOAL_GYMNASIUM_PATH={chosen!r} has no gymnasium/ package")
+        return chosen
+    shared = _HERE.parents[1].parent / "shared" / "python"
+    if (shared / "gymnasium").is_dir():
+        return str(shared)
+    return str(_HERE / "stand_in")
+
+
+GYMNASIUM_PATH = _gymnasium_path()
+sys.path.insert(0, GYMNASIUM_PATH)
+import gymnasium  # noqa: E402
+
+# The stand-in has no SyncVectorEnv or single envs: the reference comparisons need the real one.
+REAL_GYMNASIUM = hasattr(gymnasium.vector, "SyncVectorEnv")
+needs_gymnasium = pytest.mark.skipif(not REAL_GYMNASIUM,
+                                     reason="needs Gymnasium itself (SHOAL_GYMNASIUM_PATH)")
+
+
+def pytest_report_header(config):
+    version = getattr(gymnasium, "__version__", "stand-in")
+    return f"gymnasium: {version if REAL_GYMNASIUM else 'stand-in'} from {GYMNASIUM_PATH}"
 
 
 @pytest.fixture

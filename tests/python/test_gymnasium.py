@@ -1,5 +1,5 @@
-"""Integration with gymnasium, against the stand-in package in stand_in/ (gymnasium itself is
-not installable here). Run in a subprocess so that the stand-in is importable from the start."""
+"""Integration with gymnasium: Gymnasium 1.3 itself where conftest.py finds it, else the
+stand-in package in stand_in/. Run in a subprocess so that shoal imports it from the start."""
 
 import os
 import subprocess
@@ -49,9 +49,9 @@ print("ok")
 
 
 def test_gymnasium_integration():
-    here = os.path.dirname(__file__)
+    from conftest import GYMNASIUM_PATH
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([os.path.join(here, "stand_in"), env.get("PYTHONPATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join([GYMNASIUM_PATH, env.get("PYTHONPATH", "")])
     out = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "ok"

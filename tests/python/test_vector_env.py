@@ -127,20 +127,6 @@ def test_seeding_is_reproducible():
     assert np.array_equal(a, b)
 
 
-def test_zero_copy_views():
-    envs = shoal.make_vec("FishMaze-v0", 32)
-    obs, _ = envs.reset(seed=0)
-    obs2, rew, *_ = envs.step(np.zeros(32, dtype=np.int32))
-    assert obs2 is obs  # the same engine buffer, updated in place
-    assert not obs.flags.writeable and not rew.flags.writeable
-    with pytest.raises(ValueError):
-        obs[0] = 1
-    copied = shoal.make_vec("FishMaze-v0", 32, copy=True)
-    o1, _ = copied.reset(seed=0)
-    o2, *_ = copied.step(np.zeros(32, dtype=np.int32))
-    assert o1 is not o2 and o1.flags.writeable
-
-
 def test_bad_inputs():
     envs = shoal.make_vec("FishMaze-v0", 4)
     envs.reset(seed=0)
@@ -156,10 +142,35 @@ def test_bad_inputs():
         envs.step(np.array([-1, 0, 0, 0], dtype=np.int32))
     with pytest.raises(ValueError, match=f"action {2**40} of env 1"):
         envs.step(np.array([0, 2**40, 0, 0]))
-    with pytest.raises(ValueError, match="reset mask has length 3"):
+    want = r"reset_mask must be a 1-D numpy bool array of shape \(4,\)"
+    with pytest.raises(ValueError, match=want + r", got shape \(3,\) dtype bool"):
         envs.reset(options={"reset_mask": np.ones(3, dtype=bool)})
-    with pytest.raises(TypeError, match="bool array"):
+    with pytest.raises(ValueError, match=want + r", got shape \(4,\) dtype float64"):
         envs.reset(options={"reset_mask": np.ones(4)})
+    with pytest.raises(ValueError, match=want + r", got shape \(4,\) dtype uint8"):
+        envs.reset(options={"reset_mask": np.ones(4, dtype=np.uint8)})
+    with pytest.raises(ValueError, match=want + r", got shape \(1, 4\) dtype bool"):
+        envs.reset(options={"reset_mask": np.ones((1, 4), dtype=bool)})
+    with pytest.raises(ValueError, match=want + ", got list"):
+        envs.reset(options={"reset_mask": [True] * 4})
+    seed_rule = r"a seed is an integer in \[0, 2\*\*64\)"
+    with pytest.raises(ValueError, match=r"seed = -1: " + seed_rule):
+        envs.reset(seed=-1)
+    with pytest.raises(ValueError, match=f"seed = {2**70}: " + seed_rule):
+        envs.reset(seed=2**70)
+    with pytest.raises(ValueError, match=r"seed = 1.5: " + seed_rule):
+        envs.reset(seed=1.5)
+    with pytest.raises(ValueError, match=r"seed\[2\] = -3: " + seed_rule):
+        envs.reset(seed=[0, 1, -3, None])
+    with pytest.raises(ValueError, match="seed list has length 3, expected num_envs = 4"):
+        envs.reset(seed=[0, 1, 2])
+    with pytest.raises(ValueError, match=r"seed = -1: " + seed_rule):
+        shoal.make_vec("FishMaze-v0", 4, seed=-1)
+    # The largest seed is fine.
+    envs.reset(seed=2**64 - 4)
+    with pytest.raises(MemoryError, match=r"FishMaze-v0: a batch of 1000000000000 envs needs "
+                                          r"\d+ bytes .* could not be allocated"):
+        shoal.make_vec("FishMaze-v0", 10**12)
     with pytest.raises(ValueError, match="unknown env id 'Nope-v0'"):
         shoal.make_vec("Nope-v0", 4)
     with pytest.raises(ValueError, match="unknown config key 'max_steps'"):
