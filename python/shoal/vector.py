@@ -240,9 +240,11 @@ class VectorEnv(_Base):
         done = np.logical_or(v["terminated"], v["truncated"])
         if self._record:
             now = time.perf_counter()
+            # With a "_r"/"_l"/"_t" mask each, as SyncVectorEnv nests the infos of its envs.
             episode = {"r": np.where(done, v["episode_return"], 0.0),
                        "l": np.where(done, v["episode_length"], 0),
-                       "t": np.where(done, np.round(now - self._episode_start, 6), 0.0)}
+                       "t": np.where(done, np.round(now - self._episode_start, 6), 0.0),
+                       "_r": done, "_l": done, "_t": done}
             infos["episode"], infos["_episode"] = episode, done
             # Envs that ended start their next episode clock now (NextStep resets on the next
             # step, which is close enough for wall-clock statistics).

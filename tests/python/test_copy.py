@@ -53,6 +53,7 @@ def test_default_arrays_never_change_afterwards(env_id, mode):
     kept = keep_everything(envs, mode, 30)
     assert unchanged(kept) == []
     # Fresh arrays: the caller may write to them.
+    envs.reset(seed=1)
     obs, rew, *_ = envs.step(np.zeros(16, dtype=np.int32))
     assert obs.flags.writeable and rew.flags.writeable and obs.flags.owndata
 

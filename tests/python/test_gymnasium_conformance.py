@@ -302,7 +302,8 @@ def test_same_step_final_info_structure(env_id, record):
         for key in want_keys:
             assert np.array_equal(fi["_" + key], done), key
         if record:
-            assert set(fi["episode"]) == {"r", "l", "t"}
+            assert set(fi["episode"]) == {"r", "l", "t", "_r", "_l", "_t"}
+            assert np.array_equal(fi["episode"]["_r"], done)
             assert np.array_equal(fi["episode"]["l"][done], length[done])
         length[done] = 0
         ended += int(done.sum())
