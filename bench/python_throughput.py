@@ -8,7 +8,8 @@ Prints one JSON object per (env, num_envs, threads, copy): the median env-steps/
 repetitions. copy=true is the default of make_vec (fresh arrays each call), copy=false the
 zero-copy views. With --peer (and gymnasium importable: PYTHONPATH=../shared/python:...), each
 CartPole-v1 size is also run through Gymnasium's own numpy CartPoleVectorEnv with the same
-action draws, and the ratio of shoal's default (copy=true) to it is printed from the same run.
+action draws, and the ratios of shoal's default (copy=true, per thread count) to it are
+printed from the same run.
 """
 
 import argparse
@@ -79,13 +80,13 @@ def main():
     a = p.parse_args()
     for env_id in a.env:
         for n in a.num_envs:
-            default_rate = None
+            default_rate = {}  # threads -> copy=true rate
             for t in a.threads:
                 for copy in a.copy:
                     r = bench_shoal(env_id, n, t, copy == "true", a.seconds, a.repetitions,
                                     json.loads(a.config))
-                    if copy == "true" and default_rate is None:
-                        default_rate = r
+                    if copy == "true":
+                        default_rate[t] = r
                     print(json.dumps({"env": env_id, "num_envs": n, "threads": t,
                                       "copy": copy == "true", "steps_per_s": r,
                                       "path": "python"}), flush=True)
@@ -93,8 +94,8 @@ def main():
                 peer = bench_gymnasium_cartpole(n, a.seconds, a.repetitions)
                 line = {"env": env_id, "num_envs": n, "steps_per_s": peer,
                         "path": "gymnasium CartPoleVectorEnv"}
-                if default_rate is not None:
-                    line["shoal_copy_true_ratio"] = default_rate / peer
+                # shoal's default (copy=true) over the peer, per shoal thread count.
+                line["shoal_copy_true_ratio"] = {str(t): r / peer for t, r in default_rate.items()}
                 print(json.dumps(line), flush=True)
 
 

@@ -264,7 +264,7 @@ class VectorEnv(_Base):
 def make_vec(env_id, num_envs, *, seed=None, autoreset_mode="NextStep", num_threads=2, **kwargs):
     """A Gymnasium-style vector env of `num_envs` copies of `env_id`; extra keyword arguments
     are the env's config (e.g. max_episode_steps=500) or chunk, record_episode_statistics,
-    copy."""
+    copy (True, the default: fresh arrays; False: zero-copy views, see the module docstring)."""
     return VectorEnv(env_id, num_envs, seed=seed, autoreset_mode=autoreset_mode,
                      num_threads=num_threads, **kwargs)
 
