@@ -62,10 +62,10 @@ std::size_t batch_bytes(const EnvFactory& factory, const MakeOptions& options, i
   const double per_env = static_cast<double>(large - small) / 64.0;
   const double fixed = static_cast<double>(small) - 64.0 * per_env;
   const double needed = fixed + per_env * static_cast<double>(options.num_envs);
-  char text[160];
+  char text[200];
   std::snprintf(text, sizeof text,
-                " needs %.0f bytes (%.0f per env) and they could not be allocated", needed,
-                per_env);
+                " needs %.0f bytes (%.1f GB, %.0f per env) and they could not be allocated", needed,
+                needed / 1e9, per_env);
   throw AllocationError(what + text);
 }
 

@@ -7,12 +7,13 @@
 """
 
 from . import _shoal
-from ._shoal import ConfigError, FileError, InvalidArgument, TdAgents, registered_envs
+from ._shoal import AllocationError, ConfigError, FileError, InvalidArgument, TdAgents
+from ._shoal import registered_envs
 from ._shoal import WorldModelPlanner, train_world_model
 from .vector import AsyncVectorEnv, VectorEnv, make_async, make_vec
 
-__all__ = ["AsyncVectorEnv", "ConfigError", "FileError", "InvalidArgument", "TdAgents", "VectorEnv",
-           "make_async", "make_vec", "registered_envs"]
+__all__ = ["AllocationError", "AsyncVectorEnv", "ConfigError", "FileError", "InvalidArgument",
+           "TdAgents", "VectorEnv", "make_async", "make_vec", "registered_envs"]
 
 
 def _register_with_gymnasium():

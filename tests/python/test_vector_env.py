@@ -169,8 +169,12 @@ def test_bad_inputs():
     # The largest seed is fine.
     envs.reset(seed=2**64 - 4)
     with pytest.raises(MemoryError, match=r"FishMaze-v0: a batch of 1000000000000 envs needs "
-                                          r"\d+ bytes .* could not be allocated"):
+                                          r"\d+ bytes .* could not be allocated") as e:
         shoal.make_vec("FishMaze-v0", 10**12)
+    assert isinstance(e.value, shoal.AllocationError)
+    # At least the runner's own 28 bytes per env (seed 8, episode 4, pending 1, reward 4, the two
+    # flags 2, return 4, length 4, final mask 1).
+    assert int(str(e.value).split("needs ")[1].split()[0]) >= 28 * 10**12
     with pytest.raises(ValueError, match="unknown env id 'Nope-v0'"):
         shoal.make_vec("Nope-v0", 4)
     with pytest.raises(ValueError, match="unknown config key 'max_steps'"):
