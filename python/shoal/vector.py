@@ -160,7 +160,9 @@ class VectorEnv(_Base):
             self._episode_start[:] = now
             self._was_reset = True
         v = self._result()
-        return v["obs"], self._infos(v, reset=True, reset_mask=mask)
+        # The infos' masks are copies: the caller's mask may change after the call.
+        valid = None if mask is None else mask.copy()
+        return v["obs"], self._infos(v, reset=True, reset_mask=valid)
 
     def step(self, actions):
         """Steps every env. Returns (obs, rewards, terminations, truncations, infos)."""
