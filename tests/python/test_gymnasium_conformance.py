@@ -98,9 +98,9 @@ def test_masked_reset_with_int_seed(impl, mode):
 
 
 @pytest.mark.parametrize("with_mask", [True, False])
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("impl", IMPLS, ids=lambda i: ":".join(i))
-def test_seed_list_none_keeps_the_envs_stream(impl, with_mask):
-    mode = "NextStep"
+def test_seed_list_none_keeps_the_envs_stream(impl, mode, with_mask):
     a, b = make(impl, mode), make(impl, mode)
     a.reset(seed=1)
     b.reset(seed=1)
