@@ -72,7 +72,7 @@ def test_async_env_is_collected_and_its_thread_stops():
 
 @pytest.mark.parametrize("env_id, num_envs, cycles, config", [
     ("FishMaze-v0", 65536, 300, {}),
-    ("MonsterKong-v0", 256, 40, {}),
+    ("MonsterKong-v0", 256, 60, {}),
     ("CartPole-v1", 16384, 60, {"autoreset_mode": "SameStep", "copy": False}),
 ])
 def test_rss_stays_flat_over_make_close_cycles(env_id, num_envs, cycles, config):
