@@ -34,9 +34,18 @@ needs_gymnasium = pytest.mark.skipif(not REAL_GYMNASIUM,
                                      reason="needs Gymnasium itself (SHOAL_GYMNASIUM_PATH)")
 
 
+def _which_gymnasium():
+    version = getattr(gymnasium, "__version__", "") if REAL_GYMNASIUM else "stand-in"
+    return f"gymnasium: {version} from {GYMNASIUM_PATH}"
+
+
 def pytest_report_header(config):
-    version = getattr(gymnasium, "__version__", "stand-in")
-    return f"gymnasium: {version if REAL_GYMNASIUM else 'stand-in'} from {GYMNASIUM_PATH}"
+    return _which_gymnasium()
+
+
+# Also at the end, which -q (as ctest runs it) still prints.
+def pytest_terminal_summary(terminalreporter):
+    terminalreporter.write_line(_which_gymnasium())
 
 
 @pytest.fixture
