@@ -1,4 +1,5 @@
-"""The Gymnasium VectorEnv contract of shoal.make_vec, step by step (SPEC §1)."""
+"""The Gymnasium VectorEnv contract of shoal.make_vec, step by step (README: "The engine
+contract")."""
 
 import numpy as np
 import pytest
