@@ -3,8 +3,8 @@
 //
 // This class owns the contract that is the same for every env type (README "The engine
 // contract"): seeding, the autoreset modes, time limits, episode statistics and the validation
-// of every call. Env types
-// plug in through VectorEnv<Env> (vector_env.h), which fuses their per-env kernels into one loop.
+// of every call. Env types plug in through VectorEnv<Env> (vector_env.h), which fuses their
+// per-env kernels into one loop.
 //
 // Thread-safety: one BatchEnv is driven by one caller thread; it parallelises internally.
 // Output spans stay valid for the env's lifetime and are overwritten by the next call.
