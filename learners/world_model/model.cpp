@@ -14,7 +14,7 @@ constexpr std::int64_t kPixels = kSide * kSide;
 constexpr std::int64_t kKernel = 5;
 constexpr std::int64_t kStride = 2;
 constexpr std::int64_t kEncodeChunk = 64;  // images per encoder call in encode_parallel
-constexpr std::int64_t kEncodeBlock = 2;   // images per convolution block (see encode)
+constexpr std::int64_t kEncodeBlock = 4;   // images per convolution block (see encode)
 
 nn::ImageShape after_conv(nn::ImageShape in, std::int64_t channels) {
   return {(in.height + kStride - 1) / kStride, (in.width + kStride - 1) / kStride, channels};
@@ -69,31 +69,37 @@ void WorldModel::init(std::span<float> params, std::uint64_t seed) const {
 // before the next: a block's im2col matrices (conv2's is 157 kB per image) and outputs then stay
 // in the core's L2 cache, where an im2col of the whole batch would stream through memory twice
 // (written, then packed by the GEMM). Only the layer outputs are kept for backward, which
-// rebuilds each block's im2col matrix instead of reading a stored one back from memory. Two
-// images per block measured fastest for forward + backward (docs/world_model.md): with 8 or 16
-// the backward pass's im2col and its gradient no longer fit in L2 together.
+// rebuilds each block's im2col matrix instead of reading a stored one back from memory. Two or
+// four images per block measured fastest (docs/world_model.md); with 8 or 16 the backward pass's
+// im2col and its gradient no longer fit in L2 together. Four, because then every GEMM's column
+// count (196, 784 or 64 per block) is a multiple of Eigen's 4-column panels, and a last partial
+// block is padded with blank images: an image's latent is then computed the same way wherever it
+// sits in a batch (a panel's tail columns take another code path with other rounding), so plans
+// and losses do not depend on how images are batched.
 void WorldModel::encode(const float* params, const std::uint8_t* const* images, std::int64_t n,
                         float* out, EncoderCache& c) const {
-  c.x.resize(kPixels, n);
+  const std::int64_t padded = (n + kEncodeBlock - 1) / kEncodeBlock * kEncodeBlock;
+  c.x.resize(kPixels, padded);
   for (std::int64_t b = 0; b < n; ++b)
     for (std::int64_t p = 0; p < kPixels; ++p)
       c.x(p, b) = static_cast<float>(images[b][p]) * (1.0f / 255.0f);
-  c.a1.resize(c1_.out_shape().size(), n);
-  c.a2.resize(c2_.out_shape().size(), n);
-  c.a3.resize(c3_.out_shape().size(), n);
-  for (std::int64_t b0 = 0; b0 < n; b0 += kEncodeBlock) {
-    const std::int64_t m = std::min(kEncodeBlock, n - b0);
-    c1_.forward(params, c.x.middleCols(b0, m), c.y, c.cols);
+  c.x.rightCols(padded - n).setZero();
+  c.a1.resize(c1_.out_shape().size(), padded);
+  c.a2.resize(c2_.out_shape().size(), padded);
+  c.a3.resize(c3_.out_shape().size(), padded);
+  for (std::int64_t b0 = 0; b0 < padded; b0 += kEncodeBlock) {
+    c1_.forward(params, c.x.middleCols(b0, kEncodeBlock), c.y, c.cols);
     nn::activate(nn::Activation::Elu, c.y);
-    c.a1.middleCols(b0, m) = c.y;
-    c2_.forward(params, c.a1.middleCols(b0, m), c.y, c.cols);
+    c.a1.middleCols(b0, kEncodeBlock) = c.y;
+    c2_.forward(params, c.a1.middleCols(b0, kEncodeBlock), c.y, c.cols);
     nn::activate(nn::Activation::Elu, c.y);
-    c.a2.middleCols(b0, m) = c.y;
-    c3_.forward(params, c.a2.middleCols(b0, m), c.y, c.cols);
+    c.a2.middleCols(b0, kEncodeBlock) = c.y;
+    c3_.forward(params, c.a2.middleCols(b0, kEncodeBlock), c.y, c.cols);
     nn::activate(nn::Activation::Elu, c.y);
-    c.a3.middleCols(b0, m) = c.y;
+    c.a3.middleCols(b0, kEncodeBlock) = c.y;
   }
-  fc_.forward(params, c.a3, c.z);
+  c.n = n;
+  fc_.forward(params, c.a3.leftCols(n), c.z);
   if (out) std::memcpy(out, c.z.data(), sizeof(float) * shape_.latent * n);
 }
 
@@ -122,19 +128,21 @@ WorldModel::EncoderFlops WorldModel::encoder_flops() const {
 
 void WorldModel::encoder_backward(const float* params, EncoderCache& c, const nn::Matrix& dz,
                                   float* grads) const {
-  fc_.backward(params, c.a3, dz, grads, &c.d3);
-  nn::activation_backward(nn::Activation::Elu, c.a3, c.d3);
+  const std::int64_t n = c.n, padded = c.x.cols();
+  fc_.backward(params, c.a3.leftCols(n), dz, grads, &c.d3);
+  nn::activation_backward(nn::Activation::Elu, c.a3.leftCols(n), c.d3);
+  // The blank images of encode's padding get a zero gradient, so they add nothing.
+  c.d3.conservativeResize(Eigen::NoChange, padded);
+  c.d3.rightCols(padded - n).setZero();
   // Block by block, as in encode; the weight gradients add up over the blocks in order.
-  const std::int64_t n = c.x.cols();
-  for (std::int64_t b0 = 0; b0 < n; b0 += kEncodeBlock) {
-    const std::int64_t m = std::min(kEncodeBlock, n - b0);
-    c3_.im2col(c.a2.middleCols(b0, m), c.cols);
-    c3_.backward(params, c.cols, c.d3.middleCols(b0, m), grads, &c.d2, c.dcols);
-    nn::activation_backward(nn::Activation::Elu, c.a2.middleCols(b0, m), c.d2);
-    c2_.im2col(c.a1.middleCols(b0, m), c.cols);
+  for (std::int64_t b0 = 0; b0 < padded; b0 += kEncodeBlock) {
+    c3_.im2col(c.a2.middleCols(b0, kEncodeBlock), c.cols);
+    c3_.backward(params, c.cols, c.d3.middleCols(b0, kEncodeBlock), grads, &c.d2, c.dcols);
+    nn::activation_backward(nn::Activation::Elu, c.a2.middleCols(b0, kEncodeBlock), c.d2);
+    c2_.im2col(c.a1.middleCols(b0, kEncodeBlock), c.cols);
     c2_.backward(params, c.cols, c.d2, grads, &c.d1, c.dcols);
-    nn::activation_backward(nn::Activation::Elu, c.a1.middleCols(b0, m), c.d1);
-    c1_.im2col(c.x.middleCols(b0, m), c.cols);
+    nn::activation_backward(nn::Activation::Elu, c.a1.middleCols(b0, kEncodeBlock), c.d1);
+    c1_.im2col(c.x.middleCols(b0, kEncodeBlock), c.cols);
     c1_.backward(params, c.cols, c.d1, grads, nullptr, c.dcols);
   }
 }
