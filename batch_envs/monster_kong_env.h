@@ -28,8 +28,8 @@ struct MonsterKongEnv {
   static void clear_stats(State&, int64_t) {}
   struct Stepper {
     Stepper(const Model& m, State& s) : kernel(m, s) {}
-    [[gnu::always_inline]] StepResult step(int64_t i, int32_t a, CounterRng&) const {
-      return kernel.step(i, a);
+    [[gnu::always_inline]] StepResult step(int64_t i, int32_t a, CounterRng& rng) const {
+      return kernel.step(i, a, static_cast<int32_t>(rng.step()));
     }
     MonsterKongStepper kernel;
   };

@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
   char hash[32];
   std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(h));
   const nlohmann::json out = {
-      {"env", id},      {"config", config_text}, {"num_envs", options.num_envs},
+      {"env", id},      {"config", config_text},      {"num_envs", options.num_envs},
       {"steps", steps}, {"shadow_envs", shadow_envs}, {"hash", hash}};
   std::printf("%s\n", out.dump().c_str());
   if (!mnist_dir.empty()) std::filesystem::remove_all(mnist_dir);

@@ -129,15 +129,14 @@ inline int32_t kong_cell_of(int32_t px) {
 // column of the batch state (kernels/monster_kong_batch.h expands these lists, so a new field is
 // one line here): the step fields change in a step and are stored back after it; the episode
 // fields are set at reset and only read by steps.
-#define SHOAL_KONG_STEP_FIELDS(X) \
-  X(float, x)          /* player centre, px */ \
-  X(float, y)                                  \
-  X(float, speed)      /* upward speed, px per frame */ \
-  X(uint8_t, jumping)  /* airborne flag */ \
-  X(uint8_t, on_ladder) \
-  X(uint32_t, alive)   /* bit k: monster k of the layout is still there */ \
-  X(int32_t, frames)   /* frames played in this episode (the frame time limit) */
-#define SHOAL_KONG_EPISODE_FIELDS(X) \
+#define SHOAL_KONG_STEP_FIELDS(X)                      \
+  X(float, x) /* player centre, px */                  \
+  X(float, y)                                          \
+  X(float, speed)     /* upward speed, px per frame */ \
+  X(uint8_t, jumping) /* airborne flag */              \
+  X(uint8_t, on_ladder)                                \
+  X(uint32_t, alive) /* bit k: monster k of the layout is still there */
+#define SHOAL_KONG_EPISODE_FIELDS(X)                                \
   X(int32_t, princess_left) /* princess box, px (moves with SPR) */ \
   X(int32_t, princess_top)
 
@@ -207,11 +206,11 @@ struct KongFrame {
   const KongLayout& l;
   const KongParams& p;
   KongBody& b;
-  Cols cx{};             // columns of the box at b.x
-  Rows ry_probe{};       // rows of the probe below, at the y it was last computed for
-  Rows ry{};             // rows of the box itself at b.y
-  uint8_t below = 0;     // flags of the probe below at the frame's start
-  uint8_t here = 0;      // flags of the box at (b.x, b.y) while have_here is set
+  Cols cx{};          // columns of the box at b.x
+  Rows ry_probe{};    // rows of the probe below, at the y it was last computed for
+  Rows ry{};          // rows of the box itself at b.y
+  uint8_t below = 0;  // flags of the probe below at the frame's start
+  uint8_t here = 0;   // flags of the box at (b.x, b.y) while have_here is set
   bool have_here = false;
   bool y_moved = false;  // y differs from the one ry_probe was computed at
 
@@ -381,7 +380,8 @@ template <bool kSmall>
           return kKongCaught;
       }
   }
-  const bool princess = left < b.princess_left + p.princess_w && b.princess_left < left + p.player_w &&
+  const bool princess = left < b.princess_left + p.princess_w &&
+                        b.princess_left < left + p.player_w &&
                         top < b.princess_top + p.princess_h && b.princess_top < top + p.player_h;
   return princess ? kKongWin : kKongRunning;
 }
@@ -412,32 +412,38 @@ inline int32_t kong_frame(const KongLayout& l, const KongParams& p, KongBody& b,
                            : kong_frame_t<false>(l, p, b, action);
 }
 
-// One agent step: action_repeat frames (fewer if the episode ends), rewards summed. The frame
-// limit ends an episode after the frame that reaches it, as the reference game does, so with an
-// action repeat above 1 the last agent step may play fewer frames; a win or death on that frame
-// is both terminated and truncated.
+// One agent step: action_repeat frames (fewer if the episode ends), rewards summed.
+// frames_before: frames the episode played before this step (the runner knows it as
+// (step - 1) * action_repeat, since every earlier step played all its frames). The frame limit
+// ends an episode after the frame that reaches it, as the reference game does, so with an action
+// repeat above 1 the last agent step may play fewer frames; a win or death on that frame is both
+// terminated and truncated.
 template <bool kSmall>
 [[gnu::always_inline]] inline StepResult kong_agent_step_t(const KongLayout& l, const KongParams& p,
                                                            KongBody& b, int32_t action,
-                                                           int32_t& cause) {
-  for (int32_t f = 0; f < p.action_repeat; ++f) {
+                                                           int32_t& cause,
+                                                           int32_t frames_before = 0) {
+  int32_t frames = p.action_repeat;
+  bool last = false;  // this step reaches the frame limit
+  if (p.max_frames > 0 && p.max_frames - frames_before <= frames) [[unlikely]] {
+    frames = p.max_frames - frames_before;
+    last = true;
+  }
+  for (int32_t f = 0; f < frames; ++f) {
     const int32_t c = kong_frame_t<kSmall>(l, p, b, action);
-    ++b.frames;
-    const bool out_of_time = p.max_frames > 0 && b.frames >= p.max_frames;
     if (c != kKongRunning) [[unlikely]] {
       cause = c;
-      return {0.0f + (c == kKongWin ? p.win_reward : p.death_reward), true, out_of_time};
+      return {0.0f + (c == kKongWin ? p.win_reward : p.death_reward), true,  // as a sum
+              last && f + 1 == frames};
     }
-    if (out_of_time) [[unlikely]]
-      return {0.0f, false, true};
   }
-  return {0.0f, false, false};
+  return {0.0f, false, last};
 }
 
 inline StepResult kong_agent_step(const KongLayout& l, const KongParams& p, KongBody& b,
-                                  int32_t action, int32_t& cause) {
-  return kong_small_box(p) ? kong_agent_step_t<true>(l, p, b, action, cause)
-                           : kong_agent_step_t<false>(l, p, b, action, cause);
+                                  int32_t action, int32_t& cause, int32_t frames_before = 0) {
+  return kong_small_box(p) ? kong_agent_step_t<true>(l, p, b, action, cause, frames_before)
+                           : kong_agent_step_t<false>(l, p, b, action, cause, frames_before);
 }
 
 }  // namespace shoal

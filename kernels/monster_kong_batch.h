@@ -59,7 +59,7 @@ struct MonsterKongState {
 #define SHOAL_KONG_SIZE(type, name) name(n),
         SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_SIZE) SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_SIZE)
 #undef SHOAL_KONG_SIZE
-        layout(n),
+            layout(n),
         map(n),
         cause(n),
         row_bytes(m.obs_row_bytes()),
@@ -196,7 +196,7 @@ class MonsterKongStepper {
 #define SHOAL_KONG_POINTER(type, name) name##_(s.name.data()),
         SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_POINTER) SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_POINTER)
 #undef SHOAL_KONG_POINTER
-        layout_(s.layout.data()),
+            layout_(s.layout.data()),
         cause_(s.cause.data()),
         obs_(s.obs.data()),
         row_bytes_(s.row_bytes),
@@ -204,20 +204,24 @@ class MonsterKongStepper {
         hist_left_(s.hist_left.data()),
         hist_top_(s.hist_top.data()),
         hist_alive_(s.hist_alive.data()),
-        scratch_(m.obs == KongObs::Pixels ? s.row_bytes : 0) {}
+        scratch_(m.obs == KongObs::Pixels ? s.row_bytes : 0) {
+  }
 
   // Streaming stores are weakly ordered: fence them before another thread reads the rows.
   ~MonsterKongStepper() { kong_stream_fence(); }
   MonsterKongStepper(const MonsterKongStepper&) = delete;
   MonsterKongStepper& operator=(const MonsterKongStepper&) = delete;
 
-  [[gnu::always_inline]] StepResult step(int64_t i, int32_t action) const {
-    return small_ ? step_t<true>(i, action) : step_t<false>(i, action);
+  // step_number: the episode's step being taken, 1 for its first (for the frame limit).
+  [[gnu::always_inline]] StepResult step(int64_t i, int32_t action, int32_t step_number) const {
+    const int32_t frames_before = (step_number - 1) * p_.action_repeat;
+    return small_ ? step_t<true>(i, action, frames_before)
+                  : step_t<false>(i, action, frames_before);
   }
 
  private:
   template <bool kSmall>
-  [[gnu::always_inline]] StepResult step_t(int64_t i, int32_t action) const {
+  [[gnu::always_inline]] StepResult step_t(int64_t i, int32_t action, int32_t frames_before) const {
     const int32_t layout = layout_[i];
     const KongLayout& l = layouts_[layout];
     KongBody b;
@@ -227,7 +231,7 @@ class MonsterKongStepper {
 #undef SHOAL_KONG_LOAD
     const uint32_t alive_before = b.alive;
     int32_t cause = kKongRunning;
-    const StepResult r = kong_agent_step_t<kSmall>(l, p_, b, action, cause);
+    const StepResult r = kong_agent_step_t<kSmall>(l, p_, b, action, cause, frames_before);
     // Only the step fields change; the episode fields are not written back.
 #define SHOAL_KONG_STORE(type, name) name##_[i] = b.name;
     SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STORE)

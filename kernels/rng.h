@@ -33,6 +33,9 @@ class CounterRng {
   }
 
   std::uint32_t next_u32() { return next4()[0]; }
+  // The counter's step. The vector-env runner gives an env's step generator the episode's step
+  // number (1 for its first step), which steppers may read instead of keeping a count.
+  std::uint32_t step() const { return step_; }
 
   // Uniform integer in [0, bound), bound > 0, by a 32x32 -> 64 multiply (Lemire). The bias is
   // below bound / 2^32, far under anything a test of these envs can see.

@@ -79,10 +79,10 @@ struct LossParts {
 
 // Scratch of one encoder pass (reused between calls; one per thread).
 struct EncoderCache {
-  std::int64_t n = 0;              // images of the last encode; x and a1-a3 hold n padded up
-  nn::Matrix x, a1, a2, a3, z;     // the input and every layer's output, (size x n padded)
-  nn::Matrix cols, y, dcols;       // one block's im2col matrix, layer output, and their gradient
-  nn::Matrix d3, d2, d1;           // d3: (a3 size x n); d2, d1: one block's
+  std::int64_t n = 0;           // images of the last encode; x and a1-a3 hold n padded up
+  nn::Matrix x, a1, a2, a3, z;  // the input and every layer's output, (size x n padded)
+  nn::Matrix cols, y, dcols;    // one block's im2col matrix, layer output, and their gradient
+  nn::Matrix d3, d2, d1;        // d3: (a3 size x n); d2, d1: one block's
 };
 
 // Scratch of one sequence-loss evaluation (one per thread).

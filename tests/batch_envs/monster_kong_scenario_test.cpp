@@ -110,8 +110,14 @@ TEST(MonsterKongScenario, JumpOverASingleFirePitAndSurvive) {
 std::vector<std::string> gap_map(char shaft) {
   std::string row6 = "B.............PB";
   row6[3] = row6[4] = shaft;
-  return {"BBBBBBBBBBBBBBBB", "B..............B", "B..............B", "BS.............B",
-          "B##..##########B", "B..............B", row6,               "BBBBBBBBBBBBBBBB"};
+  return {"BBBBBBBBBBBBBBBB",
+          "B..............B",
+          "B..............B",
+          "BS.............B",
+          "B##..##########B",
+          "B..............B",
+          row6,
+          "BBBBBBBBBBBBBBBB"};
 }
 
 // Five presses of right from the start (x 22.5): the fifth puts the box at 50..64, over the gap
@@ -198,9 +204,9 @@ TEST(MonsterKongScenario, TouchAMonsterFromTheSideAndDie) {
 
 // A two-cell ladder (columns 5-6, x 75..104) from row 7 up through the floor (row 4) to row 3.
 const std::vector<std::string> kLadder = {
-    "BBBBBBBBBBBBBBBB", "B..............B", "B..............B", "B....HH.......PB",
-    "B####HH#########", "B....HH........B", "B....HH........B", "B...SHH........B",
-    "BBBBBBBBBBBBBBBB"};
+    "BBBBBBBBBBBBBBBB", "B..............B", "B..............B",
+    "B....HH.......PB", "B####HH#########", "B....HH........B",
+    "B....HH........B", "B...SHH........B", "BBBBBBBBBBBBBBBB"};
 
 // Three presses of right put the box at 81..95, inside the ladder. "up" there jumps (a wall is
 // below, the box touches a ladder): y 105.5. From the next frame on the probe finds the ladder
@@ -318,8 +324,8 @@ TEST(MonsterKongScenario, AWinOnTheLastFrameIsTerminatedAndTruncated) {
   const auto path = write_temp_file(
       "princess_late.csv", kong_text({"BBBBBBBBBBBBBBBB", "B..............B", "B..............B",
                                       "BS...P.........B", "BBBBBBBBBBBBBBBB"}));
-  auto env = make_kong(1, {{"maps", {path}}, {"obs", "grid"}, {"action_repeat", 1},
-                           {"max_episode_steps", 5000}});
+  auto env = make_kong(
+      1, {{"maps", {path}}, {"obs", "grid"}, {"action_repeat", 1}, {"max_episode_steps", 5000}});
   env->reset(uint64_t{0});
   for (int t = 1; t <= 2001; ++t) {
     env->step(std::vector<int32_t>{t <= 1994 ? kKongStay : kKongRight});
