@@ -66,3 +66,13 @@ def hashed_actions(num_envs, t, n):
     x *= np.uint32(0x846CA68B)
     x ^= x >> np.uint32(16)
     return (((x >> np.uint32(16)).astype(np.uint64) * n) >> np.uint64(16)).astype(np.int32)
+
+
+def skip_without_mnist(error):
+    """Skips a test that needs the MNIST set when it is not there, except in CI (CI set), where a
+    missing set fails: the suite would otherwise go green without its real-data tests."""
+    ci = os.environ.get("CI", "")
+    if ci and ci != "false":
+        pytest.fail(f"CI: the MNIST data set is missing; fetch it with scripts/fetch_mnist.sh "
+                    f"(scripts/test.sh does): {error}")
+    pytest.skip(f"MNIST data not fetched: {error}")

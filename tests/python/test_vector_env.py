@@ -103,7 +103,8 @@ def test_mnist_goal_and_state_infos():
     try:
         envs = shoal.make_vec("MnistGame-v0", 16, seed=0)
     except OSError as e:
-        pytest.skip(f"MNIST data not fetched: {e}")
+        from conftest import skip_without_mnist
+        skip_without_mnist(e)
     obs, info = envs.reset(seed=0)
     assert obs.shape == (16, 28, 28) and obs.dtype == np.uint8
     assert info["goal"].shape == (16, 28, 28)
@@ -195,7 +196,8 @@ def test_rollout_matches_cpp(env_id):
     try:
         ref = shoal._shoal.reference_rollout(env_id, n, seed, steps)
     except OSError as e:  # the MNIST set is fetched by scripts/fetch_mnist.sh
-        pytest.skip(f"{env_id}: {e}")
+        from conftest import skip_without_mnist
+        skip_without_mnist(e)
     envs = shoal.make_vec(env_id, n, num_threads=2, chunk=50)
     envs.reset(seed=seed)
     for t in range(steps):
