@@ -142,6 +142,9 @@ TEST(ResetMasked, BadArgumentsResetNothing) {
               HasSubstr("reset_masked before the first reset(seed)"));
 }
 
+// A real allocation failure. Under AddressSanitizer the asan test preset sets
+// allocator_may_return_null=1 (CMakePresets.json), so that an impossible size fails as it does
+// without it instead of aborting the process.
 TEST(ResetMasked, NumEnvsTooLargeNamesTheBytesNeeded) {
   MakeOptions options;
   options.num_envs = int64_t{1} << 40;
