@@ -16,6 +16,7 @@
 #include "batch_envs/registry.h"
 #include "bench/throughput.h"
 #include "kernels/error.h"
+#include "kernels/parallel_for.h"
 
 namespace py = pybind11;
 
@@ -137,8 +138,23 @@ class PyBatchEnv {
       copies.emplace_back(arrays.back().mutable_data(), o.bytes);
     }
     {
+      // Every output holds one row per env. The rows are copied in the chunks the step used, on
+      // the same threads (the same static plan), so each thread copies what its own core just
+      // wrote instead of pulling the other core's rows across; one thread copies serially.
       py::gil_scoped_release release;
-      for (const auto& [dst, src] : copies) std::memcpy(dst, src.data(), src.size());
+      const int64_t n = env_->num_envs();
+      parallel_for(n, env_->parallel(), [&](int64_t begin, int64_t end) {
+        for (const auto& [dst, src] : copies) {
+          const auto rows = static_cast<std::size_t>(n);
+          if (src.size() % rows != 0) {  // not one row per env: the first chunk copies it whole
+            if (begin == 0) std::memcpy(dst, src.data(), src.size());
+            continue;
+          }
+          const std::size_t row = src.size() / rows;
+          std::memcpy(static_cast<std::byte*>(dst) + begin * row, src.data() + begin * row,
+                      (end - begin) * row);
+        }
+      });
     }
     return group(outs, arrays);
   }
