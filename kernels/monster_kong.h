@@ -190,6 +190,16 @@ inline uint8_t kong_box_flags(const KongLayout& l, int32_t left, int32_t top, in
   return kong_span_flags<false>(l, kong_span(l, left, top, w, h));
 }
 
+// The map cells (unpadded, row-major bounds) the player box at (left, top) covers: what the
+// rare-case loops of the stages below visit in the reference game's order.
+struct KongCells {
+  int32_t r0, r1, c0, c1;
+};
+inline KongCells kong_player_cells(const KongParams& p, int32_t left, int32_t top) {
+  return {kong_cell_of(top), kong_cell_of(top + p.player_h - 1), kong_cell_of(left),
+          kong_cell_of(left + p.player_w - 1)};
+}
+
 // What one frame knows about the player's box, shared by its stages. A box's columns depend on
 // x only and its rows on y only, and most boxes of a frame share one of them, so each is
 // computed once per position of the player and reused: the start probe, the move check, the
@@ -254,8 +264,7 @@ template <bool kSmall>
     const float y_before = b.y;
     const int32_t left = kong_box_origin(b.x, p.player_w);
     const int32_t top = kong_box_origin(b.y, p.player_h) + p.probe_px;
-    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + p.player_w - 1);
-    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + p.player_h - 1);
+    const auto [r0, r1, c0, c1] = kong_player_cells(p, left, top);
     for (int32_t r = r0; r <= r1; ++r)
       for (int32_t c = c0; c <= c1; ++c) {
         if (!(f.l.flag(r, c) & kKongLadderBit) || kong_cell_centre(r) < b.y) continue;
@@ -332,8 +341,7 @@ template <bool kSmall>
   }
   if (f.here_flags() & kKongWallBit) [[unlikely]] {
     const int32_t left = kong_box_origin(b.x, p.player_w), top = kong_box_origin(b.y, p.player_h);
-    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + p.player_w - 1);
-    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + p.player_h - 1);
+    const auto [r0, r1, c0, c1] = kong_player_cells(p, left, top);
     bool found = false;
     for (int32_t r = r0; r <= r1 && !found; ++r)
       for (int32_t c = c0; c <= c1 && !found; ++c) {
@@ -368,8 +376,7 @@ template <bool kSmall>
   if (here & kKongFireBit) return kKongBurnt;
   const int32_t left = kong_box_origin(b.x, p.player_w), top = kong_box_origin(b.y, p.player_h);
   if (here & kKongMonsterBit) [[unlikely]] {
-    const int32_t c0 = kong_cell_of(left), c1 = kong_cell_of(left + p.player_w - 1);
-    const int32_t r0 = kong_cell_of(top), r1 = kong_cell_of(top + p.player_h - 1);
+    const auto [r0, r1, c0, c1] = kong_player_cells(p, left, top);
     for (int32_t r = r0; r <= r1; ++r)
       for (int32_t c = c0; c <= c1; ++c) {
         const int32_t k = f.l.monster_at(r, c);
