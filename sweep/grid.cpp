@@ -1,5 +1,6 @@
 #include "sweep/grid.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -14,8 +15,8 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kTopKeys[] = {"name",  "description", "runner",      "grid", "fixed",
-                                "seeds", "out",         "num_threads", "plots"};
+const char* const kTopKeys[] = {"name",  "description", "runner",      "grid",  "exclude",
+                                "fixed", "seeds",       "num_threads", "plots", "out"};
 
 std::string valid_top_keys() {
   std::string s;
@@ -83,6 +84,38 @@ std::vector<PlotSpec> parse_plots(const json& p, const SweepConfig& c, const std
   return plots;
 }
 
+// `exclude`: points of the grid to leave out, each a partial point {grid key: value} that drops
+// every run matching all its keys (a grid that is not a full product, such as a game whose
+// table stops at a smaller h_max). Every key must be a grid key and every value one of its
+// values, so a typo cannot silently exclude nothing.
+std::vector<json> parse_exclude(const json& e, const SweepConfig& c, const std::string& where) {
+  if (!e.is_array()) fail(where, "'exclude' must be a list of {grid key: value} objects");
+  std::vector<json> points;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const std::string at = "exclude[" + std::to_string(i) + "]";
+    if (!e[i].is_object() || e[i].empty())
+      fail(where, "'" + at + "' = " + e[i].dump() + " must be a non-empty {grid key: value}");
+    for (const auto& [k, v] : e[i].items()) {
+      const auto key = std::find_if(c.grid.begin(), c.grid.end(),
+                                    [&](const auto& g) { return g.first == k; });
+      if (key == c.grid.end()) fail(where, "'" + at + "." + k + "' is not a grid key");
+      if (std::find(key->second.begin(), key->second.end(), v) == key->second.end())
+        fail(where, "'" + at + "." + k + "' = " + v.dump() + " is not one of the grid's values");
+    }
+    points.push_back(e[i]);
+  }
+  return points;
+}
+
+bool excluded(const json& params, const std::vector<json>& exclude) {
+  for (const json& point : exclude) {
+    bool all = true;
+    for (const auto& [k, v] : point.items()) all = all && params[k] == v;
+    if (all) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::string stable_hash(const std::string& text) {
@@ -136,6 +169,7 @@ SweepConfig parse_sweep_config(const json& j, const std::string& where) {
       c.grid.emplace_back(k, std::vector<json>(v.begin(), v.end()));
     }
   }
+  if (j.contains("exclude")) c.exclude = parse_exclude(j["exclude"], c, where);
   if (j.contains("fixed")) {
     if (!j["fixed"].is_object()) fail(where, "'fixed' must be an object of key: value");
     c.fixed = j["fixed"];
@@ -177,6 +211,7 @@ SweepConfig parse_sweep_config(const json& j, const std::string& where) {
         fail(where, "run parameter 'grid." + k + "': " + e.what());
       }
     }
+  if (!c.exclude.empty() && expand(c).empty()) fail(where, "'exclude' leaves no run");
   return c;
 }
 
@@ -206,7 +241,8 @@ std::vector<SweepRun> expand(const SweepConfig& config) {
     // json objects keep their keys sorted, so dump() is a canonical form of the parameters.
     const std::string canonical = config.runner + "\n" + params.dump();
     const std::string config_id = stable_hash(canonical);
-    for (uint64_t seed : config.seeds) {
+    const bool skip = excluded(params, config.exclude);
+    for (uint64_t seed : skip ? std::vector<uint64_t>{} : config.seeds) {
       SweepRun r;
       r.index = static_cast<int64_t>(runs.size());
       r.params = params;

@@ -1,6 +1,6 @@
 #pragma once
-// A sweep config (JSON) and its expansion into runs: the Cartesian product of the grid's values,
-// each configuration repeated for every seed, in a fixed order, each run with a stable id.
+// A sweep config (JSON) and its expansion into runs: the Cartesian product of the grid's values
+// less the excluded points, each configuration repeated for every seed, in a fixed order, each run with a stable id.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -20,6 +20,8 @@ struct SweepConfig {
   std::string runner;  // a registered run kind (runner.h)
   // Grid keys (sorted, as JSON objects are) and their values, each list non-empty, no repeats.
   std::vector<std::pair<std::string, std::vector<nlohmann::json>>> grid;
+  // Partial grid points whose runs are left out (each {grid key: value}; see docs/sweeps.md).
+  std::vector<nlohmann::json> exclude;
   nlohmann::json fixed = nlohmann::json::object();  // parameters shared by every run
   std::vector<uint64_t> seeds;
   std::string out;              // output folder ("" -> "sweep_out/<name>")

@@ -67,6 +67,26 @@ TEST(SweepGrid, SeedsAsCountAndStart) {
   EXPECT_EQ(expand(parse_sweep_config(c, "t")).size(), 3u);  // no grid: one configuration
 }
 
+// `exclude` drops the runs of matching grid points and keeps the others' order and ids.
+TEST(SweepGrid, ExcludedPointsAreLeftOutAndTheRestKeepTheirIds) {
+  testing::register_test_runner();
+  const auto full = expand(parse_sweep_config(base_config(), "t.json"));
+  auto c = base_config();
+  c["exclude"] = json::parse(R"([{"a": 2.0, "b": 3}, {"b": 1}])");
+  const auto runs = expand(parse_sweep_config(c, "t.json"));
+  // 12 runs, less b = 1 (4 runs) and (a 2.0, b 3) (2 runs).
+  ASSERT_EQ(runs.size(), 6u);
+  std::vector<std::string> want;
+  for (const auto& r : full) {
+    const bool drop = r.params["b"] == 1 || (r.params["a"] == 2.0 && r.params["b"] == 3);
+    if (!drop) want.push_back(r.id);
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_EQ(runs[i].index, static_cast<int64_t>(i));
+    EXPECT_EQ(runs[i].id, want[i]);
+  }
+}
+
 // Each bad config must fail with a ConfigError whose message names the key.
 TEST(SweepGrid, BadConfigsNameTheKey) {
   testing::register_test_runner();
@@ -101,6 +121,17 @@ TEST(SweepGrid, BadConfigsNameTheKey) {
   EXPECT_NE(message(with("fixed", json{{"c", 1}})).find("unknown config key 'c'"),
             std::string::npos);
   EXPECT_NE(message(with("grid", json{{"b", {1, "two"}}})).find("'b' = \"two\" must be an integer"),
+            std::string::npos);
+  EXPECT_NE(message(with("exclude", json{{"b", 1}})).find("'exclude' must be a list"),
+            std::string::npos);
+  EXPECT_NE(message(with("exclude", json::parse(R"([{"c": 1}])")))
+                .find("'exclude[0].c' is not a grid key"),
+            std::string::npos);
+  EXPECT_NE(message(with("exclude", json::parse(R"([{"b": 1}, {"b": 4}])")))
+                .find("'exclude[1].b' = 4 is not one of the grid's values"),
+            std::string::npos);
+  EXPECT_NE(message(with("exclude", json::parse(R"([{"a": 0.5}, {"a": 2.0}])")))
+                .find("'exclude' leaves no run"),
             std::string::npos);
   json missing = base_config();
   missing.erase("seeds");
