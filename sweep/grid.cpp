@@ -96,8 +96,8 @@ std::vector<json> parse_exclude(const json& e, const SweepConfig& c, const std::
     if (!e[i].is_object() || e[i].empty())
       fail(where, "'" + at + "' = " + e[i].dump() + " must be a non-empty {grid key: value}");
     for (const auto& [k, v] : e[i].items()) {
-      const auto key = std::find_if(c.grid.begin(), c.grid.end(),
-                                    [&](const auto& g) { return g.first == k; });
+      const auto key =
+          std::find_if(c.grid.begin(), c.grid.end(), [&](const auto& g) { return g.first == k; });
       if (key == c.grid.end()) fail(where, "'" + at + "." + k + "' is not a grid key");
       if (std::find(key->second.begin(), key->second.end(), v) == key->second.end())
         fail(where, "'" + at + "." + k + "' = " + v.dump() + " is not one of the grid's values");
