@@ -117,8 +117,16 @@ void run_bench(const BenchArgs& a) {
         static_cast<long long>(r.steps), r.seconds);
     std::fflush(stdout);
   };
-  if (a.which != "mlp") report("conv+ICM pixels", a3c::a3c_preset("conv", {{"workers", 2}}));
-  if (a.which != "conv") report("mlp+ICM grid", a3c::a3c_preset("mlp", {{"workers", 2}}));
+  // The schedules the experiments use (docs/a3c.md): conv on pixels batched (2 x 32) and as the
+  // reference runs it (16 x 1), the small networks in their default "fast" schedule (2 x 8).
+  if (a.which != "mlp") {
+    report("conv+ICM pixels 2x32", a3c::a3c_preset("conv", {{"workers", 2}}));
+    report("conv+ICM pixels 16x1", a3c::a3c_preset("conv,reference", {}));
+  }
+  if (a.which != "conv") {
+    report("symbolic+ICM 2x8", a3c::a3c_preset("symbolic", {}));
+    report("mlp+ICM grid 2x8", a3c::a3c_preset("mlp", {}));
+  }
 }
 
 }  // namespace

@@ -204,10 +204,19 @@ nlohmann::json a3c_preset(const std::string& names, const nlohmann::json& overri
     add_names(rest["preset"], list);
     rest.erase("preset");
   }
-  // Network presets first, then schedules: a schedule's envs per worker wins.
+  // Network presets first, then schedules: a schedule's envs per worker wins. The small
+  // networks' default schedule is "fast": with 5 seeds on a ladder map it reached the 80% mark
+  // in fewer agent steps than "reference" and 5x fewer seconds (docs/a3c.md, "Schedules").
   nlohmann::json j = nlohmann::json::object();
+  bool small_network = false, schedule_named = false;
   for (const auto& n : list)
-    if (!network_preset(n).is_null()) j.merge_patch(network_preset(n));
+    if (!network_preset(n).is_null()) {
+      j.merge_patch(network_preset(n));
+      small_network = small_network || n != "conv";
+    } else {
+      schedule_named = true;
+    }
+  if (small_network && !schedule_named) list.push_back("fast");
   for (const auto& n : list) {
     if (!network_preset(n).is_null()) continue;
     const nlohmann::json s = schedule_preset(n);

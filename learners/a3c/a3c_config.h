@@ -69,9 +69,10 @@ nlohmann::json to_json(const A3cConfig& c);
 namespace shoal::a3c {
 // Named starting points, in two families (docs/a3c.md). Network and observation: "conv" (the
 // conv network on 42x42x4 pixels), "mlp" (grid observations), "symbolic" (the Markov symbolic
-// observation), each with its batched schedule and the seed's 500-action episode cap. Schedule:
-// "reference" (the reference A3C-ICM's: 16 workers x 1 env, rollout 20 cut at episode ends, lr
-// 1e-4, loss x 20, separate clipping) and "fast" (synchronous batches for the small networks).
+// observation), each with the curriculum paper's 500-action episode cap. Schedule: "reference"
+// (the reference A3C-ICM's: 16 workers x 1 env, rollout 20 cut at episode ends, lr 1e-4, loss x
+// 20, separate clipping) and "fast" (2 workers x 8 envs, lr 4e-4), which "mlp" and "symbolic"
+// get when no schedule is named; "conv" alone keeps its 32 envs per worker.
 // `names` is one name or several joined by ',' ("symbolic,reference"); network presets are
 // applied before schedule presets whatever the order. `overrides` is merged on top (RFC 7386
 // merge patch, so "env" keys merge one by one); its own "preset" key (a name, a ','-joined list

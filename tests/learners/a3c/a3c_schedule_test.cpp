@@ -57,6 +57,18 @@ TEST(A3cPresets, ReferenceScheduleOnTheSymbolicNetwork) {
   const A3cConfig r = parse_a3c_config(a3c_preset("reference", {}));
   EXPECT_EQ(r.encoder, Encoder::Conv);
   EXPECT_EQ(r.envs_per_worker, 1);
+  // A small network without a schedule gets "fast", the schedule the comparison of docs/a3c.md
+  // chose; the conv network keeps its own batch.
+  for (const char* net : {"symbolic", "mlp"}) {
+    const A3cConfig alone = parse_a3c_config(a3c_preset(net, {}));
+    EXPECT_EQ(to_json(alone),
+              to_json(parse_a3c_config(a3c_preset(std::string(net) + ",fast", {}))));
+    EXPECT_EQ(alone.envs_per_worker, 8);
+    EXPECT_DOUBLE_EQ(alone.lr, 4e-4);
+  }
+  const A3cConfig conv = parse_a3c_config(a3c_preset("conv", {}));
+  EXPECT_EQ(conv.envs_per_worker, 32);
+  EXPECT_DOUBLE_EQ(conv.loss_scale, 1);
 }
 
 TEST(A3cPresets, BadNamesAndKeysAreNamed) {

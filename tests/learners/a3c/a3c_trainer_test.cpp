@@ -29,6 +29,7 @@ nlohmann::json tiny_config(std::int64_t workers, std::int64_t episode_steps) {
                             {"mlp_hidden", 32},
                             {"icm_hidden", 32},
                             {"lr", 3e-3},
+                            {"loss_scale", 1},  // not the default schedule's 20
                             {"log_interval_s", 1e6},
                             // Evaluate as trained (action repeat 4, the same cap).
                             {"eval_action_repeat", 0},
