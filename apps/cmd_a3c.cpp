@@ -9,8 +9,9 @@
 #include "kernels/error.h"
 #include "learners/a3c/bench.h"
 #include "learners/a3c/evaluate.h"
-#include "learners/a3c/experiment.h"
 #include "learners/a3c/trainer.h"
+#include "sweep/grid.h"
+#include "sweep/sweep.h"
 
 namespace shoal::cli {
 namespace {
@@ -71,31 +72,55 @@ void run_train(const TrainArgs& a) {
 }
 
 struct CurriculumArgs {
-  Common common;
-  a3c::CurriculumOptions options;
-  std::string variant = "rpp";
+  std::string preset = "mlp";
+  std::string config;  // JSON text, or @file
+  std::string category = "ladder", variant = "rpp", target = "monster_kong/target.csv";
+  std::string out = "a3c_curriculum";
+  int seeds = 5;
+  std::uint64_t first_seed = 1;
+  std::int64_t pretrain_steps = 200000, max_steps = 500000, eval_episodes = 200;
+  bool progress = false;
 };
 
-void run_curriculum_cmd(CurriculumArgs& a) {
-  auto& o = a.options;
-  o.base = config_of(a.common);
-  if (a.variant != "rpp" && a.variant != "spr" && a.variant != "fm")
-    throw InvalidArgument("--variant '" + a.variant +
-                          "' must be rpp, spr (RPP+SPR) or fm (RPP+SPR+FM)");
-  o.rpp = true;
-  o.spr = a.variant != "rpp";
-  o.fm = a.variant == "fm";
-  const auto r = a3c::run_curriculum(o);
-  auto line = [](const char* name, const a3c::Summary& s) {
-    std::printf("%-10s n=%d  steps to %.0f%%: mean %.4g  std %.3g  95%% CI [%.4g, %.4g]\n", name,
-                s.n, 80.0, s.mean, s.std, s.ci_low, s.ci_high);
-  };
-  line("baseline", r.baseline_summary);
-  line("expert", r.expert_summary);
-  std::printf(
-      "Welch t-test baseline - expert: diff %.4g, t %.3f, df %.1f, p %.4g, 95%% CI [%.4g, %.4g]\n",
-      r.welch.diff, r.welch.t, r.welch.df, r.welch.p_two_sided, r.welch.ci_low, r.welch.ci_high);
-  std::printf("summary: %s/summary.json\n", o.out_dir.c_str());
+// The experiment as two sweeps (sweep/a3c_runner.h): the expert pre-trainings into <out>/pretrain,
+// then the baseline and the fine-tunings from those experts into <out>/finetune.
+void run_curriculum_cmd(const CurriculumArgs& a) {
+  nlohmann::json user = nlohmann::json::object();
+  if (!a.config.empty())
+    user = parse_json_option("--config",
+                             a.config[0] == '@' ? read_text_file(a.config.substr(1)) : a.config);
+  const nlohmann::json seeds = {{"count", a.seeds}, {"start", a.first_seed}};
+  const nlohmann::json pre_params = {{"preset", a.preset}, {"config", user},
+                                     {"category", a.category}, {"variant", a.variant},
+                                     {"steps", a.pretrain_steps}, {"eval_episodes", a.eval_episodes}};
+  const std::string pre_out = a.out + "/pretrain", fine_out = a.out + "/finetune";
+  sweep::SweepOptions opt;
+  opt.progress = a.progress;
+  const auto pre = sweep::run_sweep(
+      sweep::parse_sweep_config({{"name", "curriculum_pretrain"}, {"runner", "a3c_pretrain"},
+                                 {"fixed", pre_params}, {"seeds", seeds}, {"out", pre_out},
+                                 {"plots", nlohmann::json::array()}},
+                                "shoal a3c curriculum"),
+      opt);
+  nlohmann::json expert_params = pre_params;
+  const nlohmann::json fine = {
+      {"name", "curriculum_finetune"},
+      {"runner", "a3c_finetune"},
+      {"fixed",
+       {{"preset", a.preset}, {"config", user}, {"target", a.target}, {"steps", a.max_steps},
+        {"eval_episodes", a.eval_episodes}}},
+      {"grid",
+       {{"expert", nlohmann::json::array({nlohmann::json::object(),
+                                          {{"store", pre_out}, {"params", expert_params}}})}}},
+      {"seeds", seeds},
+      {"out", fine_out},
+      {"plots", nlohmann::json::array()}};
+  const auto ft = sweep::run_sweep(sweep::parse_sweep_config(fine, "shoal a3c curriculum"), opt);
+  std::printf("pre-training: %s/table1.json; fine-tuning and baseline: %s/table2.json, %s/table2.csv\n",
+              pre_out.c_str(), fine_out.c_str(), fine_out.c_str());
+  if (pre.failed + ft.failed > 0)
+    throw InvalidArgument(std::to_string(pre.failed + ft.failed) +
+                          " runs failed (messages above); rerun the same command to retry them");
 }
 
 struct BenchArgs {
@@ -143,25 +168,27 @@ void add_a3c_command(CLI::App& app) {
 
   auto cur = std::make_shared<CurriculumArgs>();
   auto* c = cmd->add_subcommand(
-      "curriculum", "The curriculum experiment: expert (concept maps) vs baseline on target");
-  add_common(c, cur->common);
-  c->add_option("--category", cur->options.category, "ladder or fire")->capture_default_str();
+      "curriculum",
+      "The curriculum experiment: expert (concept maps) vs baseline on the target map, as two "
+      "resumable sweeps (a3c_pretrain, a3c_finetune); see docs/a3c.md");
+  c->add_option("--preset", cur->preset, "Presets, ','-joined (see train)")->capture_default_str();
+  c->add_option("--config", cur->config, "A3C config overrides as JSON (or @file)");
+  c->add_option("--category", cur->category, "ladder or fire")->capture_default_str();
   c->add_option("--variant", cur->variant, "rpp, spr (RPP+SPR) or fm (RPP+SPR+FM)")
       ->capture_default_str();
-  c->add_option("--target", cur->options.target, "Target map (shipped name or path)")
+  c->add_option("--target", cur->target, "Target map (shipped name or path)")
       ->capture_default_str();
-  c->add_option("--seeds", cur->options.seeds, "Runs per arm")->capture_default_str();
-  c->add_option("--first-seed", cur->options.first_seed, "Seed of the first run")
+  c->add_option("--seeds", cur->seeds, "Runs per arm")->capture_default_str();
+  c->add_option("--first-seed", cur->first_seed, "Seed of the first run")->capture_default_str();
+  c->add_option("--pretrain-steps", cur->pretrain_steps, "Expert pre-training steps")
       ->capture_default_str();
-  c->add_option("--pretrain-steps", cur->options.pretrain_steps, "Expert pre-training steps")
+  c->add_option("--max-steps", cur->max_steps, "Cap of a target run (censored there)")
       ->capture_default_str();
-  c->add_option("--max-steps", cur->options.max_steps, "Cap of a target run (censored there)")
+  c->add_option("--eval-episodes", cur->eval_episodes, "Episodes of the sampled-policy evaluations")
       ->capture_default_str();
-  c->add_option("--eval-episodes", cur->options.eval_episodes,
-                "Episodes of the pre-training evaluation")
+  c->add_option("--out", cur->out, "Output folder (pretrain/ and finetune/ sweep stores)")
       ->capture_default_str();
-  c->add_option("--out", cur->options.out_dir, "Output directory")->capture_default_str();
-  c->add_flag("--progress", cur->options.progress, "Progress line per run");
+  c->add_flag("--progress", cur->progress, "Progress line of the sweeps");
   c->callback([cur] { run_curriculum_cmd(*cur); });
 
   auto bench = std::make_shared<BenchArgs>();

@@ -211,7 +211,7 @@ std::vector<SweepRun> expand(const SweepConfig& config) {
       r.index = static_cast<int64_t>(runs.size());
       r.params = params;
       r.seed = seed;
-      r.id = stable_hash(canonical + "\nseed " + std::to_string(seed));
+      r.id = run_id(config.runner, params, seed);
       r.config_id = config_id;
       runs.push_back(std::move(r));
     }
@@ -225,6 +225,11 @@ std::vector<SweepRun> expand(const SweepConfig& config) {
     }
     if (config.grid.empty()) return runs;
   }
+}
+
+std::string run_id(const std::string& runner, const nlohmann::json& params, uint64_t seed) {
+  // json objects keep their keys sorted, so dump() is a canonical form of the parameters.
+  return stable_hash(runner + "\n" + params.dump() + "\nseed " + std::to_string(seed));
 }
 
 std::string output_dir(const SweepConfig& config) {

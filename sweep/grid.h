@@ -51,6 +51,10 @@ nlohmann::json read_json_file(const std::string& path);
 // seeds innermost (so the seeds of a configuration are adjacent).
 std::vector<SweepRun> expand(const SweepConfig& config);
 
+// The id of the run of `runner` with `params` (fixed ∪ grid point) and `seed`, as expand()
+// gives it: another sweep can name a stored run by its parameters.
+std::string run_id(const std::string& runner, const nlohmann::json& params, uint64_t seed);
+
 // 64-bit FNV-1a of text as 16 hex digits: stable across builds and machines (std::hash is not).
 std::string stable_hash(const std::string& text);
 

@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "kernels/error.h"
+#include "sweep/a3c_runner.h"
 #include "sweep/nexting_runner.h"
 #include "sweep/rollout_runner.h"
 #include "sweep/worldmodel_runner.h"
@@ -19,6 +20,8 @@ struct Registry {
       {"rollout", rollout_runner()},
       {"nexting", nexting_runner()},
       {"worldmodel", worldmodel_runner()},
+      {"a3c_pretrain", a3c_pretrain_runner()},
+      {"a3c_finetune", a3c_finetune_runner()},
   };
 };
 

@@ -20,14 +20,21 @@ namespace shoal::sweep {
 // How a run executes; nothing here may change its metrics.
 struct RunContext {
   int threads = 1;  // engine threads (ParallelConfig::threads); results do not depend on them
+  // The sweep's output folder and the run's id: a run may keep files of its own (checkpoints,
+  // logs, artifacts) under <out_dir>/artifacts/<run_id>/ and <out_dir>/logs/. Empty when the
+  // run is executed outside a sweep (then it keeps none).
+  std::string out_dir, run_id;
 };
 
-// What a run reports. `metrics` must be a pure function of (parameters, seed): they are what
-// a rerun, a resumed sweep or an MPI sweep reproduces exactly. Anything that depends on the
-// machine or the clock (steps/s) goes in `timing`.
+// What a run reports. `metrics` must be a pure function of (parameters, seed) for a
+// deterministic kind: they are what a rerun, a resumed sweep or an MPI sweep reproduces exactly.
+// Anything that depends on the machine or the clock (steps/s) goes in `timing`. A kind that is
+// not deterministic (RunnerKind::deterministic false) says per run whether this one was
+// (`deterministic`, e.g. a one-worker A3C run is); its record carries the flag.
 struct RunOutput {
   nlohmann::json metrics = nlohmann::json::object();
   nlohmann::json timing = nlohmann::json::object();
+  bool deterministic = true;
 };
 
 // Called with the sweep's parameters merged into the kind's defaults.
@@ -48,6 +55,10 @@ struct RunnerKind {
   RunFunction run;
   ValidateFunction validate;
   ReportFunction report;
+  // false: the metrics may depend on thread timing (e.g. Hogwild A3C with several workers), so a
+  // rerun of a deleted record gives other values. Every record of such a kind has a
+  // "deterministic" field (RunOutput::deterministic); a stored record is reused, never rerun.
+  bool deterministic = true;
 };
 
 // The kind registered as `kind`; ConfigError listing the registered kinds when there is none.

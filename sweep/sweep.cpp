@@ -20,8 +20,10 @@ nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const
   const RunnerKind& runner = find_runner(config.runner);
   const auto t0 = std::chrono::steady_clock::now();
   RunOutput out;
+  RunContext run_ctx = ctx;
+  run_ctx.run_id = run.id;
   try {
-    out = runner.run(merge_config(config.runner, runner.defaults, run.params), run.seed, ctx);
+    out = runner.run(merge_config(config.runner, runner.defaults, run.params), run.seed, run_ctx);
   } catch (const std::exception& e) {
     return {{"id", run.id}, {"error", e.what()}};
   }
@@ -30,9 +32,12 @@ nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const
   timing["wall_s"] = wall;
   timing["threads"] = ctx.threads;
   timing["rank"] = rank;
-  return {{"id", run.id},         {"config_id", run.config_id}, {"runner", config.runner},
-          {"params", run.params}, {"seed", run.seed},           {"metrics", out.metrics},
-          {"timing", timing}};
+  nlohmann::json record = {{"id", run.id},         {"config_id", run.config_id},
+                           {"runner", config.runner}, {"params", run.params},
+                           {"seed", run.seed},       {"metrics", out.metrics},
+                           {"timing", timing}};
+  if (!runner.deterministic) record["deterministic"] = out.deterministic;
+  return record;
 }
 
 int threads_per_run(const SweepConfig& config, const SweepOptions& options, int ranks_here) {
@@ -103,7 +108,7 @@ SweepReport run_sweep(const SweepConfig& config, const SweepOptions& options) {
     if (!records.count(r.id)) pending.push_back(&r);
   report.skipped = report.total - static_cast<int64_t>(pending.size());
 
-  const RunContext ctx{threads_per_run(config, options, 1)};
+  const RunContext ctx{threads_per_run(config, options, 1), report.out_dir, ""};
   Progress progress(report.total, report.skipped, options.progress);
   for (const SweepRun* run : pending) {
     const auto record = execute_run(config, *run, ctx, 0);

@@ -49,10 +49,13 @@ add_executable(shoal_tests
   learners/world_model/loss_reference_test.cpp
   learners/world_model/split_test.cpp
   sweep/worldmodel_sweep_test.cpp
+  sweep/a3c_sweep_test.cpp
   learners/a3c/a3c_loss_test.cpp
   learners/a3c/a3c_trainer_test.cpp
   learners/a3c/a3c_schedule_test.cpp
-  learners/a3c/a3c_conv_learning_test.cpp)
+  learners/a3c/a3c_conv_learning_test.cpp
+  learners/a3c/a3c_resume_test.cpp
+  learners/a3c/rank_tests_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
@@ -63,6 +66,8 @@ target_link_libraries(shoal_tests PRIVATE shoal_learners shoal_nn Eigen3::Eigen)
 target_link_libraries(shoal_tests PRIVATE shoal_sweep)
 set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
+set_source_files_properties(sweep/a3c_sweep_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SHOAL_CLI=\"$<TARGET_FILE:shoal>\"")
 add_dependencies(shoal_tests shoal)
 target_link_libraries(shoal_tests PRIVATE shoal_world_model)
 target_link_libraries(shoal_tests PRIVATE shoal_a3c)

@@ -5,60 +5,35 @@
 #include <fstream>
 
 #include "kernels/error.h"
-#include "learners/a3c/evaluate.h"
+#include "learners/a3c/model.h"
 #include "learners/a3c/trainer.h"
+#include "learners/nn/checkpoint.h"
 
 namespace shoal::a3c {
 namespace {
 
-A3cConfig with_env(const nlohmann::json& base, std::uint64_t seed, const nlohmann::json& maps,
-                   bool rpp, bool spr, bool fm) {
-  nlohmann::json j = base;
-  j["seed"] = seed;
-  nlohmann::json env = j.contains("env") ? j["env"] : nlohmann::json::object();
-  env["maps"] = maps;
-  env["rpp"] = rpp;
-  env["spr"] = spr;
-  env["fm"] = fm;
-  j["env"] = env;
-  return parse_a3c_config(j);
+// The curve so far and where it stands, kept in the resume checkpoint's `extra`.
+nlohmann::json curve_json(const RunResult& r) {
+  return {{"curve_steps", r.curve_steps}, {"curve_success", r.curve_success}};
 }
 
-// Trains until convergence or `max_steps`, logging JSONL to `log_path`.
-TargetRun run_target(Trainer& t, std::int64_t max_steps, double threshold,
-                     const std::string& log_path, bool progress) {
-  std::ofstream log(log_path);
-  if (!log) throw FileError(log_path + ": cannot write the training log");
-  const auto start = std::chrono::steady_clock::now();
-  t.set_success_threshold(threshold);
-  t.train(
-      max_steps, threshold, [&](const TrainProgress& p) { log << to_json(p).dump() << '\n'; },
-      progress);
-  TargetRun r;
-  r.seed = t.config().seed;
-  const auto p = t.progress();
-  r.converged = p.converged_at >= 0;
-  r.steps = r.converged ? p.converged_at : max_steps;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return r;
+void sample_curve(const Trainer& t, RunResult& r) {
+  const TrainProgress p = t.progress();
+  r.curve_steps.push_back(p.steps);
+  r.curve_success.push_back(p.running_success);
 }
 
-std::vector<double> steps_of(const std::vector<TargetRun>& runs) {
-  std::vector<double> v;
-  for (const auto& r : runs) v.push_back(static_cast<double>(r.steps));
-  return v;
-}
-
-nlohmann::json runs_json(const std::vector<TargetRun>& runs) {
-  nlohmann::json a = nlohmann::json::array();
-  for (const auto& r : runs)
-    a.push_back(
-        {{"seed", r.seed}, {"converged", r.converged}, {"steps", r.steps}, {"seconds", r.seconds}});
-  return a;
-}
-
-nlohmann::json summary_json(const Summary& s) {
-  return {{"n", s.n}, {"mean", s.mean}, {"std", s.std}, {"ci95", {s.ci_low, s.ci_high}}};
+// Resumes from spec.resume_path when it exists, else starts from spec.init_params or scratch.
+void start(Trainer& t, const RunSpec& spec, RunResult& r) {
+  if (!spec.resume_path.empty() && std::filesystem::exists(spec.resume_path)) {
+    const nlohmann::json extra = t.load(spec.resume_path);
+    r.curve_steps = extra.at("curve_steps").get<std::vector<std::int64_t>>();
+    r.curve_success = extra.at("curve_success").get<std::vector<double>>();
+    r.resumed = true;
+    return;
+  }
+  if (!spec.init_params.empty()) t.set_params(load_params(spec.init_params, t.config()));
+  sample_curve(t, r);  // the curve starts at step 0
 }
 
 }  // namespace
@@ -74,70 +49,86 @@ std::vector<std::string> concept_maps(const std::string& category) {
   throw InvalidArgument("concept_maps: category '" + category + "' must be \"ladder\" or \"fire\"");
 }
 
-nlohmann::json CurriculumResult::to_json() const {
-  return {{"baseline", runs_json(baseline)},
-          {"expert", runs_json(expert)},
-          {"pretrain_success", pretrain_success},
-          {"baseline_summary", summary_json(baseline_summary)},
-          {"expert_summary", summary_json(expert_summary)},
-          {"welch_baseline_minus_expert",
-           {{"t", welch.t},
-            {"df", welch.df},
-            {"p_two_sided", welch.p_two_sided},
-            {"diff", welch.diff},
-            {"ci95", {welch.ci_low, welch.ci_high}}}}};
+nlohmann::json run_config(const std::string& preset, const nlohmann::json& config,
+                          const std::vector<std::string>& maps, bool rpp, bool spr, bool fm,
+                          std::uint64_t seed) {
+  nlohmann::json j = a3c_preset(preset, config);
+  j["seed"] = seed;
+  nlohmann::json env = j.contains("env") ? j["env"] : nlohmann::json::object();
+  env["maps"] = maps;
+  env["rpp"] = rpp;
+  env["spr"] = spr;
+  env["fm"] = fm;
+  j["env"] = env;
+  return j;
 }
 
-CurriculumResult run_curriculum(const CurriculumOptions& o) {
-  std::filesystem::create_directories(o.out_dir);
-  const nlohmann::json target = nlohmann::json::array({o.target});
-  nlohmann::json pre_maps = nlohmann::json::array();
-  for (const auto& m : concept_maps(o.category)) pre_maps.push_back(m);
-  CurriculumResult res;
-  for (int k = 0; k < o.seeds; ++k) {
-    const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(k);
-    const std::string tag = "seed" + std::to_string(seed);
+void save_params(const std::string& path, const A3cConfig& cfg, std::span<const float> params) {
+  nn::Checkpoint ck;
+  ck.meta["format"] = "shoal-a3c-params";
+  ck.meta["config"] = to_json(cfg);
+  const auto model = make_model(cfg);
+  nn::add_parameters(ck, "params/", model->layout(), params);
+  nn::save_checkpoint(path, ck);
+}
 
-    // Baseline: the target map from scratch.
-    const A3cConfig base_cfg = with_env(o.base, seed, target, false, false, false);
-    Trainer baseline(base_cfg);
-    res.baseline.push_back(run_target(baseline, o.max_steps, o.threshold,
-                                      o.out_dir + "/baseline_" + tag + ".jsonl", o.progress));
+std::vector<float> load_params(const std::string& path, const A3cConfig& cfg) {
+  const nn::Checkpoint ck = nn::load_checkpoint(path);
+  const std::string format = ck.meta.value("format", "");
+  if (format != "shoal-a3c-params" && format != "shoal-a3c")
+    throw FileError(path + ": not an A3C checkpoint (meta 'format' is \"" + format +
+                    "\", expected \"shoal-a3c-params\" or \"shoal-a3c\")");
+  const auto model = make_model(cfg);
+  std::vector<float> params(static_cast<std::size_t>(model->layout().size()));
+  nn::read_parameters(ck, "params/", model->layout(), params, path);
+  return params;
+}
 
-    // Expert: pre-train on the concept maps, then fine-tune on the target (fresh optimizer).
-    const A3cConfig pre_cfg = with_env(o.base, seed, pre_maps, o.rpp, o.spr, o.fm);
-    Trainer pre(pre_cfg);
-    {
-      std::ofstream log(o.out_dir + "/pretrain_" + tag + ".jsonl");
-      pre.train(
-          o.pretrain_steps, 2.0, [&](const TrainProgress& p) { log << to_json(p).dump() << '\n'; },
-          o.progress);
-    }
-    res.pretrain_success.push_back(
-        evaluate_policy(pre_cfg, pre.params(), o.eval_episodes, 1000 + seed).success_rate());
-    const A3cConfig fine_cfg = with_env(o.base, seed + 100000, target, false, false, false);
-    Trainer fine(fine_cfg);
-    fine.set_params(pre.params());
-    if (k == 0) {
-      write_heat_map_png(o.out_dir + "/heatmap_expert_pretrained.png",
-                         action_heat_map(fine_cfg, pre.params()));
-    }
-    res.expert.push_back(run_target(fine, o.max_steps, o.threshold,
-                                    o.out_dir + "/expert_" + tag + ".jsonl", o.progress));
-    if (k == 0) {
-      write_heat_map_png(o.out_dir + "/heatmap_expert_finetuned.png",
-                         action_heat_map(fine_cfg, fine.params()));
-      write_heat_map_png(o.out_dir + "/heatmap_baseline.png",
-                         action_heat_map(base_cfg, baseline.params()));
-    }
-    std::ofstream(o.out_dir + "/partial.json") << res.to_json().dump(2) << '\n';
+RunResult train_run(const RunSpec& spec) {
+  const A3cConfig cfg = parse_a3c_config(spec.config);
+  Trainer t(cfg);
+  t.set_success_threshold(spec.threshold);
+  RunResult r;
+  start(t, spec, r);
+  std::ofstream log;
+  if (!spec.log_path.empty()) {
+    log.open(spec.log_path, std::ios::app);
+    if (!log) throw FileError(spec.log_path + ": cannot write the training log");
   }
-  const auto b = steps_of(res.baseline), e = steps_of(res.expert);
-  res.baseline_summary = summarize(b);
-  res.expert_summary = summarize(e);
-  if (b.size() >= 2) res.welch = welch_t_test(b, e);
-  std::ofstream(o.out_dir + "/summary.json") << res.to_json().dump(2) << '\n';
-  return res;
+  const auto write_log = [&](const TrainProgress& p) {
+    if (log) log << to_json(p).dump() << '\n' << std::flush;
+  };
+  const std::int64_t chunk = std::max<std::int64_t>(1, spec.max_steps / std::max<std::int64_t>(1, spec.curve_points));
+  const double stop = spec.stop_at_threshold ? spec.threshold : 2.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t steps0 = t.progress().steps;
+  std::int64_t last_checkpoint = steps0;
+  for (;;) {
+    const TrainProgress p = t.progress();
+    if (p.steps >= spec.max_steps || (spec.stop_at_threshold && p.converged_at >= 0)) break;
+    // Chunk ends on multiples of `chunk`, so a resumed run samples the same steps.
+    t.train(std::min(spec.max_steps, (p.steps / chunk + 1) * chunk), stop, write_log,
+            spec.progress);
+    sample_curve(t, r);
+    const std::int64_t now = t.progress().steps;
+    if (spec.checkpoint_every > 0 && !spec.resume_path.empty() &&
+        now - last_checkpoint >= spec.checkpoint_every) {
+      t.save(spec.resume_path, curve_json(r));
+      last_checkpoint = now;
+    }
+  }
+  const TrainProgress p = t.progress();
+  r.steps = p.steps;
+  r.episodes = p.episodes;
+  r.updates = p.updates;
+  r.converged_at = p.converged_at;
+  r.final_success = p.running_success;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.steps_per_s = r.seconds > 0 ? static_cast<double>(p.steps - steps0) / r.seconds : 0;
+  r.params.assign(t.params().begin(), t.params().end());
+  if (!spec.final_params.empty()) save_params(spec.final_params, cfg, r.params);
+  if (!spec.resume_path.empty()) std::filesystem::remove(spec.resume_path);
+  return r;
 }
 
 }  // namespace shoal::a3c

@@ -1,55 +1,69 @@
 #pragma once
-// The curriculum experiment of "Incorporating Human Prior Knowledge to Reinforcement Learning
-// Agent for Atari Games": an expert pre-trained on the 5 base concept maps of a
-// category (a random map per episode, RPP / +SPR / +FM) and then fine-tuned on the target map,
-// against a baseline trained on the target map from scratch. Steps to convergence = agent steps
+// The runs of the curriculum experiment of "Incorporating Human Prior Knowledge to Reinforcement
+// Learning Agent for Atari Games": pre-training an expert on the 5 base concept maps of a
+// category (a random map per episode, RPP / +SPR / +FM), and fine-tuning on the target map from
+// an expert's parameters or, for the baseline, from scratch. Steps to convergence = agent steps
 // until the running success rate of the last `success_window` training episodes (sampled from
-// the policy, i.e. non-greedy) first reaches 80%.
+// the policy, i.e. non-greedy) first reaches the threshold (80%).
+//
+// A run trains in chunks of cap / curve_points steps: after each it samples the learning curve
+// (steps, running success) and, every `checkpoint_every` steps, writes a resume checkpoint
+// (Trainer::save: parameters, optimizers, envs' episodes, success window) with the curve so far.
+// A run started again with the same resume path continues from it; with one worker the
+// result is bit-identical to an uninterrupted run. The sweep kinds `a3c_pretrain` and
+// `a3c_finetune` (sweep/a3c_runner.h) and `shoal a3c curriculum` are built on these.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
-#include "learners/a3c/stats.h"
+#include "learners/a3c/a3c_config.h"
 
 namespace shoal::a3c {
 
-struct CurriculumOptions {
-  nlohmann::json base = nlohmann::json::object();  // A3C config (network, workers, env keys)
-  std::string category = "ladder";                 // "ladder" | "fire"
-  bool rpp = true, spr = false, fm = false;        // pre-training randomization
-  std::string target = "monster_kong/target.csv";
-  int seeds = 5;
-  std::uint64_t first_seed = 1;
-  std::int64_t pretrain_steps = 200000;
-  std::int64_t max_steps = 500000;  // cap of the target runs (censored there)
-  std::int64_t eval_episodes = 200;
+struct RunSpec {
+  nlohmann::json config;       // the A3C config (presets expanded, env maps and seed set)
+  std::int64_t max_steps = 0;  // the step cap
+  bool stop_at_threshold = true;
   double threshold = 0.8;
-  std::string out_dir = "a3c_curriculum";
+  std::int64_t curve_points = 100;  // curve samples over the cap (at least 1)
+  std::int64_t checkpoint_every = 0;  // steps between resume checkpoints; 0: none
+  std::string resume_path;   // resume checkpoint ("" = none); removed when the run finishes
+  std::string log_path;      // JSONL training log, appended ("" = none)
+  std::string init_params;   // a parameter checkpoint to start from ("" = from scratch)
+  std::string final_params;  // where to write the final parameters ("" = nowhere)
   bool progress = false;
 };
 
-struct TargetRun {
-  std::uint64_t seed = 0;
-  bool converged = false;
-  std::int64_t steps = 0;  // steps to convergence, or max_steps when it did not converge
-  double seconds = 0;
+struct RunResult {
+  std::int64_t steps = 0, episodes = 0, updates = 0;
+  std::int64_t converged_at = -1;  // -1: not within the cap (censored at max_steps)
+  double final_success = 0;        // running success at the end
+  std::vector<std::int64_t> curve_steps;
+  std::vector<double> curve_success;
+  bool resumed = false;  // continued from a resume checkpoint
+  double seconds = 0, steps_per_s = 0;
+  std::vector<float> params;
 };
 
-struct CurriculumResult {
-  std::vector<TargetRun> baseline, expert;
-  std::vector<double> pretrain_success;  // sampled-policy success on the pre-training maps
-  Summary baseline_summary, expert_summary;
-  WelchResult welch;  // baseline - expert
-  nlohmann::json to_json() const;
-};
+// Trains one run as described above. FileError for unreadable checkpoints or logs.
+RunResult train_run(const RunSpec& spec);
 
-// Runs every seed of both arms; writes <out_dir>/<arm>_seed<s>.jsonl training logs, heat maps
-// (PNG) of the first seed's policies on the target map, and <out_dir>/summary.json.
-CurriculumResult run_curriculum(const CurriculumOptions& options);
+// A parameter checkpoint (format "shoal-a3c-params": the config and the parameters only).
+void save_params(const std::string& path, const A3cConfig& cfg, std::span<const float> params);
+// The parameters of a "shoal-a3c-params" or "shoal-a3c" checkpoint for a model of cfg;
+// FileError naming the file and the mismatching tensor for another network.
+std::vector<float> load_params(const std::string& path, const A3cConfig& cfg);
 
 // The 5 base maps of a category (InvalidArgument for another name).
 std::vector<std::string> concept_maps(const std::string& category);
+
+// The A3C config of a run: `preset` (','-joined names) under `config`, with the env's maps, the
+// randomization switches and the seed set.
+nlohmann::json run_config(const std::string& preset, const nlohmann::json& config,
+                          const std::vector<std::string>& maps, bool rpp, bool spr, bool fm,
+                          std::uint64_t seed);
 
 }  // namespace shoal::a3c

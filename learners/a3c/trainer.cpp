@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <thread>
 
 #include "batch_envs/registry.h"
@@ -49,17 +50,58 @@ struct Trainer::Worker {
     const std::int64_t h = model->policy().hidden();
     h_cur.setZero(h, envs);
     c_cur.setZero(h, envs);
-    reset_envs(0);
+    reset_envs();
   }
 
-  // Starts every env of this worker; `generation` changes the seeds after a resume.
-  void reset_envs(std::uint64_t generation) {
-    const std::uint64_t seed = (cfg.seed * 1000003ull + generation * 7919ull) * 4096ull +
-                               static_cast<std::uint64_t>(index) * envs;
-    env->reset(seed);
+  // The seed of env 0 of this worker's batch (env b gets seed + b) in a generation: a resume
+  // from a checkpoint without env state starts a new generation, i.e. fresh seeds.
+  std::uint64_t env_seed() const {
+    return (cfg.seed * 1000003ull + generation * 7919ull) * 4096ull +
+           static_cast<std::uint64_t>(index) * envs;
+  }
+
+  // Starts every env of this worker in its current generation.
+  void reset_envs() {
+    env->reset(env_seed());
     encode_rows(env->observation_bytes().data(), 0);
     h_cur.setZero();
     c_cur.setZero();
+    episode_index.assign(static_cast<std::size_t>(envs), 0);
+    episode_actions.assign(static_cast<std::size_t>(envs), {});
+  }
+
+  // Rebuilds every env's current episode from what save() kept: env b is in episode
+  // episode_index[b] of its seed stream (the env's randomness is keyed by seed, episode and step,
+  // batch_envs/vector_env.h) and took episode_actions[b] in it, at most one episode cap of them.
+  // The batch steps in lock-step, so the envs are replayed together over the longest episode:
+  // env b is restarted at its episode's start (a seeded masked reset, then one masked reset per
+  // earlier episode to move its counter) and stepped with its own actions from there; before
+  // that it takes placeholder steps that the restart overwrites.
+  void restore_envs(const std::vector<std::uint32_t>& index_of,
+                    std::vector<std::vector<std::int32_t>> actions_of) {
+    env->reset(env_seed());
+    std::size_t longest = 0;
+    for (const auto& a : actions_of) longest = std::max(longest, a.size());
+    std::vector<std::uint8_t> mask(static_cast<std::size_t>(envs), 0);
+    std::vector<std::int32_t> step_actions(static_cast<std::size_t>(envs), 0);
+    for (std::size_t j = 0; j <= longest; ++j) {
+      for (std::size_t b = 0; b < mask.size(); ++b) {
+        if (longest - actions_of[b].size() != j) continue;
+        mask[b] = 1;
+        env->reset_masked(mask, env_seed());
+        for (std::uint32_t e = 0; e < index_of[b]; ++e) env->reset_masked(mask);
+        mask[b] = 0;
+      }
+      if (j == longest) break;
+      for (std::size_t b = 0; b < mask.size(); ++b) {
+        const std::size_t begin = longest - actions_of[b].size();
+        step_actions[b] = j >= begin ? actions_of[b][j - begin] : 0;
+      }
+      env->step(step_actions);
+    }
+    encode_rows(env->observation_bytes().data(), 0);
+    episode_index = index_of;
+    episode_actions = std::move(actions_of);
   }
 
   void encode_rows(const std::byte* rows, std::int64_t first_col) {
@@ -68,118 +110,166 @@ struct Trainer::Worker {
       model->encode(rows + b * row, obs.col(first_col + b).data());
   }
 
-  // One rollout and one shared update. The rollout has `steps` steps, or fewer when
-  // cut_at_episode_end ends it at an episode end (one env per worker, as the reference's runner).
+  // What the acting stage hands to the rest of an update.
+  struct Rollout {
+    std::int64_t T = 0;  // steps taken (less than `steps` when cut at an episode end)
+    double ep_returns = 0;
+    std::int64_t ep_count = 0;
+  };
+  struct IcmStats {
+    double intrinsic_mean = 0, inverse = 0, forward = 0;
+  };
+
+  // One rollout and one shared update, in four stages: act, ICM pass, A3C loss and backward
+  // pass, clip and apply (plus the statistics).
   void update() {
     nn::load_shared(trainer.shared_.data(), local.span());
     const float* p = local.data();
-    PolicyNet& policy = model->policy();
-    const std::int64_t a_count = model->num_actions();
-    const std::size_t row = model->obs_row_bytes();
-    final_rows.clear();
-    double ep_returns = 0;
-    std::int64_t ep_count = 0;
-    std::int64_t T = steps;
+    const Rollout r = act(p);
+    const std::int64_t base = place_terminal_columns(r.T);
+    grads.fill(0.0f);
+    const IcmStats icm = icm_pass(p, r.T, base);
+    const A3cLossParts parts = policy_backward(p, r.T);
+    const GradNorms norms = clip_and_apply();
+    // The last observation starts the next rollout.
+    obs.leftCols(envs) = obs.middleCols(r.T * envs, envs);
+    trainer.steps_.fetch_add(r.T * envs, std::memory_order_relaxed);
+    record_update(r, icm, parts, norms);
+  }
 
-    // Act: batched inference over the sub-batch, one env step per rollout step.
+  // Acting: batched inference over the sub-batch, one env step per rollout step, for `steps`
+  // steps or (cut_at_episode_end) up to the first episode end; then the bootstrap values.
+  Rollout act(const float* p) {
+    PolicyNet& policy = model->policy();
+    final_rows.clear();
+    Rollout r;
+    r.T = steps;
     for (std::int64_t t = 0; t < steps; ++t) {
       policy.forward(p, obs.middleCols(t * envs, envs), caches[t], &h_cur, &c_cur);
       if (policy.recurrent()) {
         h_cur = caches[t].lstm.h;
         c_cur = caches[t].lstm.c;
       }
-      CounterRng rng(cfg.seed, static_cast<std::uint32_t>(index), act_counter++, RngStream::Policy);
-      for (std::int64_t b = 0; b < envs; ++b) {
-        const float u = rng.uniform_float();
-        float acc = 0;
-        std::int32_t a = static_cast<std::int32_t>(a_count - 1);
-        for (std::int64_t j = 0; j < a_count; ++j) {
-          acc += std::exp(caches[t].log_probs(j, b));
-          if (u < acc) {
-            a = static_cast<std::int32_t>(j);
-            break;
-          }
-        }
-        actions[t * envs + b] = a;
-      }
+      sample_actions(caches[t].log_probs, t);
       env->step(std::span<const std::int32_t>(actions.data() + t * envs, envs));
-      const auto r = env->reward();
-      const auto term = env->terminated();
-      const auto trunc = env->truncated();
       encode_rows(env->observation_bytes().data(), (t + 1) * envs);
-      const std::byte* fin = env->final_observation_bytes().data();
-      bool ended = false;
-      for (std::int64_t b = 0; b < envs; ++b) {
-        const std::size_t i = static_cast<std::size_t>(t * envs + b);
-        const float clip = static_cast<float>(cfg.reward_clip);
-        rewards[i] = std::clamp(r[b], -clip, clip);
-        // A time limit also ends the sum (as the reference does); the next obs is a reset one.
-        dones[i] = term[b] | trunc[b];
-        first[i] = static_cast<std::int64_t>(i);
-        second[i] = static_cast<std::int64_t>(i) + envs;
-        if (dones[i]) {
-          ended = true;
-          // A new episode starts from a zero LSTM state.
-          h_cur.col(b).setZero();
-          c_cur.col(b).setZero();
-          trainer.record_episode(term[b] && r[b] > 0);
-          ep_returns += env->episode_return()[b];
-          ++ep_count;
-          // The ICM's next state of a terminal step is the terminal observation, kept aside.
-          // Stored after the rollout's own columns; the matrix grows (keeping its contents)
-          // in whole sub-batches when a rollout has more episode ends than ever before.
-          const auto col = (steps + 1) * envs + static_cast<std::int64_t>(final_rows.size());
-          final_rows.push_back(static_cast<std::int64_t>(i));
-          if (col >= obs.cols()) obs.conservativeResize(obs.rows(), obs.cols() + envs);
-          model->encode(fin + b * row, obs.col(col).data());
-        }
-      }
-      if (ended && cfg.cut_at_episode_end) {
-        T = t + 1;
+      if (record_step(t, r) && cfg.cut_at_episode_end) {
+        r.T = t + 1;
         break;
       }
     }
-    const auto finals = static_cast<std::int64_t>(final_rows.size());
-    const std::int64_t n = T * envs;  // samples of this rollout
-    // A cut rollout's terminal observations move up to follow its own columns.
+    // Bootstrap values of the observation after the rollout.
+    policy.forward(p, obs.middleCols(r.T * envs, envs), boot_cache, &h_cur, &c_cur);
+    for (std::int64_t b = 0; b < envs; ++b) bootstrap[b] = boot_cache.value(0, b);
+    return r;
+  }
+
+  // Samples each env's action of step t from the policy (inverse CDF of one uniform).
+  void sample_actions(const Matrix& log_probs, std::int64_t t) {
+    const std::int64_t a_count = model->num_actions();
+    CounterRng rng(cfg.seed, static_cast<std::uint32_t>(index), act_counter++, RngStream::Policy);
+    for (std::int64_t b = 0; b < envs; ++b) {
+      const float u = rng.uniform_float();
+      float acc = 0;
+      std::int32_t a = static_cast<std::int32_t>(a_count - 1);
+      for (std::int64_t j = 0; j < a_count; ++j) {
+        acc += std::exp(log_probs(j, b));
+        if (u < acc) {
+          a = static_cast<std::int32_t>(j);
+          break;
+        }
+      }
+      actions[t * envs + b] = a;
+    }
+  }
+
+  // Rewards, episode ends and the episodes' bookkeeping of step t; true when an episode ended.
+  bool record_step(std::int64_t t, Rollout& r) {
+    const auto rew = env->reward();
+    const auto term = env->terminated();
+    const auto trunc = env->truncated();
+    const std::byte* fin = env->final_observation_bytes().data();
+    const std::size_t row = model->obs_row_bytes();
+    bool ended = false;
+    for (std::int64_t b = 0; b < envs; ++b) {
+      const std::size_t i = static_cast<std::size_t>(t * envs + b);
+      const float clip = static_cast<float>(cfg.reward_clip);
+      rewards[i] = std::clamp(rew[b], -clip, clip);
+      // A time limit also ends the sum (as the reference does); the next obs is a reset one.
+      dones[i] = term[b] | trunc[b];
+      first[i] = static_cast<std::int64_t>(i);
+      second[i] = static_cast<std::int64_t>(i) + envs;
+      episode_actions[b].push_back(actions[i]);
+      if (!dones[i]) continue;
+      ended = true;
+      episode_actions[b].clear();
+      ++episode_index[b];
+      // A new episode starts from a zero LSTM state.
+      h_cur.col(b).setZero();
+      c_cur.col(b).setZero();
+      trainer.record_episode(term[b] && rew[b] > 0);
+      r.ep_returns += env->episode_return()[b];
+      ++r.ep_count;
+      // The ICM's next state of a terminal step is the terminal observation, kept aside.
+      // Stored after the rollout's own columns; the matrix grows (keeping its contents)
+      // in whole sub-batches when a rollout has more episode ends than ever before.
+      const auto col = (steps + 1) * envs + static_cast<std::int64_t>(final_rows.size());
+      final_rows.push_back(static_cast<std::int64_t>(i));
+      if (col >= obs.cols()) obs.conservativeResize(obs.rows(), obs.cols() + envs);
+      model->encode(fin + b * row, obs.col(col).data());
+    }
+    return ended;
+  }
+
+  // A cut rollout's terminal observations move up to follow its own columns; returns the
+  // column of the first one.
+  std::int64_t place_terminal_columns(std::int64_t T) {
     const std::int64_t base = (T + 1) * envs;
+    const auto finals = static_cast<std::int64_t>(final_rows.size());
     if (T < steps)
       for (std::int64_t k = 0; k < finals; ++k) obs.col(base + k) = obs.col((steps + 1) * envs + k);
+    return base;
+  }
 
-    // Bootstrap values of the observation after the rollout.
-    policy.forward(p, obs.middleCols(T * envs, envs), boot_cache, &h_cur, &c_cur);
-    for (std::int64_t b = 0; b < envs; ++b) bootstrap[b] = boot_cache.value(0, b);
-
-    grads.fill(0.0f);
-    double intrinsic_mean = 0, inv_loss = 0, fwd_loss = 0;
+  // The ICM's forward and backward pass over all observations of the rollout plus the terminal
+  // ones at once; adds the intrinsic rewards and writes the ICM's gradient.
+  IcmStats icm_pass(const float* p, std::int64_t T, std::int64_t base) {
+    IcmStats s;
+    IcmNet* icm = model->icm();
+    if (!icm) return s;
+    const std::int64_t n = T * envs;
     const auto un = static_cast<std::size_t>(n);
-    if (IcmNet* icm = model->icm()) {
-      // All observations of the rollout plus the terminal ones through the ICM at once. The
-      // terminal block is padded to whole sub-batches, at least one: the ICM's activations then
-      // keep one size (a rollout rarely ends more than `envs` episodes), since reallocating them
-      // (tens of MB for the conv encoder) costs page faults on every update.
-      const std::int64_t pad = std::max<std::int64_t>(envs, (finals + envs - 1) / envs * envs);
-      for (std::int64_t k = 0; k < finals; ++k) second[final_rows[k]] = base + k;
-      // Unused padding columns hold stale data; they are encoded but no transition uses them.
-      const IcmOutput out =
-          icm->run(p, obs.leftCols(base + pad), std::span<const std::int64_t>(first.data(), un),
-                   std::span<const std::int64_t>(second.data(), un),
-                   std::span<const std::int32_t>(actions.data(), un), grads.data());
-      for (std::size_t i = 0; i < un; ++i) {
-        rewards[i] += out.intrinsic[i];
-        intrinsic_mean += out.intrinsic[i];
-      }
-      intrinsic_mean /= static_cast<double>(n);
-      inv_loss = out.inverse_loss;
-      fwd_loss = out.forward_loss;
+    const auto finals = static_cast<std::int64_t>(final_rows.size());
+    // The terminal block is padded to whole sub-batches, at least one: the ICM's activations
+    // then keep one size (a rollout rarely ends more than `envs` episodes), since reallocating
+    // them (tens of MB for the conv encoder) costs page faults on every update.
+    const std::int64_t pad = std::max<std::int64_t>(envs, (finals + envs - 1) / envs * envs);
+    for (std::int64_t k = 0; k < finals; ++k) second[final_rows[k]] = base + k;
+    // Unused padding columns hold stale data; they are encoded but no transition uses them.
+    const IcmOutput out =
+        icm->run(p, obs.leftCols(base + pad), std::span<const std::int64_t>(first.data(), un),
+                 std::span<const std::int64_t>(second.data(), un),
+                 std::span<const std::int32_t>(actions.data(), un), grads.data());
+    for (std::size_t i = 0; i < un; ++i) {
+      rewards[i] += out.intrinsic[i];
+      s.intrinsic_mean += out.intrinsic[i];
     }
+    s.intrinsic_mean /= static_cast<double>(n);
+    s.inverse = out.inverse_loss;
+    s.forward = out.forward_loss;
+    return s;
+  }
 
-    // Returns, then the policy's backward pass step by step over the cached activations.
+  // n-step returns, then the policy's backward pass step by step over the cached activations,
+  // in reverse order so the LSTM core's gradient flows back through time; it is cut where an
+  // episode ended (the next step started from a zero state) and at the rollout's start.
+  A3cLossParts policy_backward(const float* p, std::int64_t T) {
+    PolicyNet& policy = model->policy();
+    const std::int64_t n = T * envs;
+    const auto un = static_cast<std::size_t>(n);
     n_step_returns(std::span<const float>(rewards.data(), un),
                    std::span<const std::uint8_t>(dones.data(), un), bootstrap, T, envs,
                    static_cast<float>(cfg.gamma), std::span<float>(returns.data(), un));
-    // Reverse order, so the LSTM core's gradient flows back through time; it is cut where an
-    // episode ended (the next step started from a zero state) and at the rollout's start.
     A3cLossParts parts;
     dh_carry.setZero(h_cur.rows(), envs);
     dc_carry.setZero(c_cur.rows(), envs);
@@ -199,32 +289,35 @@ struct Trainer::Worker {
             dc_carry.col(b).setZero();
           }
     }
-    // Both losses are means over the rollout; the reference scales them by 20 and clips the
-    // policy and ICM gradients each on its own.
+    return parts;
+  }
+
+  // Both losses are means over the rollout; the reference scales them by 20 and clips the
+  // policy and ICM gradients each on its own. Then the Hogwild Adam step on the shared array.
+  GradNorms clip_and_apply() {
     const GradNorms norms = scale_and_clip(
         grads.span(), static_cast<std::size_t>(model->policy_size()),
         static_cast<float>(cfg.loss_scale), static_cast<float>(cfg.grad_clip), cfg.clip);
     adam.step_shared(trainer.shared_.data(), grads.span());
+    return norms;
+  }
 
-    // The last observation starts the next rollout.
-    obs.leftCols(envs) = obs.middleCols(T * envs, envs);
-    trainer.steps_.fetch_add(n, std::memory_order_relaxed);
-    {
-      std::lock_guard<std::mutex> lock(trainer.mutex_);
-      auto& in = trainer.interval_;
-      in.returns += ep_returns;
-      in.episodes += static_cast<double>(ep_count);
-      in.policy += parts.policy;
-      in.value += parts.value;
-      in.entropy += parts.entropy;
-      in.inverse += inv_loss;
-      in.forward += fwd_loss;
-      in.intrinsic += intrinsic_mean;
-      in.grad_norm += norms.policy;
-      in.icm_grad_norm += norms.icm;
-      in.updates += 1;
-      ++trainer.updates_;
-    }
+  void record_update(const Rollout& r, const IcmStats& icm, const A3cLossParts& parts,
+                     const GradNorms& norms) {
+    std::lock_guard<std::mutex> lock(trainer.mutex_);
+    auto& in = trainer.interval_;
+    in.returns += r.ep_returns;
+    in.episodes += static_cast<double>(r.ep_count);
+    in.policy += parts.policy;
+    in.value += parts.value;
+    in.entropy += parts.entropy;
+    in.inverse += icm.inverse;
+    in.forward += icm.forward;
+    in.intrinsic += icm.intrinsic_mean;
+    in.grad_norm += norms.policy;
+    in.icm_grad_norm += norms.icm;
+    in.updates += 1;
+    ++trainer.updates_;
   }
 
   void run(std::int64_t max_steps) {
@@ -251,6 +344,9 @@ struct Trainer::Worker {
   Matrix obs, dlogits, dvalue, dlogp, h_cur, c_cur, dh_carry, dc_carry;
   std::uint32_t act_counter = 0;
   std::uint64_t generation = 0;
+  // Per env: the episode of its seed stream it is in, and the actions taken in that episode.
+  std::vector<std::uint32_t> episode_index;
+  std::vector<std::vector<std::int32_t>> episode_actions;
 };
 
 Trainer::Trainer(const A3cConfig& cfg) : cfg_(cfg), model_(make_model(cfg)) {
@@ -281,8 +377,11 @@ void Trainer::record_episode(bool success) {
     window_.pop_front();
   }
   if (converged_at_ < 0 && static_cast<std::int64_t>(window_.size()) == cfg_.success_window &&
-      static_cast<double>(window_sum_) >= threshold_ * cfg_.success_window)
+      static_cast<double>(window_sum_) >= threshold_ * cfg_.success_window) {
     converged_at_ = steps_.load(std::memory_order_relaxed);
+    // The workers stop at their next update boundary, not when the reporting thread looks.
+    if (stop_at_convergence_) stop_.store(true);
+  }
 }
 
 TrainProgress Trainer::progress() const {
@@ -315,6 +414,11 @@ void Trainer::train(std::int64_t max_steps, double stop_success,
   const auto start = Clock::now();
   const double elapsed_before = elapsed_s_;
   stop_.store(false);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_at_convergence_ = stop_success <= 1.0;
+    if (stop_at_convergence_ && converged_at_ >= 0) stop_.store(true);
+  }
   // Exceptions inside a worker stop everyone and are rethrown here.
   std::vector<std::exception_ptr> errors(workers_.size());
   std::vector<std::thread> threads;
@@ -372,10 +476,17 @@ void Trainer::train(std::int64_t max_steps, double stop_success,
     if (e) std::rethrow_exception(e);
 }
 
-void Trainer::save(const std::string& path) const {
+nlohmann::json Trainer::window_json() const {
+  nlohmann::json w = nlohmann::json::array();
+  for (const std::uint8_t v : window_) w.push_back(v);
+  return w;
+}
+
+void Trainer::save(const std::string& path, const nlohmann::json& extra) const {
   nn::Checkpoint ck;
   ck.meta["format"] = "shoal-a3c";
   ck.meta["config"] = to_json(cfg_);
+  ck.meta["extra"] = extra;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     ck.meta["steps"] = steps_.load();
@@ -384,22 +495,68 @@ void Trainer::save(const std::string& path) const {
     ck.meta["updates"] = updates_;
     ck.meta["converged_at"] = converged_at_;
     ck.meta["elapsed_s"] = elapsed_s_;
+    ck.meta["window"] = window_json();
   }
   nlohmann::json workers = nlohmann::json::array();
   nn::add_parameters(ck, "params/", model_->layout(), shared_.span());
   for (std::size_t w = 0; w < workers_.size(); ++w) {
     auto& wk = *workers_[w];
+    const std::string tag = std::to_string(w);
     workers.push_back({{"adam_steps", wk.adam.steps()},
                        {"act_counter", wk.act_counter},
-                       {"generation", wk.generation}});
-    nn::add_array(ck, "adam" + std::to_string(w) + ".m", wk.adam.first_moment());
-    nn::add_array(ck, "adam" + std::to_string(w) + ".v", wk.adam.second_moment());
+                       {"generation", wk.generation},
+                       {"episode_index", wk.episode_index},
+                       {"episode_actions", wk.episode_actions}});
+    nn::add_array(ck, "adam" + tag + ".m", wk.adam.first_moment());
+    nn::add_array(ck, "adam" + tag + ".v", wk.adam.second_moment());
+    nn::add_array(ck, "worker" + tag + ".h",
+                  std::span<const float>(wk.h_cur.data(), static_cast<std::size_t>(wk.h_cur.size())));
+    nn::add_array(ck, "worker" + tag + ".c",
+                  std::span<const float>(wk.c_cur.data(), static_cast<std::size_t>(wk.c_cur.size())));
   }
   ck.meta["workers"] = workers;
   nn::save_checkpoint(path, ck);
 }
 
-void Trainer::load(const std::string& path) {
+namespace {
+
+// The per-env episode state of one worker in a checkpoint, checked against the batch size.
+struct SavedEnvs {
+  std::vector<std::uint32_t> index;
+  std::vector<std::vector<std::int32_t>> actions;
+};
+std::optional<SavedEnvs> saved_envs(const nlohmann::json& w, std::int64_t envs,
+                                    const std::string& path) {
+  if (!w.contains("episode_index")) return std::nullopt;
+  SavedEnvs s{w.at("episode_index").get<std::vector<std::uint32_t>>(),
+              w.at("episode_actions").get<std::vector<std::vector<std::int32_t>>>()};
+  if (static_cast<std::int64_t>(s.index.size()) != envs ||
+      static_cast<std::int64_t>(s.actions.size()) != envs)
+    throw FileError(path + ": checkpoint of " + std::to_string(s.index.size()) +
+                    " envs per worker; this run has " + std::to_string(envs) +
+                    " (set \"envs_per_worker\" to match)");
+  return s;
+}
+
+}  // namespace
+
+void Trainer::restore_counters(const nlohmann::json& meta) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  steps_.store(meta.at("steps").get<std::int64_t>());
+  episodes_ = meta.at("episodes").get<std::int64_t>();
+  successes_ = meta.at("successes").get<std::int64_t>();
+  updates_ = meta.at("updates").get<std::int64_t>();
+  converged_at_ = meta.at("converged_at").get<std::int64_t>();
+  elapsed_s_ = meta.at("elapsed_s").get<double>();
+  window_.clear();
+  window_sum_ = 0;
+  for (const auto& v : meta.value("window", nlohmann::json::array())) {
+    window_.push_back(v.get<std::uint8_t>());
+    window_sum_ += window_.back();
+  }
+}
+
+nlohmann::json Trainer::load(const std::string& path) {
   const nn::Checkpoint ck = nn::load_checkpoint(path);
   if (!ck.meta.contains("format") || ck.meta["format"] != "shoal-a3c")
     throw FileError(path + ": not an A3C checkpoint (meta 'format' is not \"shoal-a3c\")");
@@ -411,10 +568,19 @@ void Trainer::load(const std::string& path) {
   // Everything is read and checked before anything of this trainer changes.
   std::vector<float> params(shared_.size());
   nn::read_parameters(ck, "params/", model_->layout(), params, path);
+  const std::size_t hc = static_cast<std::size_t>(workers_[0]->h_cur.size());
   std::vector<std::vector<float>> moments(2 * workers_.size(), std::vector<float>(params.size()));
+  std::vector<std::vector<float>> states(2 * workers_.size(), std::vector<float>(hc));
+  std::vector<std::optional<SavedEnvs>> envs(workers_.size());
   for (std::size_t w = 0; w < workers_.size(); ++w) {
-    nn::read_array(ck, "adam" + std::to_string(w) + ".m", moments[2 * w], path);
-    nn::read_array(ck, "adam" + std::to_string(w) + ".v", moments[2 * w + 1], path);
+    const std::string tag = std::to_string(w);
+    nn::read_array(ck, "adam" + tag + ".m", moments[2 * w], path);
+    nn::read_array(ck, "adam" + tag + ".v", moments[2 * w + 1], path);
+    envs[w] = saved_envs(workers[w], workers_[w]->envs, path);
+    if (envs[w]) {
+      nn::read_array(ck, "worker" + tag + ".h", states[2 * w], path);
+      nn::read_array(ck, "worker" + tag + ".c", states[2 * w + 1], path);
+    }
   }
   for (std::size_t w = 0; w < workers_.size(); ++w) {
     auto& wk = *workers_[w];
@@ -423,20 +589,22 @@ void Trainer::load(const std::string& path) {
               wk.adam.second_moment().begin());
     wk.adam.set_steps(workers[w].at("adam_steps").get<std::int64_t>());
     wk.act_counter = workers[w].at("act_counter").get<std::uint32_t>();
-    // The envs are not in the checkpoint: they restart with fresh seeds.
-    wk.generation = workers[w].at("generation").get<std::uint64_t>() + 1;
-    wk.reset_envs(wk.generation);
+    wk.generation = workers[w].at("generation").get<std::uint64_t>();
+    if (envs[w]) {
+      wk.restore_envs(envs[w]->index, std::move(envs[w]->actions));
+      std::copy(states[2 * w].begin(), states[2 * w].end(), wk.h_cur.data());
+      std::copy(states[2 * w + 1].begin(), states[2 * w + 1].end(), wk.c_cur.data());
+    } else {
+      // An older checkpoint without the envs: they restart with fresh seeds.
+      ++wk.generation;
+      wk.reset_envs();
+    }
   }
   std::copy(params.begin(), params.end(), shared_.data());
-  std::lock_guard<std::mutex> lock(mutex_);
-  steps_.store(ck.meta.at("steps").get<std::int64_t>());
-  episodes_ = ck.meta.at("episodes").get<std::int64_t>();
-  successes_ = ck.meta.at("successes").get<std::int64_t>();
-  updates_ = ck.meta.at("updates").get<std::int64_t>();
-  converged_at_ = ck.meta.at("converged_at").get<std::int64_t>();
-  elapsed_s_ = ck.meta.at("elapsed_s").get<double>();
-  window_.clear();
-  window_sum_ = 0;
+  nlohmann::json meta = ck.meta;
+  if (!envs[0]) meta.erase("window");  // the old format kept no window either
+  restore_counters(meta);
+  return ck.meta.value("extra", nlohmann::json::object());
 }
 
 nlohmann::json to_json(const TrainProgress& p) {

@@ -54,17 +54,25 @@ class Trainer {
   void set_params(std::span<const float> params);
 
   // Runs the workers until `max_steps` agent steps in all (counting earlier calls), or until
-  // convergence (success >= `stop_success` over the full window) when stop_success <= 1.
-  // `log` (may be empty) receives a snapshot every log_interval_s and at the end; `progress`
-  // prints a one-line display on stderr.
+  // convergence (success >= `stop_success` over the full window) when stop_success <= 1: the
+  // workers stop after the update in which the window first reached it, so with one worker
+  // the parameters at the stop are a function of the seed too. `log` (may be empty) receives a
+  // snapshot every log_interval_s and at the end; `progress` prints a one-line display on
+  // stderr. Calling train(a) then train(b) runs the same updates as train(b) alone (with one
+  // worker, bit for bit): chunks are how callers sample curves and checkpoint on the way.
   void train(std::int64_t max_steps, double stop_success = 2.0,
              const std::function<void(const TrainProgress&)>& log = {}, bool progress = false);
   TrainProgress progress() const;
 
-  // Checkpoint: parameters, every worker's Adam moments and step count, the counters and the
-  // config. load() needs the same network and number of workers (FileError otherwise).
-  void save(const std::string& path) const;
-  void load(const std::string& path);
+  // Checkpoint: parameters, every worker's Adam moments and step count, the counters, the
+  // running-success window, every env's episode (its seed stream position and the actions of
+  // its current episode, which load() replays: see Worker::restore_envs), the LSTM states and
+  // the config, plus `extra` (the caller's own JSON, returned by load). load() needs the same
+  // network, number of workers and envs per worker (FileError otherwise). A checkpoint written
+  // before the env state was saved still loads: its envs restart with fresh seeds and the
+  // window starts empty.
+  void save(const std::string& path, const nlohmann::json& extra = nlohmann::json::object()) const;
+  nlohmann::json load(const std::string& path);
 
   // Convergence threshold tracked by progress().converged_at (default 0.8).
   void set_success_threshold(double t) { threshold_ = t; }
@@ -74,6 +82,8 @@ class Trainer {
  private:
   friend struct Worker;
   void record_episode(bool success);
+  nlohmann::json window_json() const;
+  void restore_counters(const nlohmann::json& meta);
   A3cConfig cfg_;
   std::unique_ptr<A3cModel> model_;  // layout and metadata; workers own their own copies
   // The parameter arrays (shared, and each worker's copy and gradient) start on a cache line:
@@ -85,6 +95,7 @@ class Trainer {
   std::vector<std::unique_ptr<Worker>> workers_;
   std::atomic<std::int64_t> steps_{0};
   std::atomic<bool> stop_{false};
+  bool stop_at_convergence_ = false;  // set by train(); read under mutex_
   double threshold_ = 0.8;
   double elapsed_s_ = 0;
 

@@ -1,0 +1,308 @@
+// The curriculum experiment's tables and figures from the records of its sweeps: table1.json /
+// .csv (pre-training), table2.json / .csv (fine-tuning against the baseline), learning curves
+// (SVG) and the action-probability heat maps of the baseline and each expert on the target map.
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "io/svg_plot.h"
+#include "kernels/error.h"
+#include "learners/a3c/evaluate.h"
+#include "learners/a3c/experiment.h"
+#include "learners/a3c/rank_tests.h"
+#include "learners/a3c/stats.h"
+#include "sweep/a3c_runner.h"
+#include "sweep/store.h"
+
+namespace shoal::sweep {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+// Records grouped by observation setup (the preset) and arm, both in order of appearance.
+struct Group {
+  std::string setup, arm;
+  std::vector<json> records;
+};
+std::vector<Group> group_records(const std::vector<json>& records) {
+  std::vector<Group> groups;
+  for (const auto& r : records) {
+    const json& m = r.at("metrics");
+    const std::string setup = m.at("setup"), arm = m.at("arm");
+    auto it = std::find_if(groups.begin(), groups.end(),
+                           [&](const Group& g) { return g.setup == setup && g.arm == arm; });
+    if (it == groups.end()) it = groups.insert(groups.end(), Group{setup, arm, {}});
+    it->records.push_back(r);
+  }
+  return groups;
+}
+
+// A run's steps to the threshold as a censored value (censored at its cap).
+a3c::CensoredValue steps_of(const json& r) {
+  const json& m = r.at("metrics");
+  if (m.at("converged").get<bool>())
+    return {m.at("steps_to_threshold").get<double>(), false};
+  return {m.at("censored_at").get<double>(), true};
+}
+
+json steps_json(const a3c::CensoredValue& v) {
+  if (v.censored) return {{"censored_at", static_cast<std::int64_t>(v.value)}};
+  return static_cast<std::int64_t>(v.value);
+}
+
+std::string file_tag(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return s;
+}
+
+// Per-arm statistics of steps to the threshold. Mean, std, t interval and Welch treat a censored
+// run as if it converged at its cap, so they are flagged (`censored_counted_at_cap`); the rank
+// statistics are exact with censoring at a common cap, which ranks above every converged run.
+json arm_summary(const std::vector<a3c::CensoredValue>& v) {
+  std::vector<double> x;
+  std::int64_t censored = 0;
+  for (const auto& c : v) {
+    x.push_back(c.value);
+    censored += c.censored;
+  }
+  const a3c::Summary s = a3c::summarize(x);
+  const a3c::Quartiles q = a3c::quartiles(x);
+  const auto km = a3c::kaplan_meier_median(v);
+  return {{"n", s.n},
+          {"converged", s.n - censored},
+          {"censored", censored},
+          {"mean", s.mean},
+          {"std", s.std},
+          {"ci95", {s.ci_low, s.ci_high}},
+          {"censored_counted_at_cap", censored > 0},
+          {"median", q.median},
+          {"q1", q.q1},
+          {"q3", q.q3},
+          {"km_median", km ? json(*km) : json(nullptr)}};
+}
+
+json comparison(const std::vector<a3c::CensoredValue>& base,
+                const std::vector<a3c::CensoredValue>& arm) {
+  std::vector<double> b, a;
+  for (const auto& c : base) b.push_back(c.value);
+  for (const auto& c : arm) a.push_back(c.value);
+  json j;
+  if (b.size() >= 2 && a.size() >= 2) {
+    const auto w = a3c::welch_t_test(b, a);
+    j["welch_baseline_minus_arm"] = {{"t", w.t}, {"df", w.df}, {"p", w.p_two_sided},
+                                     {"diff", w.diff}, {"ci95", {w.ci_low, w.ci_high}}};
+  }
+  const auto mw = a3c::mann_whitney_u(b, a);
+  j["mann_whitney"] = {{"u_baseline", mw.u}, {"z", mw.z}, {"p", mw.p_two_sided}, {"exact", mw.exact}};
+  const auto g = a3c::gehan_test(base, arm);
+  j["gehan"] = {{"w_baseline", g.w}, {"variance", g.variance}, {"z", g.z}, {"p", g.p_two_sided}};
+  return j;
+}
+
+json run_row(const json& r) {
+  const json& m = r.at("metrics");
+  json row = {{"id", r.at("id")},
+              {"seed", r.at("seed")},
+              {"steps_to_threshold", steps_json(steps_of(r))},
+              {"config", m.at("config")},
+              {"commit", r.at("timing").value("commit", "unknown")},
+              {"deterministic", r.value("deterministic", true)}};
+  for (const char* key : {"target", "maps", "pretrain_success", "eval_success", "expert"})
+    if (m.contains(key)) row[key] = m[key];
+  return row;
+}
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+std::string per_seed(const std::vector<a3c::CensoredValue>& v) {
+  std::string s;
+  for (const auto& c : v)
+    s += (s.empty() ? "" : ";") + (c.censored ? ">" : std::string()) +
+         std::to_string(static_cast<std::int64_t>(c.value));
+  return s;
+}
+
+// One SVG per setup and arm: every seed's running success against agent steps.
+std::string write_curves(const std::string& dir, const std::string& what, const Group& g) {
+  static const char* const kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                        "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+                                        "#bcbd22", "#17becf"};
+  LinePlot plot;
+  plot.title = what + ": " + g.arm + " (" + g.setup + "), running success of the last episodes";
+  plot.x_label = "agent steps";
+  plot.y_label = "success (training window)";
+  for (std::size_t k = 0; k < g.records.size(); ++k) {
+    const json& c = g.records[k].at("metrics").at("curve");
+    PlotSeries s;
+    s.name = "seed " + std::to_string(g.records[k].at("seed").get<std::uint64_t>());
+    s.x = c.at("steps").get<std::vector<double>>();
+    s.y = c.at("success").get<std::vector<double>>();
+    s.color = kColors[k % std::size(kColors)];
+    plot.series.push_back(std::move(s));
+  }
+  const std::string path =
+      (fs::path(dir) / ("curves_" + file_tag(what) + "_" + file_tag(g.setup) + "_" +
+                        file_tag(g.arm) + ".svg"))
+          .string();
+  write_svg(path, plot);
+  return path;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  write_file_atomically(path, text);
+}
+
+}  // namespace
+
+std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
+                                             const std::vector<json>& records) {
+  std::vector<std::string> files;
+  json table = {{"what", "expert pre-training on the concept maps: sampled-policy success after "
+                         "the budget, and steps until the running success first reached the "
+                         "threshold (censored at the budget)"},
+                {"setups", json::object()}};
+  std::string csv =
+      "setup,arm,n,pretrain_success_mean,pretrain_success_std,pretrain_success_median,"
+      "pretrain_success_min,pretrain_success_max,steps_to_threshold_per_seed,km_median\n";
+  for (const Group& g : group_records(records)) {
+    std::vector<double> success;
+    std::vector<a3c::CensoredValue> steps;
+    json runs = json::array();
+    for (const auto& r : g.records) {
+      success.push_back(r.at("metrics").at("pretrain_success").get<double>());
+      steps.push_back(steps_of(r));
+      runs.push_back(run_row(r));
+    }
+    const a3c::Summary s = a3c::summarize(success);
+    const a3c::Quartiles q = a3c::quartiles(success);
+    const auto [lo, hi] = std::minmax_element(success.begin(), success.end());
+    json arm = {{"runs", runs},
+                {"pretrain_success",
+                 {{"mean", s.mean}, {"std", s.std}, {"median", q.median}, {"q1", q.q1},
+                  {"q3", q.q3}, {"min", *lo}, {"max", *hi}}},
+                {"steps_to_threshold", arm_summary(steps)}};
+    table["setups"][g.setup][g.arm] = arm;
+    const auto km = a3c::kaplan_meier_median(steps);
+    csv += g.setup + "," + g.arm + "," + std::to_string(s.n) + "," + num(s.mean) + "," +
+           num(s.std) + "," + num(q.median) + "," + num(*lo) + "," + num(*hi) + "," +
+           per_seed(steps) + "," + (km ? num(*km) : "not reached") + "\n";
+    files.push_back(write_curves(out_dir, "pretrain", g));
+  }
+  const std::string json_path = (fs::path(out_dir) / "table1.json").string();
+  write_text(json_path, table.dump(2) + "\n");
+  const std::string csv_path = (fs::path(out_dir) / "table1.csv").string();
+  write_text(csv_path, csv);
+  files.insert(files.begin(), {json_path, csv_path});
+  return files;
+}
+
+namespace {
+
+// Fig. 7 of the curriculum paper: action probabilities over the target map, for the first seed
+// of every arm after fine-tuning (and, for an expert, before it).
+std::vector<std::string> write_heat_maps(const std::string& out_dir, const Group& g) {
+  std::vector<std::string> files;
+  const json& r = g.records.front();
+  const json& m = r.at("metrics");
+  const a3c::A3cConfig cfg = a3c::parse_a3c_config(m.at("config"));
+  const std::string stem =
+      (fs::path(out_dir) / ("heatmap_" + file_tag(g.setup) + "_" + file_tag(g.arm))).string();
+  const std::string final_ckpt = (fs::path(out_dir) / m.at("checkpoint").get<std::string>()).string();
+  if (fs::exists(final_ckpt)) {
+    a3c::write_heat_map_png(stem + ".png",
+                            a3c::action_heat_map(cfg, a3c::load_params(final_ckpt, cfg)));
+    files.push_back(stem + ".png");
+  }
+  if (m.contains("expert") && m["expert"].is_object()) {
+    const std::string expert = m["expert"].at("checkpoint");
+    if (fs::exists(expert)) {
+      a3c::write_heat_map_png(stem + "_before_finetuning.png",
+                              a3c::action_heat_map(cfg, a3c::load_params(expert, cfg)));
+      files.push_back(stem + "_before_finetuning.png");
+    }
+  }
+  return files;
+}
+
+}  // namespace
+
+std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
+                                             const std::vector<json>& records) {
+  std::vector<std::string> files;
+  json table = {{"what", "agent steps on the target map until the running success of the last "
+                         "training episodes first reached the threshold; a run that did not is "
+                         "censored at its cap"},
+                {"setups", json::object()}};
+  std::string csv =
+      "setup,arm,n,converged,censored,mean,std,ci95_low,ci95_high,median,q1,q3,km_median,"
+      "welch_t,welch_df,welch_p,mann_whitney_u,mann_whitney_p,gehan_z,gehan_p,"
+      "from_failed_pretraining,steps_per_seed\n";
+  const auto groups = group_records(records);
+  for (const Group& g : groups) {
+    std::vector<a3c::CensoredValue> steps;
+    json runs = json::array();
+    json pre = json::array();
+    std::int64_t failed = 0;
+    for (const auto& r : g.records) {
+      steps.push_back(steps_of(r));
+      runs.push_back(run_row(r));
+      const json& e = r.at("metrics").at("expert");
+      if (e.is_object()) {
+        pre.push_back(e.at("pretrain_success"));
+        failed += e.at("failed").get<bool>();
+      }
+    }
+    json arm = arm_summary(steps);
+    arm["runs"] = runs;
+    if (!pre.empty()) {
+      arm["pretrain_success"] = pre;
+      arm["from_failed_pretraining"] = failed;
+    }
+    // Against the baseline of the same setup.
+    const auto base = std::find_if(groups.begin(), groups.end(), [&](const Group& b) {
+      return b.setup == g.setup && b.arm == "baseline";
+    });
+    json cmp;
+    if (base != groups.end() && g.arm != "baseline") {
+      std::vector<a3c::CensoredValue> b;
+      for (const auto& r : base->records) b.push_back(steps_of(r));
+      cmp = comparison(b, steps);
+      arm["vs_baseline"] = cmp;
+    }
+    table["setups"][g.setup][g.arm] = arm;
+    const auto get = [&](const char* test, const char* key) {
+      return cmp.contains(test) ? num(cmp[test][key].get<double>()) : std::string();
+    };
+    csv += g.setup + "," + g.arm + "," + std::to_string(arm["n"].get<int>()) + "," +
+           std::to_string(arm["converged"].get<std::int64_t>()) + "," +
+           std::to_string(arm["censored"].get<std::int64_t>()) + "," +
+           num(arm["mean"].get<double>()) + "," + num(arm["std"].get<double>()) + "," +
+           num(arm["ci95"][0].get<double>()) + "," + num(arm["ci95"][1].get<double>()) + "," +
+           num(arm["median"].get<double>()) + "," + num(arm["q1"].get<double>()) + "," +
+           num(arm["q3"].get<double>()) + "," +
+           (arm["km_median"].is_null() ? "not reached" : num(arm["km_median"].get<double>())) +
+           "," + get("welch_baseline_minus_arm", "t") + "," + get("welch_baseline_minus_arm", "df") +
+           "," + get("welch_baseline_minus_arm", "p") + "," + get("mann_whitney", "u_baseline") +
+           "," + get("mann_whitney", "p") + "," + get("gehan", "z") + "," + get("gehan", "p") +
+           "," + (pre.empty() ? std::string() : std::to_string(failed)) + "," + per_seed(steps) +
+           "\n";
+    files.push_back(write_curves(out_dir, "target", g));
+    for (auto& f : write_heat_maps(out_dir, g)) files.push_back(f);
+  }
+  const std::string json_path = (fs::path(out_dir) / "table2.json").string();
+  write_text(json_path, table.dump(2) + "\n");
+  const std::string csv_path = (fs::path(out_dir) / "table2.csv").string();
+  write_text(csv_path, csv);
+  files.insert(files.begin(), {json_path, csv_path});
+  return files;
+}
+
+}  // namespace shoal::sweep

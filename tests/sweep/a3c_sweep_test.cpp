@@ -1,0 +1,238 @@
+// The A3C run kinds: the committed miniature of the curriculum experiment end to end
+// (pre-training -> fine-tuning -> tables, curves, heat maps), an expert that is not there, bad
+// parameters named before anything runs, and the real `shoal sweep` killed inside a run and
+// rerun: the run resumes from its checkpoint and ends with the uninterrupted run's metrics.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "kernels/error.h"
+#include <set>
+
+#include "sweep/a3c_runner.h"
+#include "sweep/grid.h"
+#include "sweep/sweep.h"
+#include "sweep_test_util.h"
+
+namespace shoal::sweep {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const std::string kData = SHOAL_TEST_DATA_DIR;
+const std::string kSweeps = std::string(SHOAL_TEST_DATA_DIR) + "/../../sweeps";
+
+// The committed config with its repository-relative map paths made absolute and its folders
+// (own and expert's) moved into `dir`.
+json committed(const std::string& name, const fs::path& dir) {
+  json c = read_json_file(kSweeps + "/" + name);
+  std::string text = c.dump();
+  for (const std::string map : {"kong_tiny_near.csv", "kong_tiny.csv"}) {
+    const std::string from = "\"tests/data/" + map + "\"", to = "\"" + kData + "/" + map + "\"";
+    for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+      text.replace(at, from.size(), to);
+  }
+  const std::string store = "\"sweep_out/a3c_miniature_pretrain\"";
+  if (const auto at = text.find(store); at != std::string::npos)
+    text.replace(at, store.size(), "\"" + (dir / "pretrain").string() + "\"");
+  c = json::parse(text);
+  c["out"] = (dir / (c["runner"] == "a3c_pretrain" ? "pretrain" : "finetune")).string();
+  return c;
+}
+
+SweepReport run(const json& c) {
+  SweepOptions o;
+  o.progress = false;
+  return run_sweep(parse_sweep_config(c, "test"), o);
+}
+
+TEST(SweepA3c, MiniatureEndToEnd) {
+  const auto dir = testing::scratch_dir();
+  const auto pre = run(committed("a3c_miniature_pretrain.json", dir));
+  EXPECT_EQ(pre.executed, 3);
+  EXPECT_EQ(pre.failed, 0);
+  const auto fine = run(committed("a3c_miniature_finetune.json", dir));
+  EXPECT_EQ(fine.executed, 6);
+  ASSERT_EQ(fine.failed, 0);
+
+  // Pre-training: the expert artifact of every run, table 1 per arm.
+  const json t1 = read_json_file((dir / "pretrain" / "table1.json").string());
+  const json& near = t1.at("setups").at("mlp").at("near RPP");
+  ASSERT_EQ(near.at("runs").size(), 3u);
+  for (const auto& r : near.at("runs")) {
+    EXPECT_TRUE(fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() /
+                           "final.ckpt"));
+    EXPECT_FALSE(fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() /
+                            "resume.ckpt"));
+    EXPECT_TRUE(r.at("deterministic").get<bool>());  // one worker
+    EXPECT_GE(r.at("pretrain_success").get<double>(), 0.0);
+  }
+
+  // Fine-tuning: both arms with per-seed steps (or censored), the expert's pre-training and the
+  // tests against the baseline.
+  const json t2 = read_json_file((dir / "finetune" / "table2.json").string());
+  const json& setup = t2.at("setups").at("mlp");
+  ASSERT_TRUE(setup.contains("baseline"));
+  ASSERT_TRUE(setup.contains("near RPP"));
+  const json& expert = setup.at("near RPP");
+  EXPECT_EQ(expert.at("n"), 3);
+  EXPECT_EQ(expert.at("runs").size(), 3u);
+  EXPECT_EQ(expert.at("pretrain_success").size(), 3u);
+  for (const char* test : {"welch_baseline_minus_arm", "mann_whitney", "gehan"})
+    EXPECT_TRUE(expert.at("vs_baseline").contains(test)) << test;
+  for (const auto& r : expert.at("runs")) {
+    const json& s = r.at("steps_to_threshold");
+    EXPECT_TRUE(s.is_number_integer() || (s.is_object() && s.at("censored_at") == 4000)) << s;
+    EXPECT_EQ(r.at("expert").at("seed"), r.at("seed"));  // fine-tuning seed s uses expert s
+    EXPECT_EQ(r.at("target").get<std::string>(), kData + "/kong_tiny.csv");
+  }
+  const std::string csv = testing::read_file(dir / "finetune" / "table2.csv");
+  EXPECT_NE(csv.find("\nmlp,baseline,3,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nmlp,near RPP,3,"), std::string::npos) << csv;
+  for (const char* f : {"curves_target_mlp_baseline.svg", "curves_target_mlp_near_RPP.svg",
+                        "heatmap_mlp_baseline.png", "heatmap_mlp_near_RPP.png",
+                        "heatmap_mlp_near_RPP_before_finetuning.png"})
+    EXPECT_TRUE(fs::exists(dir / "finetune" / f)) << f;
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "finetune" / "logs"), fs::directory_iterator{}),
+            6);
+
+  // A rerun executes nothing and rewrites the same tables.
+  const auto again = run(committed("a3c_miniature_finetune.json", dir));
+  EXPECT_EQ(again.executed, 0);
+  EXPECT_EQ(read_json_file((dir / "finetune" / "table2.json").string()), t2);
+}
+
+TEST(SweepA3c, MissingExpertIsAFailedRunNamingTheRecord) {
+  const auto dir = testing::scratch_dir();
+  const SweepConfig c = parse_sweep_config(committed("a3c_miniature_finetune.json", dir), "test");
+  const auto runs = expand(c);
+  // Run 3 is the first expert run (baseline seeds 1..3 come first); no pre-training was run.
+  ASSERT_FALSE(runs[3].params.at("expert").empty());
+  const json record = execute_run(c, runs[3], RunContext{1, (dir / "finetune").string(), ""}, 0);
+  ASSERT_TRUE(record.contains("error"));
+  const std::string msg = record["error"];
+  EXPECT_NE(msg.find("expert not found"), std::string::npos) << msg;
+  EXPECT_NE(msg.find((dir / "pretrain" / "runs").string()), std::string::npos) << msg;
+}
+
+TEST(SweepA3c, BadParametersAreNamedBeforeAnythingRuns) {
+  const auto dir = testing::scratch_dir();
+  const json base = committed("a3c_miniature_pretrain.json", dir);
+  const auto expect_key = [&](json c, const std::string& key) {
+    try {
+      parse_sweep_config(c, "test");
+      ADD_FAILURE() << "accepted " << c["fixed"].dump();
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  json c = base;
+  c["fixed"]["variant"] = "xyz";
+  expect_key(c, "'variant'");
+  c = base;
+  c["fixed"]["config"]["seed"] = 3;
+  expect_key(c, "'config.seed'");
+  c = base;
+  c["fixed"]["config"]["env"]["maps"] = json::array({"x.csv"});
+  expect_key(c, "'config.env.maps'");
+  c = base;
+  c["fixed"]["threshold"] = 1.5;
+  expect_key(c, "'threshold'");
+  c = base;
+  c["fixed"]["config"]["learning_rate"] = 1e-3;
+  expect_key(c, "'learning_rate'");
+  c = base;
+  c["fixed"]["maps"] = json::array();
+  c["fixed"]["category"] = "lava";
+  expect_key(c, "'category'");
+  json f = committed("a3c_miniature_finetune.json", dir);
+  f["grid"]["expert"][1]["stor"] = "x";
+  expect_key(f, "'expert.stor'");
+}
+
+TEST(SweepA3c, CommittedFineTuningConfigsNameRunsOfTheirPreTrainingConfigs) {
+  // Every expert that a committed fine-tuning sweep names is a run of its pre-training sweep
+  // (same parameters and seed), and every fine-tuning seed has its expert.
+  for (const auto& [pre, fine] : {std::pair{"seed003_table1.json", "seed003_table2.json"},
+                                  {"a3c_tiny_fire_pretrain.json", "a3c_tiny_fire_finetune.json"},
+                                  {"a3c_miniature_pretrain.json", "a3c_miniature_finetune.json"}}) {
+    std::set<std::string> ids;
+    for (const auto& r : expand(load_sweep_config(kSweeps + "/" + pre))) ids.insert(r.id);
+    std::size_t experts = 0;
+    for (const auto& r : expand(load_sweep_config(kSweeps + "/" + fine))) {
+      const std::string id = a3c_expert_run_id(r.params, r.seed);
+      if (id.empty()) continue;
+      ++experts;
+      EXPECT_TRUE(ids.count(id)) << fine << " run " << r.index << " names " << id
+                                 << ", not a run of " << pre;
+    }
+    EXPECT_GT(experts, 0u) << fine;
+  }
+}
+
+#ifdef SHOAL_CLI
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(argv[0], argv.data());
+    std::_Exit(127);
+  }
+  return pid;
+}
+
+int wait_exit_code(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST(SweepA3c, KilledRunResumesFromItsCheckpointWithTheSameMetrics) {
+  const auto dir = testing::scratch_dir();
+  json c = committed("a3c_miniature_pretrain.json", dir);
+  c["seeds"] = json::array({7});
+  c["fixed"]["steps"] = 24000;
+  c["fixed"]["curve_points"] = 24;
+  c["fixed"]["checkpoint_every"] = 2000;
+  const fs::path config = dir / "resume.json";
+  std::ofstream(config) << c.dump(2);
+  const std::string id = expand(parse_sweep_config(c, "test"))[0].id;
+  const auto args = [&](const fs::path& out) {
+    return std::vector<std::string>{SHOAL_CLI, "sweep", config.string(), "--out", out.string(),
+                                    "--quiet"};
+  };
+  ASSERT_EQ(wait_exit_code(spawn(args(dir / "ref"))), 0);
+
+  // Killed once its first checkpoint is on disk (the file appears by rename: complete).
+  const fs::path ckpt = dir / "killed" / "artifacts" / id / "resume.ckpt";
+  const pid_t pid = spawn(args(dir / "killed"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(ckpt) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ::kill(pid, SIGKILL);
+  ASSERT_EQ(wait_exit_code(pid), 128 + SIGKILL) << "the sweep ended before it was killed";
+  ASSERT_TRUE(fs::exists(ckpt));
+  ASSERT_EQ(testing::count_record_files(dir / "killed"), 0u);
+  ASSERT_EQ(wait_exit_code(spawn(args(dir / "killed"))), 0);
+
+  const json ref = read_json_file((dir / "ref" / "runs" / (id + ".json")).string());
+  const json got = read_json_file((dir / "killed" / "runs" / (id + ".json")).string());
+  EXPECT_TRUE(got.at("timing").at("resumed").get<bool>());
+  EXPECT_FALSE(ref.at("timing").at("resumed").get<bool>());
+  EXPECT_TRUE(got.at("deterministic").get<bool>());
+  EXPECT_EQ(got.at("metrics"), ref.at("metrics"));
+  EXPECT_FALSE(fs::exists(ckpt)) << "a finished run removes its resume checkpoint";
+}
+#endif
+
+}  // namespace
+}  // namespace shoal::sweep
