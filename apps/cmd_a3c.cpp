@@ -90,24 +90,30 @@ void run_curriculum_cmd(const CurriculumArgs& a) {
     user = parse_json_option("--config",
                              a.config[0] == '@' ? read_text_file(a.config.substr(1)) : a.config);
   const nlohmann::json seeds = {{"count", a.seeds}, {"start", a.first_seed}};
-  const nlohmann::json pre_params = {{"preset", a.preset}, {"config", user},
-                                     {"category", a.category}, {"variant", a.variant},
-                                     {"steps", a.pretrain_steps}, {"eval_episodes", a.eval_episodes}};
+  const nlohmann::json pre_params = {
+      {"preset", a.preset},        {"config", user},
+      {"category", a.category},    {"variant", a.variant},
+      {"steps", a.pretrain_steps}, {"eval_episodes", a.eval_episodes}};
   const std::string pre_out = a.out + "/pretrain", fine_out = a.out + "/finetune";
   sweep::SweepOptions opt;
   opt.progress = a.progress;
-  const auto pre = sweep::run_sweep(
-      sweep::parse_sweep_config({{"name", "curriculum_pretrain"}, {"runner", "a3c_pretrain"},
-                                 {"fixed", pre_params}, {"seeds", seeds}, {"out", pre_out},
-                                 {"plots", nlohmann::json::array()}},
-                                "shoal a3c curriculum"),
-      opt);
+  const auto pre = sweep::run_sweep(sweep::parse_sweep_config({{"name", "curriculum_pretrain"},
+                                                               {"runner", "a3c_pretrain"},
+                                                               {"fixed", pre_params},
+                                                               {"seeds", seeds},
+                                                               {"out", pre_out},
+                                                               {"plots", nlohmann::json::array()}},
+                                                              "shoal a3c curriculum"),
+                                    opt);
   nlohmann::json expert_params = pre_params;
   const nlohmann::json fine = {
       {"name", "curriculum_finetune"},
       {"runner", "a3c_finetune"},
       {"fixed",
-       {{"preset", a.preset}, {"config", user}, {"target", a.target}, {"steps", a.max_steps},
+       {{"preset", a.preset},
+        {"config", user},
+        {"target", a.target},
+        {"steps", a.max_steps},
         {"eval_episodes", a.eval_episodes}}},
       {"grid",
        {{"expert", nlohmann::json::array({nlohmann::json::object(),
@@ -116,8 +122,9 @@ void run_curriculum_cmd(const CurriculumArgs& a) {
       {"out", fine_out},
       {"plots", nlohmann::json::array()}};
   const auto ft = sweep::run_sweep(sweep::parse_sweep_config(fine, "shoal a3c curriculum"), opt);
-  std::printf("pre-training: %s/table1.json; fine-tuning and baseline: %s/table2.json, %s/table2.csv\n",
-              pre_out.c_str(), fine_out.c_str(), fine_out.c_str());
+  std::printf(
+      "pre-training: %s/table1.json; fine-tuning and baseline: %s/table2.json, %s/table2.csv\n",
+      pre_out.c_str(), fine_out.c_str(), fine_out.c_str());
   if (pre.failed + ft.failed > 0)
     throw InvalidArgument(std::to_string(pre.failed + ft.failed) +
                           " runs failed (messages above); rerun the same command to retry them");

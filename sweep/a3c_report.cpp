@@ -42,8 +42,7 @@ std::vector<Group> group_records(const std::vector<json>& records) {
 // A run's steps to the threshold as a censored value (censored at its cap).
 a3c::CensoredValue steps_of(const json& r) {
   const json& m = r.at("metrics");
-  if (m.at("converged").get<bool>())
-    return {m.at("steps_to_threshold").get<double>(), false};
+  if (m.at("converged").get<bool>()) return {m.at("steps_to_threshold").get<double>(), false};
   return {m.at("censored_at").get<double>(), true};
 }
 
@@ -92,11 +91,15 @@ json comparison(const std::vector<a3c::CensoredValue>& base,
   json j;
   if (b.size() >= 2 && a.size() >= 2) {
     const auto w = a3c::welch_t_test(b, a);
-    j["welch_baseline_minus_arm"] = {{"t", w.t}, {"df", w.df}, {"p", w.p_two_sided},
-                                     {"diff", w.diff}, {"ci95", {w.ci_low, w.ci_high}}};
+    j["welch_baseline_minus_arm"] = {{"t", w.t},
+                                     {"df", w.df},
+                                     {"p", w.p_two_sided},
+                                     {"diff", w.diff},
+                                     {"ci95", {w.ci_low, w.ci_high}}};
   }
   const auto mw = a3c::mann_whitney_u(b, a);
-  j["mann_whitney"] = {{"u_baseline", mw.u}, {"z", mw.z}, {"p", mw.p_two_sided}, {"exact", mw.exact}};
+  j["mann_whitney"] = {
+      {"u_baseline", mw.u}, {"z", mw.z}, {"p", mw.p_two_sided}, {"exact", mw.exact}};
   const auto g = a3c::gehan_test(base, arm);
   j["gehan"] = {{"w_baseline", g.w}, {"variance", g.variance}, {"z", g.z}, {"p", g.p_two_sided}};
   return j;
@@ -132,9 +135,8 @@ std::string per_seed(const std::vector<a3c::CensoredValue>& v) {
 
 // One SVG per setup and arm: every seed's running success against agent steps.
 std::string write_curves(const std::string& dir, const std::string& what, const Group& g) {
-  static const char* const kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
-                                        "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
-                                        "#bcbd22", "#17becf"};
+  static const char* const kColors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                        "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
   LinePlot plot;
   plot.title = what + ": " + g.arm + " (" + g.setup + "), running success of the last episodes";
   plot.x_label = "agent steps";
@@ -148,10 +150,9 @@ std::string write_curves(const std::string& dir, const std::string& what, const 
     s.color = kColors[k % std::size(kColors)];
     plot.series.push_back(std::move(s));
   }
-  const std::string path =
-      (fs::path(dir) / ("curves_" + file_tag(what) + "_" + file_tag(g.setup) + "_" +
-                        file_tag(g.arm) + ".svg"))
-          .string();
+  const std::string path = (fs::path(dir) / ("curves_" + file_tag(what) + "_" + file_tag(g.setup) +
+                                             "_" + file_tag(g.arm) + ".svg"))
+                               .string();
   write_svg(path, plot);
   return path;
 }
@@ -165,9 +166,10 @@ void write_text(const std::string& path, const std::string& text) {
 std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
                                              const std::vector<json>& records) {
   std::vector<std::string> files;
-  json table = {{"what", "expert pre-training on the concept maps: sampled-policy success after "
-                         "the budget, and steps until the running success first reached the "
-                         "threshold (censored at the budget)"},
+  json table = {{"what",
+                 "expert pre-training on the concept maps: sampled-policy success after "
+                 "the budget, and steps until the running success first reached the "
+                 "threshold (censored at the budget)"},
                 {"setups", json::object()}};
   std::string csv =
       "setup,arm,n,pretrain_success_mean,pretrain_success_std,pretrain_success_median,"
@@ -186,8 +188,13 @@ std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
     const auto [lo, hi] = std::minmax_element(success.begin(), success.end());
     json arm = {{"runs", runs},
                 {"pretrain_success",
-                 {{"mean", s.mean}, {"std", s.std}, {"median", q.median}, {"q1", q.q1},
-                  {"q3", q.q3}, {"min", *lo}, {"max", *hi}}},
+                 {{"mean", s.mean},
+                  {"std", s.std},
+                  {"median", q.median},
+                  {"q1", q.q1},
+                  {"q3", q.q3},
+                  {"min", *lo},
+                  {"max", *hi}}},
                 {"steps_to_threshold", arm_summary(steps)}};
     table["setups"][g.setup][g.arm] = arm;
     const auto km = a3c::kaplan_meier_median(steps);
@@ -215,7 +222,8 @@ std::vector<std::string> write_heat_maps(const std::string& out_dir, const Group
   const a3c::A3cConfig cfg = a3c::parse_a3c_config(m.at("config"));
   const std::string stem =
       (fs::path(out_dir) / ("heatmap_" + file_tag(g.setup) + "_" + file_tag(g.arm))).string();
-  const std::string final_ckpt = (fs::path(out_dir) / m.at("checkpoint").get<std::string>()).string();
+  const std::string final_ckpt =
+      (fs::path(out_dir) / m.at("checkpoint").get<std::string>()).string();
   if (fs::exists(final_ckpt)) {
     a3c::write_heat_map_png(stem + ".png",
                             a3c::action_heat_map(cfg, a3c::load_params(final_ckpt, cfg)));
@@ -237,9 +245,10 @@ std::vector<std::string> write_heat_maps(const std::string& out_dir, const Group
 std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
                                              const std::vector<json>& records) {
   std::vector<std::string> files;
-  json table = {{"what", "agent steps on the target map until the running success of the last "
-                         "training episodes first reached the threshold; a run that did not is "
-                         "censored at its cap"},
+  json table = {{"what",
+                 "agent steps on the target map until the running success of the last "
+                 "training episodes first reached the threshold; a run that did not is "
+                 "censored at its cap"},
                 {"setups", json::object()}};
   std::string csv =
       "setup,arm,n,converged,censored,mean,std,ci95_low,ci95_high,median,q1,q3,km_median,"
@@ -281,19 +290,18 @@ std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
     const auto get = [&](const char* test, const char* key) {
       return cmp.contains(test) ? num(cmp[test][key].get<double>()) : std::string();
     };
-    csv += g.setup + "," + g.arm + "," + std::to_string(arm["n"].get<int>()) + "," +
-           std::to_string(arm["converged"].get<std::int64_t>()) + "," +
-           std::to_string(arm["censored"].get<std::int64_t>()) + "," +
-           num(arm["mean"].get<double>()) + "," + num(arm["std"].get<double>()) + "," +
-           num(arm["ci95"][0].get<double>()) + "," + num(arm["ci95"][1].get<double>()) + "," +
-           num(arm["median"].get<double>()) + "," + num(arm["q1"].get<double>()) + "," +
-           num(arm["q3"].get<double>()) + "," +
-           (arm["km_median"].is_null() ? "not reached" : num(arm["km_median"].get<double>())) +
-           "," + get("welch_baseline_minus_arm", "t") + "," + get("welch_baseline_minus_arm", "df") +
-           "," + get("welch_baseline_minus_arm", "p") + "," + get("mann_whitney", "u_baseline") +
-           "," + get("mann_whitney", "p") + "," + get("gehan", "z") + "," + get("gehan", "p") +
-           "," + (pre.empty() ? std::string() : std::to_string(failed)) + "," + per_seed(steps) +
-           "\n";
+    csv +=
+        g.setup + "," + g.arm + "," + std::to_string(arm["n"].get<int>()) + "," +
+        std::to_string(arm["converged"].get<std::int64_t>()) + "," +
+        std::to_string(arm["censored"].get<std::int64_t>()) + "," + num(arm["mean"].get<double>()) +
+        "," + num(arm["std"].get<double>()) + "," + num(arm["ci95"][0].get<double>()) + "," +
+        num(arm["ci95"][1].get<double>()) + "," + num(arm["median"].get<double>()) + "," +
+        num(arm["q1"].get<double>()) + "," + num(arm["q3"].get<double>()) + "," +
+        (arm["km_median"].is_null() ? "not reached" : num(arm["km_median"].get<double>())) + "," +
+        get("welch_baseline_minus_arm", "t") + "," + get("welch_baseline_minus_arm", "df") + "," +
+        get("welch_baseline_minus_arm", "p") + "," + get("mann_whitney", "u_baseline") + "," +
+        get("mann_whitney", "p") + "," + get("gehan", "z") + "," + get("gehan", "p") + "," +
+        (pre.empty() ? std::string() : std::to_string(failed)) + "," + per_seed(steps) + "\n";
     files.push_back(write_curves(out_dir, "target", g));
     for (auto& f : write_heat_maps(out_dir, g)) files.push_back(f);
   }

@@ -113,7 +113,8 @@ a3c::RunSpec run_spec(const char* kind, const json& p, const json& config, const
   s.curve_points = config_int(kind, p, "curve_points", 1, 100000);
   // 0: a tenth of the cap; -1: never.
   const auto every = config_int(kind, p, "checkpoint_every", -1, std::int64_t{1} << 50);
-  s.checkpoint_every = every == 0 ? std::max<std::int64_t>(1, s.max_steps / 10) : std::max<std::int64_t>(0, every);
+  s.checkpoint_every =
+      every == 0 ? std::max<std::int64_t>(1, s.max_steps / 10) : std::max<std::int64_t>(0, every);
   s.resume_path = f.resume;
   s.final_params = f.final_params;
   s.log_path = f.log;
@@ -153,12 +154,12 @@ RunOutput run_pretrain(const json& p, std::uint64_t seed, const RunContext& ctx)
   const a3c::A3cConfig cfg = a3c::parse_a3c_config(config);
   RunOutput out;
   describe_run(r, spec.max_steps, config, out);
-  const auto eval = a3c::evaluate_policy(cfg, r.params,
-                                         config_int(kPretrain, p, "eval_episodes", 1, 1 << 20),
-                                         kEvalSeed + seed);
+  const auto eval = a3c::evaluate_policy(
+      cfg, r.params, config_int(kPretrain, p, "eval_episodes", 1, 1 << 20), kEvalSeed + seed);
   auto& m = out.metrics;
   m["pretrain_success"] = eval.success_rate();
-  m["arm"] = arm_label(config_string(kPretrain, p, "category"), config_string(kPretrain, p, "variant"));
+  m["arm"] =
+      arm_label(config_string(kPretrain, p, "category"), config_string(kPretrain, p, "variant"));
   m["setup"] = config_string(kPretrain, p, "preset");
   m["maps"] = pretrain_maps(p);
   m["checkpoint"] = f.final_rel;
@@ -186,8 +187,8 @@ void check_expert_shape(const json& e) {
     throw ConfigError(std::string(kFinetune) +
                       ": config key 'expert.params' must be the pre-training run's parameters");
   if (e.contains("seed") && !e["seed"].is_number_unsigned())
-    throw ConfigError(std::string(kFinetune) + ": config key 'expert.seed' = " +
-                      e["seed"].dump() + " must be a non-negative integer");
+    throw ConfigError(std::string(kFinetune) + ": config key 'expert.seed' = " + e["seed"].dump() +
+                      " must be a non-negative integer");
   if (e.contains("arm") && !e["arm"].is_string())
     throw ConfigError(std::string(kFinetune) + ": config key 'expert.arm' must be a string");
 }
@@ -197,7 +198,8 @@ std::pair<json, std::uint64_t> expert_run(const json& p, std::uint64_t seed) {
   const json& e = p.at("expert");
   json params = e.at("params");
   // The observation setup is the fine-tuning run's own unless the reference names one.
-  if (!params.contains("preset")) params["preset"] = p.value("preset", std::string("symbolic,fast"));
+  if (!params.contains("preset"))
+    params["preset"] = p.value("preset", std::string("symbolic,fast"));
   return {params, e.value("seed", seed)};
 }
 
@@ -241,10 +243,10 @@ RunOutput run_finetune(const json& p, std::uint64_t seed, const RunContext& ctx)
   RunOutput out;
   describe_run(r, spec.max_steps, config, out);
   auto& m = out.metrics;
-  m["eval_success"] = a3c::evaluate_policy(cfg, r.params,
-                                           config_int(kFinetune, p, "eval_episodes", 1, 1 << 20),
-                                           kEvalSeed + seed)
-                          .success_rate();
+  m["eval_success"] =
+      a3c::evaluate_policy(cfg, r.params, config_int(kFinetune, p, "eval_episodes", 1, 1 << 20),
+                           kEvalSeed + seed)
+          .success_rate();
   m["arm"] = baseline ? std::string("baseline") : expert.arm;
   m["setup"] = config_string(kFinetune, p, "preset");
   m["target"] = config_string(kFinetune, p, "target");
@@ -266,8 +268,8 @@ RunOutput run_finetune(const json& p, std::uint64_t seed, const RunContext& ctx)
 }
 
 json common_defaults() {
-  return {{"preset", "symbolic,fast"}, {"config", json::object()},  {"steps", 500000},
-          {"threshold", 0.8},          {"eval_episodes", 200},       {"curve_points", 100},
+  return {{"preset", "symbolic,fast"}, {"config", json::object()}, {"steps", 500000},
+          {"threshold", 0.8},          {"eval_episodes", 200},     {"curve_points", 100},
           {"checkpoint_every", 0}};
 }
 
@@ -286,11 +288,8 @@ RunnerKind a3c_pretrain_runner() {
   d["category"] = "ladder";
   d["variant"] = "rpp";
   d["maps"] = json::array();
-  RunnerKind k{"A3C + ICM expert pre-training on a category's concept maps (docs/a3c.md)",
-               d,
-               run_pretrain,
-               validate_pretrain,
-               a3c_pretrain_report};
+  RunnerKind k{"A3C + ICM expert pre-training on a category's concept maps (docs/a3c.md)", d,
+               run_pretrain, validate_pretrain, a3c_pretrain_report};
   k.deterministic = false;
   return k;
 }
@@ -299,11 +298,8 @@ RunnerKind a3c_finetune_runner() {
   json d = common_defaults();
   d["target"] = "monster_kong/target.csv";
   d["expert"] = json::object();
-  RunnerKind k{"A3C + ICM on the target map from an expert or from scratch (docs/a3c.md)",
-               d,
-               run_finetune,
-               validate_finetune,
-               a3c_finetune_report};
+  RunnerKind k{"A3C + ICM on the target map from an expert or from scratch (docs/a3c.md)", d,
+               run_finetune, validate_finetune, a3c_finetune_report};
   k.deterministic = false;
   return k;
 }

@@ -32,10 +32,10 @@ nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const
   timing["wall_s"] = wall;
   timing["threads"] = ctx.threads;
   timing["rank"] = rank;
-  nlohmann::json record = {{"id", run.id},         {"config_id", run.config_id},
-                           {"runner", config.runner}, {"params", run.params},
-                           {"seed", run.seed},       {"metrics", out.metrics},
-                           {"timing", timing}};
+  nlohmann::json record = {
+      {"id", run.id},         {"config_id", run.config_id}, {"runner", config.runner},
+      {"params", run.params}, {"seed", run.seed},           {"metrics", out.metrics},
+      {"timing", timing}};
   if (!runner.deterministic) record["deterministic"] = out.deterministic;
   return record;
 }

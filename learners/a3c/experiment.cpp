@@ -98,7 +98,8 @@ RunResult train_run(const RunSpec& spec) {
   const auto write_log = [&](const TrainProgress& p) {
     if (log) log << to_json(p).dump() << '\n' << std::flush;
   };
-  const std::int64_t chunk = std::max<std::int64_t>(1, spec.max_steps / std::max<std::int64_t>(1, spec.curve_points));
+  const std::int64_t chunk =
+      std::max<std::int64_t>(1, spec.max_steps / std::max<std::int64_t>(1, spec.curve_points));
   const double stop = spec.stop_at_threshold ? spec.threshold : 2.0;
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t steps0 = t.progress().steps;

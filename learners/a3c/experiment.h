@@ -28,7 +28,7 @@ struct RunSpec {
   std::int64_t max_steps = 0;  // the step cap
   bool stop_at_threshold = true;
   double threshold = 0.8;
-  std::int64_t curve_points = 100;  // curve samples over the cap (at least 1)
+  std::int64_t curve_points = 100;    // curve samples over the cap (at least 1)
   std::int64_t checkpoint_every = 0;  // steps between resume checkpoints; 0: none
   std::string resume_path;   // resume checkpoint ("" = none); removed when the run finishes
   std::string log_path;      // JSONL training log, appended ("" = none)

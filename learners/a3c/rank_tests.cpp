@@ -15,8 +15,8 @@ double normal_two_sided(double z) { return std::min(1.0, std::erfc(std::abs(z) /
 // recursion on the largest value, which is an a (adding n to U) or a b (adding nothing).
 std::vector<double> u_distribution(int m, int n) {
   // table[i][j] over u, built up from (0, j) and (i, 0), which have the single value u = 0.
-  std::vector<std::vector<std::vector<double>>> t(
-      static_cast<std::size_t>(m + 1), std::vector<std::vector<double>>(n + 1));
+  std::vector<std::vector<std::vector<double>>> t(static_cast<std::size_t>(m + 1),
+                                                  std::vector<std::vector<double>>(n + 1));
   for (int i = 0; i <= m; ++i)
     for (int j = 0; j <= n; ++j) {
       auto& c = t[i][j];
@@ -26,7 +26,8 @@ std::vector<double> u_distribution(int m, int n) {
         continue;
       }
       const auto& with_a = t[i - 1][j];  // the largest is an a: it beats all j b's
-      for (std::size_t u = 0; u < with_a.size(); ++u) c[u + static_cast<std::size_t>(j)] += with_a[u];
+      for (std::size_t u = 0; u < with_a.size(); ++u)
+        c[u + static_cast<std::size_t>(j)] += with_a[u];
       const auto& with_b = t[i][j - 1];
       for (std::size_t u = 0; u < with_b.size(); ++u) c[u] += with_b[u];
     }

@@ -215,7 +215,13 @@ struct Trainer::Worker {
       // in whole sub-batches when a rollout has more episode ends than ever before.
       const auto col = (steps + 1) * envs + static_cast<std::int64_t>(final_rows.size());
       final_rows.push_back(static_cast<std::int64_t>(i));
-      if (col >= obs.cols()) obs.conservativeResize(obs.rows(), obs.cols() + envs);
+      if (col >= obs.cols()) {
+        // The new columns must not hold garbage: the ICM's padded block encodes them, and the
+        // weight gradient multiplies their zero output gradient by them (0 * NaN = NaN). A
+        // reused heap block (a second trainer in one process) made pre-trainings diverge.
+        obs.conservativeResize(obs.rows(), obs.cols() + envs);
+        obs.rightCols(envs).setZero();
+      }
       model->encode(fin + b * row, obs.col(col).data());
     }
     return ended;
@@ -509,10 +515,12 @@ void Trainer::save(const std::string& path, const nlohmann::json& extra) const {
                        {"episode_actions", wk.episode_actions}});
     nn::add_array(ck, "adam" + tag + ".m", wk.adam.first_moment());
     nn::add_array(ck, "adam" + tag + ".v", wk.adam.second_moment());
-    nn::add_array(ck, "worker" + tag + ".h",
-                  std::span<const float>(wk.h_cur.data(), static_cast<std::size_t>(wk.h_cur.size())));
-    nn::add_array(ck, "worker" + tag + ".c",
-                  std::span<const float>(wk.c_cur.data(), static_cast<std::size_t>(wk.c_cur.size())));
+    nn::add_array(
+        ck, "worker" + tag + ".h",
+        std::span<const float>(wk.h_cur.data(), static_cast<std::size_t>(wk.h_cur.size())));
+    nn::add_array(
+        ck, "worker" + tag + ".c",
+        std::span<const float>(wk.c_cur.data(), static_cast<std::size_t>(wk.c_cur.size())));
   }
   ck.meta["workers"] = workers;
   nn::save_checkpoint(path, ck);

@@ -8,11 +8,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <set>
 #include <thread>
 
 #include "kernels/error.h"
-#include <set>
-
 #include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
 #include "sweep/sweep.h"
@@ -65,10 +64,10 @@ TEST(SweepA3c, MiniatureEndToEnd) {
   const json& near = t1.at("setups").at("mlp").at("near RPP");
   ASSERT_EQ(near.at("runs").size(), 3u);
   for (const auto& r : near.at("runs")) {
-    EXPECT_TRUE(fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() /
-                           "final.ckpt"));
-    EXPECT_FALSE(fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() /
-                            "resume.ckpt"));
+    EXPECT_TRUE(
+        fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() / "final.ckpt"));
+    EXPECT_FALSE(
+        fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() / "resume.ckpt"));
     EXPECT_TRUE(r.at("deterministic").get<bool>());  // one worker
     EXPECT_GE(r.at("pretrain_success").get<double>(), 0.0);
   }
@@ -87,7 +86,7 @@ TEST(SweepA3c, MiniatureEndToEnd) {
     EXPECT_TRUE(expert.at("vs_baseline").contains(test)) << test;
   for (const auto& r : expert.at("runs")) {
     const json& s = r.at("steps_to_threshold");
-    EXPECT_TRUE(s.is_number_integer() || (s.is_object() && s.at("censored_at") == 4000)) << s;
+    EXPECT_TRUE(s.is_number_integer() || (s.is_object() && s.at("censored_at") == 6000)) << s;
     EXPECT_EQ(r.at("expert").at("seed"), r.at("seed"));  // fine-tuning seed s uses expert s
     EXPECT_EQ(r.at("target").get<std::string>(), kData + "/kong_tiny.csv");
   }
@@ -98,8 +97,9 @@ TEST(SweepA3c, MiniatureEndToEnd) {
                         "heatmap_mlp_baseline.png", "heatmap_mlp_near_RPP.png",
                         "heatmap_mlp_near_RPP_before_finetuning.png"})
     EXPECT_TRUE(fs::exists(dir / "finetune" / f)) << f;
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir / "finetune" / "logs"), fs::directory_iterator{}),
-            6);
+  EXPECT_EQ(
+      std::distance(fs::directory_iterator(dir / "finetune" / "logs"), fs::directory_iterator{}),
+      6);
 
   // A rerun executes nothing and rewrites the same tables.
   const auto again = run(committed("a3c_miniature_finetune.json", dir));
@@ -207,8 +207,8 @@ TEST(SweepA3c, KilledRunResumesFromItsCheckpointWithTheSameMetrics) {
   std::ofstream(config) << c.dump(2);
   const std::string id = expand(parse_sweep_config(c, "test"))[0].id;
   const auto args = [&](const fs::path& out) {
-    return std::vector<std::string>{SHOAL_CLI, "sweep", config.string(), "--out", out.string(),
-                                    "--quiet"};
+    return std::vector<std::string>{SHOAL_CLI, "sweep",      config.string(),
+                                    "--out",   out.string(), "--quiet"};
   };
   ASSERT_EQ(wait_exit_code(spawn(args(dir / "ref"))), 0);
 

@@ -17,18 +17,19 @@ const std::string kTiny = std::string(SHOAL_TEST_DATA_DIR) + "/kong_tiny.csv";
 
 nlohmann::json one_worker(const std::string& preset, const std::string& core) {
   // Episodes of up to 30 steps cross the rollouts of 10 and the checkpoint at 1,000 steps.
-  return a3c_preset(preset, {{"workers", 1},
-                             {"envs_per_worker", 4},
-                             {"rollout", 10},
-                             {"hidden", 32},
-                             {"mlp_hidden", 32},
-                             {"icm_hidden", 32},
-                             {"lr", 3e-3},
-                             {"core", core},
-                             {"success_window", 20},
-                             {"log_interval_s", 1e6},
-                             {"seed", 5},
-                             {"env", {{"maps", {kTiny}}, {"max_episode_steps", 30}, {"rpp", true}}}});
+  return a3c_preset(preset,
+                    {{"workers", 1},
+                     {"envs_per_worker", 4},
+                     {"rollout", 10},
+                     {"hidden", 32},
+                     {"mlp_hidden", 32},
+                     {"icm_hidden", 32},
+                     {"lr", 3e-3},
+                     {"core", core},
+                     {"success_window", 20},
+                     {"log_interval_s", 1e6},
+                     {"seed", 5},
+                     {"env", {{"maps", {kTiny}}, {"max_episode_steps", 30}, {"rpp", true}}}});
 }
 
 struct State {
@@ -55,9 +56,9 @@ void check_resume(const std::string& preset, const std::string& core) {
   straight.train(2000);
   const State want = state_of(straight);
 
-  const auto path = (std::filesystem::temp_directory_path() /
-                     ("shoal_a3c_resume_" + preset + core + ".ckpt"))
-                        .string();
+  const auto path =
+      (std::filesystem::temp_directory_path() / ("shoal_a3c_resume_" + preset + core + ".ckpt"))
+          .string();
   Trainer first(cfg);
   first.train(1000);
   const State mid = state_of(first);
@@ -126,10 +127,10 @@ TEST(A3cResume, TrainRunResumesFromItsCheckpoint) {
     for (std::int64_t s = 300; s <= 900; s += 300) t.train(s, 2.0);
     // The curve that train_run holds at this point.
     nlohmann::json extra;
-    extra["curve_steps"] = std::vector<std::int64_t>(straight.curve_steps.begin(),
-                                                     straight.curve_steps.begin() + 4);
-    extra["curve_success"] = std::vector<double>(straight.curve_success.begin(),
-                                                 straight.curve_success.begin() + 4);
+    extra["curve_steps"] =
+        std::vector<std::int64_t>(straight.curve_steps.begin(), straight.curve_steps.begin() + 4);
+    extra["curve_success"] =
+        std::vector<double>(straight.curve_success.begin(), straight.curve_success.begin() + 4);
     t.save(spec.resume_path, extra);
   }
   const RunResult resumed = train_run(spec);
