@@ -70,6 +70,7 @@ json arm_summary(const std::vector<a3c::CensoredValue>& v) {
   const a3c::Summary s = a3c::summarize(x);
   const a3c::Quartiles q = a3c::quartiles(x);
   const auto km = a3c::kaplan_meier_median(v);
+  const a3c::MedianInterval mi = a3c::median_interval(x);
   return {{"n", s.n},
           {"converged", s.n - censored},
           {"censored", censored},
@@ -80,6 +81,8 @@ json arm_summary(const std::vector<a3c::CensoredValue>& v) {
           {"median", q.median},
           {"q1", q.q1},
           {"q3", q.q3},
+          {"median_ci", {mi.low, mi.high}},
+          {"median_ci_coverage", mi.coverage},
           {"km_median", km ? json(*km) : json(nullptr)}};
 }
 
@@ -251,7 +254,8 @@ std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
                  "censored at its cap"},
                 {"setups", json::object()}};
   std::string csv =
-      "setup,arm,n,converged,censored,mean,std,ci95_low,ci95_high,median,q1,q3,km_median,"
+      "setup,arm,n,converged,censored,mean,std,ci95_low,ci95_high,median,q1,q3,median_ci_low,"
+      "median_ci_high,km_median,"
       "welch_t,welch_df,welch_p,mann_whitney_u,mann_whitney_p,gehan_z,gehan_p,"
       "from_failed_pretraining,steps_per_seed\n";
   const auto groups = group_records(records);
@@ -297,9 +301,10 @@ std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
         "," + num(arm["std"].get<double>()) + "," + num(arm["ci95"][0].get<double>()) + "," +
         num(arm["ci95"][1].get<double>()) + "," + num(arm["median"].get<double>()) + "," +
         num(arm["q1"].get<double>()) + "," + num(arm["q3"].get<double>()) + "," +
-        (arm["km_median"].is_null() ? "not reached" : num(arm["km_median"].get<double>())) + "," +
-        get("welch_baseline_minus_arm", "t") + "," + get("welch_baseline_minus_arm", "df") + "," +
-        get("welch_baseline_minus_arm", "p") + "," + get("mann_whitney", "u_baseline") + "," +
+        num(arm["median_ci"][0].get<double>()) + "," + num(arm["median_ci"][1].get<double>()) +
+        "," + (arm["km_median"].is_null() ? "not reached" : num(arm["km_median"].get<double>())) +
+        "," + get("welch_baseline_minus_arm", "t") + "," + get("welch_baseline_minus_arm", "df") +
+        "," + get("welch_baseline_minus_arm", "p") + "," + get("mann_whitney", "u_baseline") + "," +
         get("mann_whitney", "p") + "," + get("gehan", "z") + "," + get("gehan", "p") + "," +
         (pre.empty() ? std::string() : std::to_string(failed)) + "," + per_seed(steps) + "\n";
     files.push_back(write_curves(out_dir, "target", g));

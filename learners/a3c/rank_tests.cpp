@@ -58,6 +58,25 @@ Quartiles quartiles(std::span<const double> x) {
   return {quantile(x, 0.25), quantile(x, 0.5), quantile(x, 0.75)};
 }
 
+MedianInterval median_interval(std::span<const double> x, double level) {
+  if (x.empty()) throw InvalidArgument("median_interval: empty sample");
+  std::vector<double> s(x.begin(), x.end());
+  std::sort(s.begin(), s.end());
+  const std::size_t n = s.size();
+  // cdf[j] = P(Bin(n, 1/2) <= j).
+  std::vector<double> cdf(n + 1);
+  double term = std::pow(0.5, static_cast<double>(n));
+  cdf[0] = term;
+  for (std::size_t j = 1; j <= n; ++j) {
+    term *= static_cast<double>(n - j + 1) / static_cast<double>(j);
+    cdf[j] = cdf[j - 1] + term;
+  }
+  const double alpha = 1 - level;
+  std::size_t k = 1;
+  while (k + 1 <= (n + 1) / 2 && cdf[k] <= alpha / 2) ++k;
+  return {s[k - 1], s[n - k], 1 - 2 * cdf[k - 1]};
+}
+
 MannWhitneyResult mann_whitney_u(std::span<const double> a, std::span<const double> b) {
   check_nonempty("mann_whitney_u", a.size(), b.size());
   const double m = static_cast<double>(a.size()), n = static_cast<double>(b.size());

@@ -19,6 +19,17 @@ struct Quartiles {
 Quartiles quartiles(std::span<const double> x);
 double quantile(std::span<const double> x, double p);
 
+// A distribution-free confidence interval of the median: [x_(k), x_(n+1-k)] (order statistics,
+// 1-based) with the largest k whose binomial tail P(Bin(n, 1/2) <= k - 1) is at most
+// (1 - level) / 2; `coverage` is the interval's exact coverage, 1 - 2 P(Bin(n, 1/2) <= k - 1).
+// Below n = 6 no k qualifies at level 0.95: the interval is [min, max] with its coverage
+// (n = 5: 0.9375). Values censored at a common cap above every other value may enter it as the
+// cap (an upper end at the cap then reads "at least"). InvalidArgument on an empty sample.
+struct MedianInterval {
+  double low = 0, high = 0, coverage = 0;
+};
+MedianInterval median_interval(std::span<const double> x, double level = 0.95);
+
 // Mann-Whitney U test of samples a and b (two-sided). `u` is a's statistic: the pairs (a_i,
 // b_j) with a_i > b_j, ties counting 1/2 (u = rank sum of a - n_a (n_a + 1) / 2, mid-ranks).
 // Exact (the permutation distribution of U, counted by recursion) when there are no ties and

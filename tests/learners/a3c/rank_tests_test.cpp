@@ -26,6 +26,26 @@ TEST(RankTests, QuantilesAreRsType7) {
   EXPECT_THROW(quartiles(std::vector<double>{}), InvalidArgument);
 }
 
+TEST(RankTests, MedianIntervalFromOrderStatistics) {
+  // n = 10: P(Bin(10, 1/2) <= 1) = 11/1024 <= 0.025 < P(<= 2) = 56/1024, so k = 2:
+  // [x_(2), x_(9)] with coverage 1 - 22/1024 (Conover, "Practical Nonparametric Statistics").
+  const std::vector<double> x = {10, 1, 9, 2, 8, 3, 7, 4, 6, 5};
+  const auto m = median_interval(x);
+  EXPECT_DOUBLE_EQ(m.low, 2);
+  EXPECT_DOUBLE_EQ(m.high, 9);
+  EXPECT_NEAR(m.coverage, 1 - 22.0 / 1024, 1e-15);
+  // n = 5: even [min, max] covers only 1 - 2/32 = 0.9375.
+  const std::vector<double> y = {5, 4, 3, 2, 1};
+  EXPECT_DOUBLE_EQ(median_interval(y).low, 1);
+  EXPECT_DOUBLE_EQ(median_interval(y).high, 5);
+  EXPECT_NEAR(median_interval(y).coverage, 0.9375, 1e-15);
+  // n = 20: P(<= 5) = 21700/2^20 = 0.0207 <= 0.025 < P(<= 6) = 0.0577: [x_(6), x_(15)].
+  std::vector<double> z;
+  for (int i = 1; i <= 20; ++i) z.push_back(i);
+  EXPECT_DOUBLE_EQ(median_interval(z).low, 6);
+  EXPECT_DOUBLE_EQ(median_interval(z).high, 15);
+}
+
 TEST(RankTests, MannWhitneyScipyDocumentedExample) {
   // scipy.stats.mannwhitneyu documentation, males vs females: U1 = 17, exact two-sided
   // p = 0.1111111111111111 (14 of the C(9, 4) = 126 orderings have U >= 17 or U <= 3), and
