@@ -245,6 +245,73 @@ std::vector<std::string> write_heat_maps(const std::string& out_dir, const Group
 
 }  // namespace
 
+namespace {
+
+// One arm of table 2: its summary, runs, experts' pre-training and (not the baseline) the tests
+// against the baseline of the same setup.
+json finetune_arm(const Group& g, const std::vector<Group>& groups) {
+  std::vector<a3c::CensoredValue> steps;
+  json runs = json::array(), pre = json::array();
+  std::int64_t failed = 0;
+  for (const auto& r : g.records) {
+    steps.push_back(steps_of(r));
+    runs.push_back(run_row(r));
+    const json& e = r.at("metrics").at("expert");
+    if (e.is_object()) {
+      pre.push_back(e.at("pretrain_success"));
+      failed += e.at("failed").get<bool>();
+    }
+  }
+  json arm = arm_summary(steps);
+  arm["runs"] = runs;
+  arm["steps_per_seed"] = per_seed(steps);
+  if (!pre.empty()) {
+    arm["pretrain_success"] = pre;
+    arm["from_failed_pretraining"] = failed;
+  }
+  const auto base = std::find_if(groups.begin(), groups.end(), [&](const Group& b) {
+    return b.setup == g.setup && b.arm == "baseline";
+  });
+  if (base != groups.end() && g.arm != "baseline") {
+    std::vector<a3c::CensoredValue> b;
+    for (const auto& r : base->records) b.push_back(steps_of(r));
+    arm["vs_baseline"] = comparison(b, steps);
+  }
+  return arm;
+}
+
+const char* const kTable2Header =
+    "setup,arm,n,converged,censored,mean,std,ci95_low,ci95_high,median,q1,q3,median_ci_low,"
+    "median_ci_high,km_median,welch_t,welch_df,welch_p,mann_whitney_u,mann_whitney_p,gehan_z,"
+    "gehan_p,from_failed_pretraining,steps_per_seed\n";
+
+std::string table2_row(const std::string& setup, const std::string& name, const json& arm) {
+  const json cmp = arm.value("vs_baseline", json::object());
+  const auto get = [&](const char* test, const char* key) {
+    return cmp.contains(test) ? num(cmp[test][key].get<double>()) : std::string();
+  };
+  const auto d = [&](const char* key) { return num(arm[key].get<double>()); };
+  std::string row = setup + "," + name + "," + std::to_string(arm["n"].get<int>()) + "," +
+                    std::to_string(arm["converged"].get<std::int64_t>()) + "," +
+                    std::to_string(arm["censored"].get<std::int64_t>());
+  for (const std::string& v :
+       {d("mean"), d("std"), num(arm["ci95"][0].get<double>()), num(arm["ci95"][1].get<double>()),
+        d("median"), d("q1"), d("q3"), num(arm["median_ci"][0].get<double>()),
+        num(arm["median_ci"][1].get<double>()),
+        arm["km_median"].is_null() ? std::string("not reached") : d("km_median"),
+        get("welch_baseline_minus_arm", "t"), get("welch_baseline_minus_arm", "df"),
+        get("welch_baseline_minus_arm", "p"), get("mann_whitney", "u_baseline"),
+        get("mann_whitney", "p"), get("gehan", "z"), get("gehan", "p"),
+        arm.contains("from_failed_pretraining")
+            ? std::to_string(arm["from_failed_pretraining"].get<std::int64_t>())
+            : std::string(),
+        arm["steps_per_seed"].get<std::string>()})
+    row += "," + v;
+  return row + "\n";
+}
+
+}  // namespace
+
 std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
                                              const std::vector<json>& records) {
   std::vector<std::string> files;
@@ -253,60 +320,12 @@ std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
                  "training episodes first reached the threshold; a run that did not is "
                  "censored at its cap"},
                 {"setups", json::object()}};
-  std::string csv =
-      "setup,arm,n,converged,censored,mean,std,ci95_low,ci95_high,median,q1,q3,median_ci_low,"
-      "median_ci_high,km_median,"
-      "welch_t,welch_df,welch_p,mann_whitney_u,mann_whitney_p,gehan_z,gehan_p,"
-      "from_failed_pretraining,steps_per_seed\n";
+  std::string csv = kTable2Header;
   const auto groups = group_records(records);
   for (const Group& g : groups) {
-    std::vector<a3c::CensoredValue> steps;
-    json runs = json::array();
-    json pre = json::array();
-    std::int64_t failed = 0;
-    for (const auto& r : g.records) {
-      steps.push_back(steps_of(r));
-      runs.push_back(run_row(r));
-      const json& e = r.at("metrics").at("expert");
-      if (e.is_object()) {
-        pre.push_back(e.at("pretrain_success"));
-        failed += e.at("failed").get<bool>();
-      }
-    }
-    json arm = arm_summary(steps);
-    arm["runs"] = runs;
-    if (!pre.empty()) {
-      arm["pretrain_success"] = pre;
-      arm["from_failed_pretraining"] = failed;
-    }
-    // Against the baseline of the same setup.
-    const auto base = std::find_if(groups.begin(), groups.end(), [&](const Group& b) {
-      return b.setup == g.setup && b.arm == "baseline";
-    });
-    json cmp;
-    if (base != groups.end() && g.arm != "baseline") {
-      std::vector<a3c::CensoredValue> b;
-      for (const auto& r : base->records) b.push_back(steps_of(r));
-      cmp = comparison(b, steps);
-      arm["vs_baseline"] = cmp;
-    }
+    const json arm = finetune_arm(g, groups);
     table["setups"][g.setup][g.arm] = arm;
-    const auto get = [&](const char* test, const char* key) {
-      return cmp.contains(test) ? num(cmp[test][key].get<double>()) : std::string();
-    };
-    csv +=
-        g.setup + "," + g.arm + "," + std::to_string(arm["n"].get<int>()) + "," +
-        std::to_string(arm["converged"].get<std::int64_t>()) + "," +
-        std::to_string(arm["censored"].get<std::int64_t>()) + "," + num(arm["mean"].get<double>()) +
-        "," + num(arm["std"].get<double>()) + "," + num(arm["ci95"][0].get<double>()) + "," +
-        num(arm["ci95"][1].get<double>()) + "," + num(arm["median"].get<double>()) + "," +
-        num(arm["q1"].get<double>()) + "," + num(arm["q3"].get<double>()) + "," +
-        num(arm["median_ci"][0].get<double>()) + "," + num(arm["median_ci"][1].get<double>()) +
-        "," + (arm["km_median"].is_null() ? "not reached" : num(arm["km_median"].get<double>())) +
-        "," + get("welch_baseline_minus_arm", "t") + "," + get("welch_baseline_minus_arm", "df") +
-        "," + get("welch_baseline_minus_arm", "p") + "," + get("mann_whitney", "u_baseline") + "," +
-        get("mann_whitney", "p") + "," + get("gehan", "z") + "," + get("gehan", "p") + "," +
-        (pre.empty() ? std::string() : std::to_string(failed)) + "," + per_seed(steps) + "\n";
+    csv += table2_row(g.setup, g.arm, arm);
     files.push_back(write_curves(out_dir, "target", g));
     for (auto& f : write_heat_maps(out_dir, g)) files.push_back(f);
   }
