@@ -49,8 +49,9 @@ FishMazeModel build_fish_maze_model(const MazeMap& map, float step_reward, float
   model.goal_reward = goal_reward;
   model.transition = AlignedBuffer<uint32_t>(cells * kFishNumActions);
 
-  // An error is a move from the main path into a dead-end entrance (SPEC §2.1: crossing from
-  // a T-junction into its dead-end arm). Walking back out of an arm is not one.
+  // An error is a move from the main path into a dead-end entrance (README's "The fish maze map
+  // format": crossing from a T-junction into its dead-end arm). Walking back out of an arm is not
+  // one.
   const auto main_path = maze_main_path(map);
   for (int32_t c = 0; c < cells; ++c) {
     for (int a = 0; a < kFishNumActions; ++a) {

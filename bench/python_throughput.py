@@ -6,7 +6,7 @@
 
 Prints one JSON object per (env, num_envs, threads, copy): the median env-steps/s of the
 repetitions. copy=true is the default of make_vec (fresh arrays each call), copy=false the
-zero-copy views. With --peer (and gymnasium importable: PYTHONPATH=../shared/python:...), each
+zero-copy views. With --peer (and gymnasium importable: PYTHONPATH=$SHOAL_GYMNASIUM_PATH:...), each
 CartPole-v1 size is also run through Gymnasium's own numpy CartPoleVectorEnv with the same
 action draws, and the ratios of shoal's default (copy=true, per thread count) to it are
 printed from the same run.

@@ -72,7 +72,7 @@ KongMap parse_kong_map(std::string_view text, const std::string& source,
       if (!known_code(v))
         throw FileError(where(source, line, col) + cell_words(r, fields) + "unknown cell code " +
                         std::to_string(v) +
-                        "; expected one of 0 1 2 4 5 6 7 9 11 12 20 21 (SPEC §2.3)");
+                        "; expected one of 0 1 2 4 5 6 7 9 11 12 20 21 (docs/monster_kong.md)");
       map.codes.push_back(static_cast<uint8_t>(v));
       char_col.push_back(col);
       ++fields;

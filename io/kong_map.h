@@ -1,5 +1,5 @@
 #pragma once
-// Monster Kong map files (SPEC §2.3): a grid of comma-separated integer cell codes, one map row
+// Monster Kong map files (docs/monster_kong.md): a grid of comma-separated integer cell codes, one map row
 // per text line. Blank lines and lines starting with '#' are skipped. Any size is allowed; the
 // reference maps are 16 x 16.
 

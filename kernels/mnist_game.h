@@ -1,5 +1,5 @@
 #pragma once
-// MNIST game step kernel (SPEC §2.2, seed 000): a hidden digit 0-9, each action an arithmetic
+// MNIST game step kernel (docs/mnist_game.md): a hidden digit 0-9, each action an arithmetic
 // op mod 10, and every step a fresh random MNIST image of the new digit.
 //
 // The op list is compiled into a (digit, action) -> digit table; the data set into image ids

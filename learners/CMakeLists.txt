@@ -60,7 +60,7 @@ target_link_libraries(shoal_world_model PUBLIC shoal_envs shoal::nn Eigen3::Eige
   PRIVATE shoal_io shoal_options)
 install(TARGETS shoal_world_model EXPORT shoalTargets)
 
-# A3C + ICM on Monster Kong (issue 6): asynchronous workers over learners/nn.
+# A3C + ICM on Monster Kong (docs/a3c.md): asynchronous workers over learners/nn.
 add_library(shoal_a3c a3c/a3c_config.cpp a3c/a3c_loss.cpp a3c/networks.cpp a3c/model.cpp
   a3c/trainer.cpp a3c/evaluate.cpp a3c/stats.cpp a3c/experiment.cpp a3c/bench.cpp)
 target_link_libraries(shoal_a3c PUBLIC shoal_envs shoal_io shoal::nn Eigen3::Eigen Threads::Threads PRIVATE shoal_options)

@@ -11,7 +11,7 @@ namespace {
 
 const char* const kKind = "nexting";
 
-// The seed's learners, or those of them named in `names`.
+// The report's learners, or those of them named in `names`.
 std::vector<FishMethod> pick_methods(const nlohmann::json& names) {
   auto all = seed_fish_methods();
   if (names.empty()) return all;
@@ -76,7 +76,7 @@ RunOutput run_nexting(const nlohmann::json& p, uint64_t seed, const RunContext& 
 }  // namespace
 
 RunnerKind nexting_runner() {
-  return {"seed 002's fish maze experiment: nexting vs single-timescale TD",
+  return {"the fish maze experiment of \"Can Machines Learn like Fish\": nexting vs single-timescale TD",
           {{"repeats", 2},
            {"trials", 5},
            {"combine", "mean"},

@@ -1,5 +1,5 @@
 #pragma once
-// Run kind "nexting": seed 002's fish maze experiment (learners/nexting/fish_experiment.h),
+// Run kind "nexting": the fish maze experiment of "Can Machines Learn like Fish" (learners/nexting/fish_experiment.h),
 // every learner from every start state, `repeats` fish each.
 //
 // Parameters (defaults): repeats 2, trials 5, combine "mean", lookahead "step", init_noise 0,

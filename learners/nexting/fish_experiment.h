@@ -1,5 +1,6 @@
 #pragma once
-// The fish maze experiment of seed 002 (§6, SPEC §3.1): batches of greedy fish that learn their
+// The fish maze experiment of the report "Can Machines Learn like Fish" (its §6
+// protocol; docs/nexting.md): batches of greedy fish that learn their
 // cell values online with (multi-timescale) TD(lambda) while they swim, trial after trial, with
 // values kept across trials.
 
@@ -31,7 +32,7 @@ class FishSchool {
     int32_t trials = 5;  // fish stop learning after this many episodes
     ValueCombine combine = ValueCombine::Mean;
     ValueLookahead lookahead = ValueLookahead::Step;
-    // Initial weights uniform in [-init_noise, init_noise] (the seed's "slightly different
+    // Initial weights uniform in [-init_noise, init_noise] (the report's "slightly different
     // starting values"), drawn from the fish's policy stream at episode 2^32 - 1; 0: all zero.
     float init_noise = 0.0f;
     nlohmann::json env_config = nlohmann::json::object();  // FishMaze-v0 config overrides
@@ -79,7 +80,7 @@ struct FishMethod {
   TdConfig td;
 };
 
-// The seed's four methods: nexting (gammas 0, 0.2, 0.5, 0.8, 0.9, 0.975, lambda 0.9) and
+// The report's four methods: nexting (gammas 0, 0.2, 0.5, 0.8, 0.9, 0.975, lambda 0.9) and
 // single-timescale TD(0), TD(1), TD(0.9) at gamma 0.8; alpha 0.1 for all.
 std::vector<FishMethod> seed_fish_methods();
 

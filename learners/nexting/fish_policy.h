@@ -1,5 +1,5 @@
 #pragma once
-// The greedy fish policy of seed 002 (§6): move to the adjacent open cell of highest value, ties
+// The greedy fish policy of "Can Machines Learn like Fish" (its §6; docs/nexting.md): move to the adjacent open cell of highest value, ties
 // broken uniformly at random. The value of a cell combines the agent's K predictions for it.
 
 #include <cstdint>

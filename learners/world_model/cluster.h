@@ -1,5 +1,5 @@
 #pragma once
-// k-means++ and normalized mutual information, for the NMI evaluation of seed 000 (SPEC §3.3):
+// k-means++ and normalized mutual information, for the NMI evaluation of docs/world_model.md:
 // cluster latents into k groups and measure how much the clusters tell about the true digit.
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Evaluations of a trained world model (SPEC §3.3): BFS-planner success in the real game, and the
+// Evaluations of a trained world model (docs/world_model.md): BFS-planner success in the real game, and the
 // NMI between k-means clusters of simulated latents and the true digits at each simulated step.
 
 #include <cstdint>
@@ -42,7 +42,7 @@ NmiEval evaluate_nmi(const WorldModel& model, const float* params, const GameSou
                      std::int64_t sequences, std::int64_t steps, const KMeansConfig& kmeans,
                      NmiNorm norm, std::uint64_t seed, const ParallelConfig& parallel);
 
-// The seed's PCA figure: latents of steps 0..3 projected on the top 3 principal components of
+// The thesis's PCA figure: latents of steps 0..3 projected on the top 3 principal components of
 // the step-0 latents, drawn as four panels (an oblique 3-D view), points coloured by true digit.
 void write_pca_png(const std::string& path, const NmiEval& eval);
 

@@ -1,5 +1,6 @@
 #pragma once
-// The reward-prediction world model of seed 000 (SPEC §3.3): encoder E, transition T, goal head G,
+// The reward-prediction world model of the thesis "Learning Environment Simulators
+// from Sparse Signals" (docs/world_model.md): encoder E, transition T, goal head G,
 // and the masked multi-step sequence loss with its gradient.
 //
 //   E: 28x28x1 -> 3 x [conv 32, 5x5, stride 2, SAME, ELU] (14, 7, 4) -> linear -> latent (128)

@@ -1,5 +1,6 @@
 #pragma once
-// The BFS planner of seed 000: from the encoded observation, expand every action sequence up to
+// The BFS planner of the thesis "Learning Environment Simulators from Sparse
+// Signals" (docs/world_model.md): from the encoded observation, expand every action sequence up to
 // `depth` steps with the learned transition T (all A^1 + ... + A^depth nodes, one batched
 // expansion per depth), score each node with the goal head G against the encoded goal image, and
 // return the action path to the best-scoring node anywhere in the tree. The caller runs that path

@@ -1,6 +1,6 @@
 #pragma once
 // The batched latent rollout kernel: B latents advanced through the GRU transition T, each by its
-// own action, as matrix products over the whole batch (SPEC §3.3 "batched rollouts").
+// own action, as matrix products over the whole batch (docs/world_model.md, "batched rollouts").
 //
 // The GRU input is a one-hot action, so W_gx x and W_cx x are columns of those matrices: they are
 // folded with the biases into per-action tables once, and a step costs the two recurrent products

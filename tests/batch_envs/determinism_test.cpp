@@ -1,4 +1,4 @@
-// Bit-identical runs for any thread count, chunk size and batch split (SPEC §1 seeding).
+// Bit-identical runs for any thread count, chunk size and batch split (README's engine contract (Seeding)).
 #include <gtest/gtest.h>
 
 #include <cstring>

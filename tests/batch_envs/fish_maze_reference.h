@@ -1,6 +1,6 @@
 #pragma once
 // A plain, one-env fish maze written for readability: rows and columns instead of tables, the
-// autoreset rules spelled out as in SPEC §1. The SoA kernel must match it exactly.
+// autoreset rules spelled out as in README's engine contract (Autoreset). The SoA kernel must match it exactly.
 
 #include <cstdint>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 // A plain, one-env MNIST game written for readability: ops applied as arithmetic on the digit,
 // images picked from per-digit lists built by scanning the labels, the autoreset rules spelled
-// out as in SPEC §1. The SoA kernel must match it exactly (same draws from the same counters).
+// out as in README's engine contract (Autoreset). The SoA kernel must match it exactly (same draws from the same counters).
 
 #include <cstdint>
 #include <string>

@@ -1,6 +1,6 @@
 #pragma once
 // A plain scalar TD(lambda) learner over sparse binary features, written straight from the
-// update equations of SPEC §3.1 with one loop per step of the recipe. The batched kernels must
+// update equations of docs/nexting.md ("The update") with one loop per step of the recipe. The batched kernels must
 // match it bit for bit.
 
 #include <cstdint>
