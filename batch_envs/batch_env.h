@@ -31,26 +31,27 @@ enum PendingState : uint8_t {
   kFinished = 3,    // Disabled: ended; only reset() may touch it
 };
 
+// The columns, each declared once and expanded into EpisodeColumns.
+#define SHOAL_EPISODE_COLUMNS(X)                                                    \
+  X(uint64_t, seed)          /* the env's own seed */                               \
+  X(uint32_t, episode)       /* episodes begun since reset(seed); RNG counter */    \
+  X(uint8_t, pending)        /* PendingState */                                     \
+  X(float, reward)           /* reward of the last step */                          \
+  X(uint8_t, terminated)     /* natural end on the last step */                     \
+  X(uint8_t, truncated)      /* time limit reached on the last step */              \
+  X(float, episode_return)   /* sum of rewards of the current/just-ended episode */ \
+  X(int32_t, episode_length) /* steps of the current/just-ended episode */          \
+  X(uint8_t, final_mask)     /* SameStep: final_observation row is valid */
+
 struct EpisodeColumns {
-  explicit EpisodeColumns(int64_t n)
-      : seed(n),
-        episode(n),
-        pending(n),
-        reward(n),
-        terminated(n),
-        truncated(n),
-        episode_return(n),
-        episode_length(n),
-        final_mask(n) {}
-  AlignedBuffer<uint64_t> seed;           // (N) the env's own seed
-  AlignedBuffer<uint32_t> episode;        // (N) episodes begun since reset(seed); RNG counter
-  AlignedBuffer<uint8_t> pending;         // (N) PendingState
-  AlignedBuffer<float> reward;            // (N) reward of the last step
-  AlignedBuffer<uint8_t> terminated;      // (N) natural end on the last step
-  AlignedBuffer<uint8_t> truncated;       // (N) time limit reached on the last step
-  AlignedBuffer<float> episode_return;    // (N) sum of rewards of the current/just-ended episode
-  AlignedBuffer<int32_t> episode_length;  // (N) steps of the current/just-ended episode
-  AlignedBuffer<uint8_t> final_mask;      // (N) SameStep: final_observation row is valid
+  explicit EpisodeColumns(int64_t n) {
+#define SHOAL_EPISODE_SIZE(type, name) name = AlignedBuffer<type>(n);
+    SHOAL_EPISODE_COLUMNS(SHOAL_EPISODE_SIZE)
+#undef SHOAL_EPISODE_SIZE
+  }
+#define SHOAL_EPISODE_COLUMN(type, name) AlignedBuffer<type> name;  // (N)
+  SHOAL_EPISODE_COLUMNS(SHOAL_EPISODE_COLUMN)
+#undef SHOAL_EPISODE_COLUMN
 };
 
 class BatchEnv {

@@ -29,17 +29,38 @@ struct CartPoleModel {
   double polemass_length() const { return masspole * length; }
 };
 
+// The state columns, each declared once (one double per env) and expanded below; their order is
+// the observation's.
+#define SHOAL_CARTPOLE_FIELDS(X) \
+  X(x)                           \
+  X(x_dot)                       \
+  X(theta) /* pole angle, rad */ \
+  X(theta_dot)
+
+#define SHOAL_CARTPOLE_COUNT(name) +1
+inline constexpr int kCartPoleStateSize = 0 SHOAL_CARTPOLE_FIELDS(SHOAL_CARTPOLE_COUNT);
+#undef SHOAL_CARTPOLE_COUNT
+
 struct CartPoleState {
-  explicit CartPoleState(int64_t n) : x(n), x_dot(n), theta(n), theta_dot(n), obs(n * 4) {}
-  AlignedBuffer<double> x, x_dot, theta, theta_dot;  // (N) each
-  AlignedBuffer<float> obs;                          // (N x 4) x, x_dot, theta, theta_dot
+  explicit CartPoleState(int64_t n)
+      :
+#define SHOAL_CARTPOLE_SIZE(name) name(n),
+        SHOAL_CARTPOLE_FIELDS(SHOAL_CARTPOLE_SIZE)
+#undef SHOAL_CARTPOLE_SIZE
+            obs(n * kCartPoleStateSize) {
+  }
+#define SHOAL_CARTPOLE_COLUMN(name) AlignedBuffer<double> name;  // (N)
+  SHOAL_CARTPOLE_FIELDS(SHOAL_CARTPOLE_COLUMN)
+#undef SHOAL_CARTPOLE_COLUMN
+  AlignedBuffer<float> obs;  // (N x 4) the fields in list order, as float32
 };
 
 inline void cartpole_write_obs(CartPoleState& s, int64_t i) {
-  s.obs[4 * i + 0] = static_cast<float>(s.x[i]);
-  s.obs[4 * i + 1] = static_cast<float>(s.x_dot[i]);
-  s.obs[4 * i + 2] = static_cast<float>(s.theta[i]);
-  s.obs[4 * i + 3] = static_cast<float>(s.theta_dot[i]);
+  float* row = s.obs.data() + kCartPoleStateSize * i;
+  int k = 0;
+#define SHOAL_CARTPOLE_OBS(name) row[k++] = static_cast<float>(s.name[i]);
+  SHOAL_CARTPOLE_FIELDS(SHOAL_CARTPOLE_OBS)
+#undef SHOAL_CARTPOLE_OBS
 }
 
 // Four uniform draws in [-b, b) from one Philox call.
@@ -69,11 +90,11 @@ class CartPoleStepper {
         inv_total_mass_(1.0 / m.total_mass()),
         x_threshold_(m.x_threshold),
         theta_threshold_(m.theta_threshold),
-        x_(s.x.data()),
-        x_dot_(s.x_dot.data()),
-        theta_(s.theta.data()),
-        theta_dot_(s.theta_dot.data()),
-        obs_(s.obs.data()) {}
+#define SHOAL_CARTPOLE_POINTER(name) name##_(s.name.data()),
+        SHOAL_CARTPOLE_FIELDS(SHOAL_CARTPOLE_POINTER)
+#undef SHOAL_CARTPOLE_POINTER
+            obs_(s.obs.data()) {
+  }
 
   // One Euler step of env i; reward 1 on every step, the terminal one included (Gymnasium).
   // The expressions follow Gymnasium's, with the divisions by the total mass folded into
@@ -105,7 +126,9 @@ class CartPoleStepper {
   double force_mag_, gravity_, length_, tau_;
   double pml_over_mass_, masspole_over_mass_, inv_total_mass_;
   double x_threshold_, theta_threshold_;
-  double *x_, *x_dot_, *theta_, *theta_dot_;
+#define SHOAL_CARTPOLE_MEMBER(name) double* name##_;
+  SHOAL_CARTPOLE_FIELDS(SHOAL_CARTPOLE_MEMBER)
+#undef SHOAL_CARTPOLE_MEMBER
   float* obs_;
 };
 

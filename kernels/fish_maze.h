@@ -31,10 +31,20 @@ struct FishMazeModel {
   std::vector<int32_t> start_cells;    // the start states, drawn uniformly at reset
 };
 
+// The state columns, each declared once and expanded into the state and the stepper.
+#define SHOAL_FISH_FIELDS(X)                                   \
+  X(int32_t, cell)   /* current cell index; the observation */ \
+  X(int32_t, errors) /* dead-end entries in the current episode */
+
 struct FishMazeState {
-  explicit FishMazeState(int64_t n) : cell(n), errors(n) {}
-  AlignedBuffer<int32_t> cell;    // (N) current cell index; also the observation
-  AlignedBuffer<int32_t> errors;  // (N) dead-end entries in the current episode
+  explicit FishMazeState(int64_t n) {
+#define SHOAL_FISH_SIZE(type, name) name = AlignedBuffer<type>(n);
+    SHOAL_FISH_FIELDS(SHOAL_FISH_SIZE)
+#undef SHOAL_FISH_SIZE
+  }
+#define SHOAL_FISH_COLUMN(type, name) AlignedBuffer<type> name;  // (N)
+  SHOAL_FISH_FIELDS(SHOAL_FISH_COLUMN)
+#undef SHOAL_FISH_COLUMN
 };
 
 // Puts env i on a start cell drawn from its generator (draw 0 at step 0 of the episode).
@@ -54,9 +64,12 @@ class FishMazeStepper {
   FishMazeStepper(const FishMazeModel& model, FishMazeState& state)
       : transition_(model.transition.data()),
         step_reward_(model.step_reward),
-        goal_reward_(model.goal_reward),
-        cell_(state.cell.data()),
-        errors_(state.errors.data()) {}
+        goal_reward_(model.goal_reward)
+#define SHOAL_FISH_POINTER(type, name) , name##_(state.name.data())
+            SHOAL_FISH_FIELDS(SHOAL_FISH_POINTER)
+#undef SHOAL_FISH_POINTER
+  {
+  }
 
   // One move of env i. Precondition: 0 <= action < 4 (checked at the API boundary).
   StepResult step(int64_t i, int32_t action) const {
@@ -70,8 +83,9 @@ class FishMazeStepper {
  private:
   const uint32_t* transition_;
   float step_reward_, goal_reward_;
-  int32_t* cell_;
-  int32_t* errors_;
+#define SHOAL_FISH_MEMBER(type, name) type* name##_;
+  SHOAL_FISH_FIELDS(SHOAL_FISH_MEMBER)
+#undef SHOAL_FISH_MEMBER
 };
 
 }  // namespace shoal

@@ -51,20 +51,28 @@ struct MnistGameModel {
   float goal_reward = 1.0f;      // reward of the step that reaches the goal
 };
 
+// The int32 state columns, each declared once and expanded into the state (the info keys of
+// MnistGameEnv read them by name).
+#define SHOAL_MNIST_FIELDS(X)                                \
+  X(digit)      /* hidden state 0-9 */                       \
+  X(goal)       /* this episode's target digit */            \
+  X(image)      /* pool id of the image shown for `digit` */ \
+  X(goal_image) /* pool id of the goal image */
+
 template <MnistObs Obs>
 struct MnistGameState {
   static constexpr bool kPixels = Obs == MnistObs::Pixels;
   explicit MnistGameState(int64_t n)
-      : digit(n),
-        goal(n),
-        image(n),
-        goal_image(n),
-        pixels(kPixels ? n * kMnistImageBytes : 0),
-        goal_pixels(kPixels ? n * kMnistImageBytes : 0) {}
-  AlignedBuffer<int32_t> digit;        // (N) hidden state 0-9
-  AlignedBuffer<int32_t> goal;         // (N) this episode's target digit
-  AlignedBuffer<int32_t> image;        // (N) pool id of the image shown for `digit`
-  AlignedBuffer<int32_t> goal_image;   // (N) pool id of the goal image
+      :
+#define SHOAL_MNIST_SIZE(name) name(n),
+        SHOAL_MNIST_FIELDS(SHOAL_MNIST_SIZE)
+#undef SHOAL_MNIST_SIZE
+            pixels(kPixels ? n * kMnistImageBytes : 0),
+        goal_pixels(kPixels ? n * kMnistImageBytes : 0) {
+  }
+#define SHOAL_MNIST_COLUMN(name) AlignedBuffer<int32_t> name;  // (N)
+  SHOAL_MNIST_FIELDS(SHOAL_MNIST_COLUMN)
+#undef SHOAL_MNIST_COLUMN
   AlignedBuffer<uint8_t> pixels;       // (N x 28 x 28) pixels mode only: the shown image
   AlignedBuffer<uint8_t> goal_pixels;  // (N x 28 x 28) pixels mode only: the goal image
 };
