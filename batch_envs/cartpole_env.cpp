@@ -4,7 +4,6 @@
 
 #include "batch_envs/config.h"
 #include "batch_envs/vector_env.h"
-#include "kernels/error.h"
 
 namespace shoal {
 namespace {
@@ -15,29 +14,15 @@ const nlohmann::json& defaults() {
   static const CartPoleModel m;
   static const nlohmann::json d = {{"gravity", m.gravity},     {"masscart", m.masscart},
                                    {"masspole", m.masspole},   {"length", m.length},
-                                   {"force_mag", m.force_mag}, {"tau", m.tau},
-                                   {"max_episode_steps", 500}};
+                                   {"force_mag", m.force_mag}, {"tau", m.tau}};
   return d;
-}
-
-double positive(const nlohmann::json& config, const char* key) {
-  const double v = config_double(kId, config, key);
-  if (!(v > 0))
-    throw ConfigError(std::string(kId) + ": config key '" + key + "' = " + std::to_string(v) +
-                      " must be > 0");
-  return v;
 }
 
 }  // namespace
 
 EnvSpec cartpole_spec(const nlohmann::json& user_config) {
-  EnvSpec spec;
-  spec.id = kId;
-  spec.config = merge_config(kId, defaults(), user_config);
-  spec.max_episode_steps =
-      static_cast<int32_t>(config_int(kId, spec.config, "max_episode_steps", 1, 1 << 30));
-  spec.num_actions = kCartPoleNumActions;
-  spec.action = {"action", DType::Int32, {}, 0, kCartPoleNumActions - 1};
+  EnvSpec spec = common_env_spec(kId, defaults(), 500, user_config);
+  set_discrete_actions(spec, kCartPoleNumActions);
   // Gymnasium's observation bounds: twice the termination thresholds, unbounded speeds.
   const CartPoleModel m;
   const double inf = std::numeric_limits<double>::infinity();
@@ -54,12 +39,12 @@ std::unique_ptr<BatchEnv> make_cartpole(const nlohmann::json& user_config, int64
                                         AutoresetMode mode) {
   EnvSpec spec = cartpole_spec(user_config);
   CartPoleModel model;
-  model.gravity = positive(spec.config, "gravity");
-  model.masscart = positive(spec.config, "masscart");
-  model.masspole = positive(spec.config, "masspole");
-  model.length = positive(spec.config, "length");
-  model.force_mag = positive(spec.config, "force_mag");
-  model.tau = positive(spec.config, "tau");
+  model.gravity = config_positive(kId, spec.config, "gravity");
+  model.masscart = config_positive(kId, spec.config, "masscart");
+  model.masspole = config_positive(kId, spec.config, "masspole");
+  model.length = config_positive(kId, spec.config, "length");
+  model.force_mag = config_positive(kId, spec.config, "force_mag");
+  model.tau = config_positive(kId, spec.config, "tau");
   return std::make_unique<VectorEnv<CartPoleEnv>>(std::move(spec), num_envs, mode, model);
 }
 

@@ -1,5 +1,7 @@
 #include "batch_envs/config.h"
 
+#include <cmath>
+
 #include "kernels/error.h"
 
 namespace shoal {
@@ -51,6 +53,15 @@ int64_t config_int(const std::string& env_id, const nlohmann::json& config, cons
 
 double config_double(const std::string&, const nlohmann::json& config, const std::string& key) {
   return config.at(key).get<double>();
+}
+
+double config_positive(const std::string& env_id, const nlohmann::json& config,
+                       const std::string& key) {
+  const double v = config_double(env_id, config, key);
+  if (!(v > 0) || !std::isfinite(v))
+    throw ConfigError(env_id + ": config key '" + key + "' = " + std::to_string(v) +
+                      " must be a positive number");
+  return v;
 }
 
 std::string config_string(const std::string&, const nlohmann::json& config,

@@ -18,6 +18,10 @@ int64_t config_int(const std::string& env_id, const nlohmann::json& config, cons
                    int64_t min, int64_t max);
 double config_double(const std::string& env_id, const nlohmann::json& config,
                      const std::string& key);
+// A number that must be finite and > 0 (a physics constant): ConfigError "<env>: config key
+// '<key>' = <value> must be a positive number" otherwise.
+double config_positive(const std::string& env_id, const nlohmann::json& config,
+                       const std::string& key);
 std::string config_string(const std::string& env_id, const nlohmann::json& config,
                           const std::string& key);
 

@@ -1,5 +1,7 @@
 #include "batch_envs/env_spec.h"
 
+#include "batch_envs/config.h"
+
 namespace shoal {
 
 std::size_t dtype_size(DType dtype) {
@@ -30,6 +32,27 @@ int64_t ArraySpec::row_elems() const {
   int64_t n = 1;
   for (int64_t d : shape) n *= d;
   return n;
+}
+
+nlohmann::json common_config_defaults(int32_t max_episode_steps) {
+  return {{"max_episode_steps", max_episode_steps}};
+}
+
+EnvSpec common_env_spec(const std::string& id, const nlohmann::json& env_defaults,
+                        int32_t default_max_episode_steps, const nlohmann::json& user_config) {
+  nlohmann::json defaults = env_defaults;
+  defaults.update(common_config_defaults(default_max_episode_steps));
+  EnvSpec spec;
+  spec.id = id;
+  spec.config = merge_config(id, defaults, user_config);
+  spec.max_episode_steps =
+      static_cast<int32_t>(config_int(id, spec.config, "max_episode_steps", 1, 1 << 30));
+  return spec;
+}
+
+void set_discrete_actions(EnvSpec& spec, int32_t num_actions) {
+  spec.num_actions = num_actions;
+  spec.action = {"action", DType::Int32, {}, 0, static_cast<double>(num_actions - 1)};
 }
 
 }  // namespace shoal

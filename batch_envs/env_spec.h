@@ -19,8 +19,8 @@ const char* dtype_name(DType dtype);
 struct ArraySpec {
   std::string name;
   DType dtype = DType::Int32;
-  std::vector<int64_t> shape;  // per env; empty for a scalar
-  double low = 0, high = 0;    // inclusive value range, the same for every element
+  std::vector<int64_t> shape;                 // per env; empty for a scalar
+  double low = 0, high = 0;                   // inclusive value range, the same for every element
   std::vector<double> low_elems, high_elems;  // per-element bounds where they differ, else empty
 
   int64_t row_elems() const;
@@ -42,5 +42,18 @@ struct EnvSpec {
   std::vector<ArraySpec> outputs;
   double bytes_per_step = 0;  // bytes one env step reads and writes in batch memory (bench)
 };
+
+// The keys every env has, with their defaults: "max_episode_steps" (the time limit; each env
+// gives its own default).
+nlohmann::json common_config_defaults(int32_t max_episode_steps);
+
+// What every env's spec starts from: the id, the config (env_defaults, then the common keys,
+// then the user's values merged onto them by merge_config's rules) and max_episode_steps from
+// it, in [1, 2^30]. ConfigError naming the env, the key and the value otherwise.
+EnvSpec common_env_spec(const std::string& id, const nlohmann::json& env_defaults,
+                        int32_t default_max_episode_steps, const nlohmann::json& user_config);
+
+// A discrete action space: `action` a scalar int32 in [0, num_actions).
+void set_discrete_actions(EnvSpec& spec, int32_t num_actions);
 
 }  // namespace shoal

@@ -11,23 +11,16 @@ namespace {
 constexpr const char* kId = "FishMaze-v0";
 
 const nlohmann::json& defaults() {
-  static const nlohmann::json d = {{"map", "fish_maze.txt"},
-                                   {"step_reward", -1.0},
-                                   {"goal_reward", 100.0},
-                                   {"max_episode_steps", 1000}};
+  static const nlohmann::json d = {
+      {"map", "fish_maze.txt"}, {"step_reward", -1.0}, {"goal_reward", 100.0}};
   return d;
 }
 
 }  // namespace
 
 EnvSpec fish_maze_spec(const nlohmann::json& user_config) {
-  EnvSpec spec;
-  spec.id = kId;
-  spec.config = merge_config(kId, defaults(), user_config);
-  spec.max_episode_steps =
-      static_cast<int32_t>(config_int(kId, spec.config, "max_episode_steps", 1, 1 << 30));
-  spec.num_actions = kFishNumActions;
-  spec.action = {"action", DType::Int32, {}, 0, kFishNumActions - 1};
+  EnvSpec spec = common_env_spec(kId, defaults(), 1000, user_config);
+  set_discrete_actions(spec, kFishNumActions);
   // The cell range is known once the map is loaded; make_fish_maze fills it in.
   spec.observation = {"cell", DType::Int32, {}, 0, 0};
   spec.info_keys = {"errors"};

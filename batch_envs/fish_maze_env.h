@@ -1,7 +1,7 @@
 #pragma once
 // "FishMaze-v0": the guppy T-maze of the report "Can Machines Learn like Fish" (after
-// Lucon-Xiccato & Bisazza 2017, "Complex maze learning by fish") as a batch env; README's "The fish maze
-// map format" describes the map.
+// Lucon-Xiccato & Bisazza 2017, "Complex maze learning by fish") as a batch env; README's "The fish
+// maze map format" describes the map.
 //
 // Observation: the cell index (int32, scalar per env). Actions: 0 N, 1 E, 2 S, 3 W; a move into a
 // wall leaves the fish in place. Reward: step_reward per move, goal_reward on the move that

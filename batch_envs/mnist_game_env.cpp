@@ -15,9 +15,8 @@ namespace {
 constexpr const char* kId = "MnistGame-v0";
 
 const nlohmann::json& defaults() {
-  static const nlohmann::json d = {{"ops", "linear"}, {"targets", {0}},
-                                   {"obs", "pixels"}, {"max_episode_steps", 100},
-                                   {"data_dir", ""},  {"split", "train"}};
+  static const nlohmann::json d = {
+      {"ops", "linear"}, {"targets", {0}}, {"obs", "pixels"}, {"data_dir", ""}, {"split", "train"}};
   return d;
 }
 
@@ -119,11 +118,7 @@ std::vector<MnistOp> parse_mnist_ops(const std::string& text) {
 }
 
 EnvSpec mnist_game_spec(const nlohmann::json& user_config) {
-  EnvSpec spec;
-  spec.id = kId;
-  spec.config = merge_config(kId, defaults(), normalise_user_config(user_config));
-  spec.max_episode_steps =
-      static_cast<int32_t>(config_int(kId, spec.config, "max_episode_steps", 1, 1 << 30));
+  EnvSpec spec = common_env_spec(kId, defaults(), 100, normalise_user_config(user_config));
   const auto ops = parse_mnist_ops(config_string(kId, spec.config, "ops"));
   parse_targets(spec.config["targets"]);
   const MnistObs obs = parse_obs(config_string(kId, spec.config, "obs"));
@@ -132,8 +127,7 @@ EnvSpec mnist_game_spec(const nlohmann::json& user_config) {
     throw ConfigError(std::string(kId) + ": config key 'split' = \"" + split +
                       "\", expected \"train\" or \"t10k\"");
 
-  spec.num_actions = static_cast<int32_t>(ops.size());
-  spec.action = {"action", DType::Int32, {}, 0, static_cast<double>(ops.size() - 1)};
+  set_discrete_actions(spec, static_cast<int32_t>(ops.size()));
   // Index range is the pool size, known after loading (make_mnist_game fills it in).
   switch (obs) {
     case MnistObs::Pixels:

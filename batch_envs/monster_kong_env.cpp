@@ -25,7 +25,6 @@ nlohmann::json defaults(const std::string& preset) {
                       {"obs_size", 42},
                       {"frame_stack", 4},
                       {"action_repeat", 4},
-                      {"max_episode_steps", 2000},
                       {"max_episode_frames", 2001},
                       {"win_reward", 1.0},
                       {"death_reward", 0.0},
@@ -64,12 +63,9 @@ KongObs obs_kind(const std::string& name) {
                     "\" must be one of \"pixels\", \"grid\", \"symbolic\", \"rgb\"");
 }
 
-float positive(const nlohmann::json& config, const char* key) {
-  const double v = config_double(kId, config, key);
-  if (!(v > 0) || !std::isfinite(v))
-    throw ConfigError(std::string(kId) + ": config key '" + key + "' = " + std::to_string(v) +
-                      " must be a positive number");
-  return static_cast<float>(v);
+// config_positive, as the kernel's float.
+float positive_float(const nlohmann::json& config, const char* key) {
+  return static_cast<float>(config_positive(kId, config, key));
 }
 
 }  // namespace
@@ -83,13 +79,8 @@ EnvSpec monster_kong_spec(const nlohmann::json& user_config) {
                         user_config["preset"].dump() + " must be \"reference\" or \"ple\"");
     preset = user_config["preset"].get<std::string>();
   }
-  EnvSpec spec;
-  spec.id = kId;
-  spec.config = merge_config(kId, defaults(preset), user_config);
-  spec.max_episode_steps =
-      static_cast<int32_t>(config_int(kId, spec.config, "max_episode_steps", 1, 1 << 30));
-  spec.num_actions = kKongNumActions;
-  spec.action = {"action", DType::Int32, {}, 0, kKongNumActions - 1};
+  EnvSpec spec = common_env_spec(kId, defaults(preset), 2000, user_config);
+  set_discrete_actions(spec, kKongNumActions);
   spec.info_keys = {"map", "cause"};
   // The observation's shape needs the maps; make_monster_kong fills it in.
   return spec;
@@ -97,13 +88,13 @@ EnvSpec monster_kong_spec(const nlohmann::json& user_config) {
 
 KongParams kong_params_from_config(const nlohmann::json& c) {
   KongParams p;
-  p.move_speed = positive(c, "move_speed");
-  p.jump_speed = positive(c, "jump_speed");
-  p.gravity = positive(c, "gravity");
-  p.max_fall_speed = positive(c, "max_fall_speed");
-  p.climb_speed = positive(c, "climb_speed");
+  p.move_speed = positive_float(c, "move_speed");
+  p.jump_speed = positive_float(c, "jump_speed");
+  p.gravity = positive_float(c, "gravity");
+  p.max_fall_speed = positive_float(c, "max_fall_speed");
+  p.climb_speed = positive_float(c, "climb_speed");
   p.ladder_push = static_cast<float>(config_double(kId, c, "ladder_push"));
-  p.land_offset = positive(c, "land_offset");
+  p.land_offset = positive_float(c, "land_offset");
   p.stomp_margin = static_cast<float>(config_double(kId, c, "stomp_margin"));
   p.probe_px = static_cast<int32_t>(config_int(kId, c, "probe_px", 1, kKongCell));
   // Box sizes up to four cells; the kernel visits every cell a box covers.
@@ -164,18 +155,10 @@ KongLayout build_kong_layout(const KongMap& map, bool mirror) {
   return l;
 }
 
-MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
-  const auto& c = spec.config;
-  MonsterKongModel m;
-  m.params = kong_params_from_config(c);
-  m.obs = obs_kind(config_string(kId, c, "obs"));
-  m.frame_stack = static_cast<int32_t>(config_int(kId, c, "frame_stack", 1, 16));
-  m.rpp = c.at("rpp").get<bool>();
-  m.spr = c.at("spr").get<bool>();
-  m.fm = c.at("fm").get<bool>();
+namespace {
 
-  // The map set: all maps of one size, each mirrored too.
-  const auto& names = c.at("maps");
+// The map set: all maps of one size, each mirrored too (layouts 2 k and 2 k + 1).
+void load_map_set(const nlohmann::json& names, MonsterKongModel& m) {
   if (names.empty()) throw ConfigError(std::string(kId) + ": config key 'maps' is empty");
   const KongMapCheck check{m.params.player_w, m.params.player_h};
   for (const auto& name : names) {
@@ -199,10 +182,10 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
     m.layouts.push_back(build_kong_layout(map, false));
     m.layouts.push_back(build_kong_layout(map, true));
   }
+}
 
-  // Map draw thresholds from the weights (uniform when none are given).
-  const auto& weights = c.at("map_weights");
-  const std::size_t n = names.size();
+// Map draw thresholds from the weights of n maps (uniform when none are given).
+std::vector<uint64_t> map_draw_cdf(const nlohmann::json& weights, std::size_t n) {
   if (!weights.empty() && weights.size() != n)
     throw ConfigError(std::string(kId) + ": config key 'map_weights' has " +
                       std::to_string(weights.size()) + " entries for " + std::to_string(n) +
@@ -224,13 +207,29 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
     throw ConfigError(std::string(kId) +
                       ": config key 'map_weights' sums to 0; at least one "
                       "map needs a positive weight");
+  std::vector<uint64_t> cdf;
   double acc = 0;
   for (std::size_t k = 0; k < n; ++k) {
     acc += w[k];
-    m.map_cdf.push_back(k + 1 == n
-                            ? uint64_t{1} << 32
-                            : static_cast<uint64_t>(std::llround(acc / total * 4294967296.0)));
+    cdf.push_back(k + 1 == n ? uint64_t{1} << 32
+                             : static_cast<uint64_t>(std::llround(acc / total * 4294967296.0)));
   }
+  return cdf;
+}
+
+}  // namespace
+
+MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
+  const auto& c = spec.config;
+  MonsterKongModel m;
+  m.params = kong_params_from_config(c);
+  m.obs = obs_kind(config_string(kId, c, "obs"));
+  m.frame_stack = static_cast<int32_t>(config_int(kId, c, "frame_stack", 1, 16));
+  m.rpp = c.at("rpp").get<bool>();
+  m.spr = c.at("spr").get<bool>();
+  m.fm = c.at("fm").get<bool>();
+  load_map_set(c.at("maps"), m);
+  m.map_cdf = map_draw_cdf(c.at("map_weights"), c.at("maps").size());
 
   // Pixel observations: the sampler and one static background per layout.
   if (m.obs == KongObs::Pixels) {
