@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "batch_envs/registry.h"
-#include "bench/throughput.h"
 #include "kernels/error.h"
+#include "kernels/hash_policy.h"
 #include "kernels/parallel_for.h"
 
 namespace py = pybind11;
