@@ -1,6 +1,22 @@
 #pragma once
-// The one threading facade of shoal: static chunks of an index range over OpenMP.
-// Env and learner code never touches OpenMP directly.
+// The data-parallel facade of shoal: static chunks of an index range over OpenMP. Env and
+// learner code never touches OpenMP directly.
+//
+// Which concurrency lives where, and why:
+// - Loops of equal, independent items (envs of a batch, agents, predictions, samples of a
+//   training batch, k-means restarts) go through parallel_for here. The static chunks map the
+//   same items to the same chunk for any thread count, which is what makes their results
+//   bit-identical for 1 and 2 threads.
+// - Long-lived tasks that are not a loop use std::thread where they start, because each runs
+//   its own loop for the whole call and a pool of chunks would not fit:
+//   the A3C trainer's asynchronous workers (learners/a3c/trainer.cpp; Hogwild-style, results
+//   depend on the interleaving by design); the GEMM-rate probes (learners/nn/gemm_peak.cpp,
+//   learners/a3c/bench.cpp), one timed product loop per thread; and the MPI sweep's rank 0
+//   (sweep/sweep_mpi.cpp), whose writer thread and local-run thread overlap file output and its
+//   own runs with the MPI message loop.
+// - Python's AsyncVectorEnv (python/shoal/vector.py) keeps one background ThreadPoolExecutor
+//   worker that steps its groups with the GIL released, so that the caller's Python work
+//   overlaps the stepping; each group's step is itself a parallel_for inside the module.
 
 #include <algorithm>
 #include <cstdint>
