@@ -51,6 +51,8 @@ endif()
 install(TARGETS shoal_openmp EXPORT shoalTargets)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+# Boost.Math (header-only, Debian libboost-math-dev): Student's t and the incomplete beta.
+find_path(BOOST_MATH_INCLUDE_DIR boost/math/distributions/students_t.hpp REQUIRED)
 
 # One place for warnings and CPU flags, applied to every shoal target.
 add_library(shoal_options INTERFACE)

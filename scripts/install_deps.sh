@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   cmake ninja-build g++ pkg-config
   libomp-dev libeigen3-dev libsuitesparse-dev librandom123-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libboost-math-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev
   python3-dev python3-pybind11 python3-numpy python3-pytest
   libopenmpi-dev openmpi-bin clang libclang-rt-dev valgrind ccache
