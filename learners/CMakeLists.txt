@@ -34,6 +34,7 @@ add_library(shoal_nn
   nn/losses.cpp
   nn/lstm.cpp
   nn/gru.cpp
+  nn/gate_block.cpp
   nn/optimizers.cpp
   nn/checkpoint.cpp
   nn/grad_check.cpp

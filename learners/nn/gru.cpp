@@ -6,18 +6,10 @@
 namespace shoal::nn {
 
 GruCell::GruCell(ParamLayout& layout, const std::string& name, std::int64_t in, std::int64_t hidden)
-    : in_(in), hidden_(hidden) {
-  wgx_index_ = static_cast<std::uint32_t>(layout.add(name + ".wgx", 2 * hidden, in));
-  wgh_index_ = static_cast<std::uint32_t>(layout.add(name + ".wgh", 2 * hidden, hidden));
-  wgx_ = layout.tensor(wgx_index_);
-  wgh_ = layout.tensor(wgh_index_);
-  bg_ = layout.tensor(layout.add(name + ".bg", 2 * hidden, 1));
-  wcx_index_ = static_cast<std::uint32_t>(layout.add(name + ".wcx", hidden, in));
-  wch_index_ = static_cast<std::uint32_t>(layout.add(name + ".wch", hidden, hidden));
-  wcx_ = layout.tensor(wcx_index_);
-  wch_ = layout.tensor(wch_index_);
-  bc_ = layout.tensor(layout.add(name + ".bc", hidden, 1));
-}
+    : in_(in),
+      hidden_(hidden),
+      gates_(add_gate_block(layout, name, "wgx", "wgh", "bg", 2 * hidden, in, hidden)),
+      cand_(add_gate_block(layout, name, "wcx", "wch", "bc", hidden, in, hidden)) {}
 
 void GruCell::forward(const float* params, const ConstRef& x, const ConstRef& h_prev,
                       GruStep& s) const {
@@ -33,18 +25,18 @@ void GruCell::forward(const float* params, const ConstRef& x, const ConstRef& h_
   s.h_prev = h_prev;
   // Reset and update gates.
   Matrix gates(2 * h, batch);
-  gates.noalias() = view(params, wgx_) * x;
-  gates.noalias() += view(params, wgh_) * h_prev;
-  gates.colwise() += view(params, bg_).col(0);
+  gates.noalias() = view(params, gates_.wx) * x;
+  gates.noalias() += view(params, gates_.wh) * h_prev;
+  gates.colwise() += view(params, gates_.b).col(0);
   gates = (1.0f / (1.0f + (-gates.array()).exp())).matrix();
   s.r = gates.topRows(h);
   s.u = gates.bottomRows(h);
   // Candidate from the reset-gated state, then the interpolation.
   s.rh = (s.r.array() * h_prev.array()).matrix();
   s.c.resize(h, batch);
-  s.c.noalias() = view(params, wcx_) * x;
-  s.c.noalias() += view(params, wch_) * s.rh;
-  s.c.colwise() += view(params, bc_).col(0);
+  s.c.noalias() = view(params, cand_.wx) * x;
+  s.c.noalias() += view(params, cand_.wh) * s.rh;
+  s.c.colwise() += view(params, cand_.b).col(0);
   s.c = s.c.array().tanh().matrix();
   s.h = (s.u.array() * h_prev.array() + (1.0f - s.u.array()) * s.c.array()).matrix();
 }
@@ -60,10 +52,10 @@ void GruCell::backward(const float* params, const GruStep& s, const ConstRef& dh
   dh_prev = (dh.array() * s.u.array()).matrix();
 
   // Through the candidate.
-  view(grads, wcx_).noalias() += dc_pre * s.x.transpose();
-  view(grads, wch_).noalias() += dc_pre * s.rh.transpose();
-  view(grads, bc_).col(0) += dc_pre.rowwise().sum();
-  const Matrix drh = view(params, wch_).transpose() * dc_pre;
+  view(grads, cand_.wx).noalias() += dc_pre * s.x.transpose();
+  view(grads, cand_.wh).noalias() += dc_pre * s.rh.transpose();
+  view(grads, cand_.b).col(0) += dc_pre.rowwise().sum();
+  const Matrix drh = view(params, cand_.wh).transpose() * dc_pre;
   dh_prev.array() += drh.array() * s.r.array();
 
   // Through the gates.
@@ -71,24 +63,24 @@ void GruCell::backward(const float* params, const GruStep& s, const ConstRef& dh
   dg_pre.topRows(h) =
       (drh.array() * s.h_prev.array() * s.r.array() * (1.0f - s.r.array())).matrix();
   dg_pre.bottomRows(h) = (du * s.u.array() * (1.0f - s.u.array())).matrix();
-  view(grads, wgx_).noalias() += dg_pre * s.x.transpose();
-  view(grads, wgh_).noalias() += dg_pre * s.h_prev.transpose();
-  view(grads, bg_).col(0) += dg_pre.rowwise().sum();
-  dh_prev.noalias() += view(params, wgh_).transpose() * dg_pre;
+  view(grads, gates_.wx).noalias() += dg_pre * s.x.transpose();
+  view(grads, gates_.wh).noalias() += dg_pre * s.h_prev.transpose();
+  view(grads, gates_.b).col(0) += dg_pre.rowwise().sum();
+  dh_prev.noalias() += view(params, gates_.wh).transpose() * dg_pre;
   if (dx != nullptr) {
     dx->resize(in_, batch);
-    dx->noalias() = view(params, wcx_).transpose() * dc_pre;
-    dx->noalias() += view(params, wgx_).transpose() * dg_pre;
+    dx->noalias() = view(params, cand_.wx).transpose() * dc_pre;
+    dx->noalias() += view(params, gates_.wx).transpose() * dg_pre;
   }
 }
 
 void GruCell::init(std::span<float> params, std::uint64_t seed) const {
-  init_glorot_uniform(params, wgx_, in_ + hidden_, 2 * hidden_, seed, wgx_index_);
-  init_glorot_uniform(params, wgh_, in_ + hidden_, 2 * hidden_, seed, wgh_index_);
-  init_constant(params, bg_, 1.0f);
-  init_glorot_uniform(params, wcx_, in_ + hidden_, hidden_, seed, wcx_index_);
-  init_glorot_uniform(params, wch_, in_ + hidden_, hidden_, seed, wch_index_);
-  init_zeros(params, bc_);
+  init_glorot_uniform(params, gates_.wx, in_ + hidden_, 2 * hidden_, seed, gates_.wx_index);
+  init_glorot_uniform(params, gates_.wh, in_ + hidden_, 2 * hidden_, seed, gates_.wh_index);
+  init_constant(params, gates_.b, 1.0f);
+  init_glorot_uniform(params, cand_.wx, in_ + hidden_, hidden_, seed, cand_.wx_index);
+  init_glorot_uniform(params, cand_.wh, in_ + hidden_, hidden_, seed, cand_.wh_index);
+  init_zeros(params, cand_.b);
 }
 
 }  // namespace shoal::nn

@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 
+#include "learners/nn/gate_block.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::nn {
@@ -26,12 +27,12 @@ class GruCell {
 
   std::int64_t in() const { return in_; }
   std::int64_t hidden() const { return hidden_; }
-  const TensorInfo& wgx() const { return wgx_; }
-  const TensorInfo& wgh() const { return wgh_; }
-  const TensorInfo& bg() const { return bg_; }
-  const TensorInfo& wcx() const { return wcx_; }
-  const TensorInfo& wch() const { return wch_; }
-  const TensorInfo& bc() const { return bc_; }
+  const TensorInfo& wgx() const { return gates_.wx; }
+  const TensorInfo& wgh() const { return gates_.wh; }
+  const TensorInfo& bg() const { return gates_.b; }
+  const TensorInfo& wcx() const { return cand_.wx; }
+  const TensorInfo& wch() const { return cand_.wh; }
+  const TensorInfo& bc() const { return cand_.b; }
 
   // One step for the whole batch; fills `step` (step.h is the output).
   void forward(const float* params, const ConstRef& x, const ConstRef& h_prev, GruStep& step) const;
@@ -45,8 +46,8 @@ class GruCell {
 
  private:
   std::int64_t in_, hidden_;
-  TensorInfo wgx_, wgh_, bg_, wcx_, wch_, bc_;
-  std::uint32_t wgx_index_, wgh_index_, wcx_index_, wch_index_;
+  GateBlock gates_;  // reset and update gates (2H rows)
+  GateBlock cand_;   // candidate state (H rows)
 };
 
 }  // namespace shoal::nn

@@ -28,6 +28,16 @@ void check_same_shape(const ConstRef& a, const ConstRef& b, const char* loss) {
   }
 }
 
+// The start the elementwise losses (bce, mse) share: the shapes and weights checked, the
+// gradient sized. Returns 1 / rows, each element's share of its column's weight.
+float start_elementwise_loss(const ConstRef& pred, const ConstRef& target,
+                             std::span<const float> weights, Matrix* grad, const char* loss) {
+  check_same_shape(pred, target, loss);
+  check_weights(weights, pred.cols(), loss);
+  if (grad != nullptr) grad->resize(pred.rows(), pred.cols());
+  return 1.0f / static_cast<float>(pred.rows());
+}
+
 }  // namespace
 
 float cross_entropy_with_logits(const ConstRef& logits, std::span<const std::int32_t> labels,
@@ -63,11 +73,8 @@ float cross_entropy_with_logits(const ConstRef& logits, std::span<const std::int
 
 float bce_with_logits(const ConstRef& logits, const ConstRef& targets,
                       std::span<const float> weights, Matrix* dlogits) {
-  check_same_shape(logits, targets, "bce");
+  const float per_row = start_elementwise_loss(logits, targets, weights, dlogits, "bce");
   const std::int64_t batch = logits.cols();
-  const float per_row = 1.0f / static_cast<float>(logits.rows());
-  check_weights(weights, batch, "bce");
-  if (dlogits != nullptr) dlogits->resize(logits.rows(), batch);
   double loss = 0;
   for (std::int64_t b = 0; b < batch; ++b) {
     const float w = column_weight(weights, b, batch) * per_row;
@@ -84,11 +91,8 @@ float bce_with_logits(const ConstRef& logits, const ConstRef& targets,
 
 float mean_squared_error(const ConstRef& pred, const ConstRef& target,
                          std::span<const float> weights, Matrix* dpred, Matrix* dtarget) {
-  check_same_shape(pred, target, "mse");
+  const float per_row = start_elementwise_loss(pred, target, weights, dpred, "mse");
   const std::int64_t batch = pred.cols();
-  const float per_row = 1.0f / static_cast<float>(pred.rows());
-  check_weights(weights, batch, "mse");
-  if (dpred != nullptr) dpred->resize(pred.rows(), batch);
   double loss = 0;
   for (std::int64_t b = 0; b < batch; ++b) {
     const float w = column_weight(weights, b, batch) * per_row;

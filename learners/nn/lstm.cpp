@@ -12,13 +12,9 @@ Eigen::ArrayXXf sigmoid(const Eigen::ArrayXXf& z) { return 1.0f / (1.0f + (-z).e
 
 LstmCell::LstmCell(ParamLayout& layout, const std::string& name, std::int64_t in,
                    std::int64_t hidden)
-    : in_(in), hidden_(hidden) {
-  wx_index_ = static_cast<std::uint32_t>(layout.add(name + ".wx", 4 * hidden, in));
-  wh_index_ = static_cast<std::uint32_t>(layout.add(name + ".wh", 4 * hidden, hidden));
-  wx_ = layout.tensor(wx_index_);
-  wh_ = layout.tensor(wh_index_);
-  b_ = layout.tensor(layout.add(name + ".b", 4 * hidden, 1));
-}
+    : in_(in),
+      hidden_(hidden),
+      w_(add_gate_block(layout, name, "wx", "wh", "b", 4 * hidden, in, hidden)) {}
 
 void LstmCell::forward(const float* params, const ConstRef& x, const ConstRef& h_prev,
                        const ConstRef& c_prev, LstmStep& s) const {
@@ -36,9 +32,9 @@ void LstmCell::forward(const float* params, const ConstRef& x, const ConstRef& h
   s.c_prev = c_prev;
   // Gate pre-activations for the batch in two GEMMs, then [i, f, g, o] nonlinearities.
   s.gates.resize(4 * h, batch);
-  s.gates.noalias() = view(params, wx_) * x;
-  s.gates.noalias() += view(params, wh_) * h_prev;
-  s.gates.colwise() += view(params, b_).col(0);
+  s.gates.noalias() = view(params, w_.wx) * x;
+  s.gates.noalias() += view(params, w_.wh) * h_prev;
+  s.gates.colwise() += view(params, w_.b).col(0);
   s.gates.topRows(2 * h) = sigmoid(s.gates.topRows(2 * h).array()).matrix();
   s.gates.middleRows(2 * h, h) = s.gates.middleRows(2 * h, h).array().tanh().matrix();
   s.gates.bottomRows(h) = sigmoid(s.gates.bottomRows(h).array()).matrix();
@@ -69,22 +65,22 @@ void LstmCell::backward(const float* params, const LstmStep& s, const ConstRef& 
   dpre.bottomRows(h) = (dh.array() * s.tanh_c.array() * o * (1.0f - o)).matrix();
   dc_prev = (dct * f).matrix();
 
-  view(grads, wx_).noalias() += dpre * s.x.transpose();
-  view(grads, wh_).noalias() += dpre * s.h_prev.transpose();
-  view(grads, b_).col(0) += dpre.rowwise().sum();
+  view(grads, w_.wx).noalias() += dpre * s.x.transpose();
+  view(grads, w_.wh).noalias() += dpre * s.h_prev.transpose();
+  view(grads, w_.b).col(0) += dpre.rowwise().sum();
   dh_prev.resize(h, batch);
-  dh_prev.noalias() = view(params, wh_).transpose() * dpre;
+  dh_prev.noalias() = view(params, w_.wh).transpose() * dpre;
   if (dx != nullptr) {
     dx->resize(in_, batch);
-    dx->noalias() = view(params, wx_).transpose() * dpre;
+    dx->noalias() = view(params, w_.wx).transpose() * dpre;
   }
 }
 
 void LstmCell::init(std::span<float> params, std::uint64_t seed) const {
-  init_glorot_uniform(params, wx_, in_, 4 * hidden_, seed, wx_index_);
-  init_glorot_uniform(params, wh_, hidden_, 4 * hidden_, seed, wh_index_);
-  init_zeros(params, b_);
-  view(params.data(), b_).middleRows(hidden_, hidden_).setOnes();
+  init_glorot_uniform(params, w_.wx, in_, 4 * hidden_, seed, w_.wx_index);
+  init_glorot_uniform(params, w_.wh, hidden_, 4 * hidden_, seed, w_.wh_index);
+  init_zeros(params, w_.b);
+  view(params.data(), w_.b).middleRows(hidden_, hidden_).setOnes();
 }
 
 }  // namespace shoal::nn

@@ -7,6 +7,7 @@
 #include <span>
 #include <string>
 
+#include "learners/nn/gate_block.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::nn {
@@ -38,8 +39,7 @@ class LstmCell {
 
  private:
   std::int64_t in_, hidden_;
-  TensorInfo wx_, wh_, b_;
-  std::uint32_t wx_index_, wh_index_;
+  GateBlock w_;  // [i, f, g, o] gates (4H rows)
 };
 
 }  // namespace shoal::nn

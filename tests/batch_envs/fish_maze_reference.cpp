@@ -10,70 +10,46 @@ FishMazeReference::FishMazeReference(const MazeMap& map, float step_reward, floa
       main_path_(maze_main_path(map)),
       step_reward_(step_reward),
       goal_reward_(goal_reward),
-      max_steps_(max_episode_steps),
-      mode_(mode) {}
+      episodes_(max_episode_steps, mode) {}
 
-void FishMazeReference::start_episode() {
+void FishMazeReference::start_episode(CounterRng& rng) {
   // The start state is draw 0 of the env's stream at (episode, step 0).
   const auto starts = map_.cells_of(MazeCell::Start);
-  CounterRng rng(seed_, episode_, 0);
   const int32_t start = starts[rng.uniform_int(static_cast<uint32_t>(starts.size()))];
   row_ = start / map_.cols;
   col_ = start % map_.cols;
-  return_ = 0;
-  length_ = 0;
-  errors_ = 0;
 }
 
 FishOutput FishMazeReference::snapshot() const {
   FishOutput out;
   out.obs = row_ * map_.cols + col_;
-  out.reward = reward_;
-  out.terminated = terminated_;
-  out.truncated = truncated_;
-  out.episode_return = return_;
-  out.episode_length = length_;
+  out.reward = episodes_.reward();
+  out.terminated = episodes_.terminated();
+  out.truncated = episodes_.truncated();
+  out.episode_return = episodes_.episode_return();
+  out.episode_length = episodes_.episode_length();
   out.errors = errors_;
-  out.has_final_obs = has_final_;
+  out.has_final_obs = episodes_.has_final();
   out.final_obs = final_obs_;
   return out;
 }
 
 FishOutput FishMazeReference::reset(uint64_t seed) {
-  seed_ = seed;
-  episode_ = 0;
-  start_episode();
-  reward_ = 0;
-  terminated_ = truncated_ = ended_last_step_ = has_final_ = false;
+  episodes_.reset(*this, seed);
   return snapshot();
 }
 
 FishOutput FishMazeReference::reset_next_episode() {
-  ++episode_;
-  start_episode();
-  reward_ = 0;
-  terminated_ = truncated_ = ended_last_step_ = has_final_ = false;
+  episodes_.reset_next_episode(*this);
   return snapshot();
 }
 
 FishOutput FishMazeReference::step(int action) {
-  has_final_ = false;
-  if (ended_last_step_) {
-    ended_last_step_ = false;
-    if (mode_ == AutoresetMode::NextStep) {
-      // The step after an end only resets; the action is ignored.
-      ++episode_;
-      start_episode();
-      reward_ = 0;
-      terminated_ = truncated_ = false;
-      return snapshot();
-    }
-    // SameStep reset already happened; statistics restart now.
-    return_ = 0;
-    length_ = 0;
-    errors_ = 0;
-  }
+  episodes_.step(*this, action);
+  return snapshot();
+}
 
+Move FishMazeReference::move(int action, CounterRng&) {
   // Move unless a wall or the edge is in the way.
   static const int dr[4] = {-1, 0, 1, 0}, dc[4] = {0, 1, 0, -1};
   const int32_t from = row_ * map_.cols + col_;
@@ -89,28 +65,7 @@ FishOutput FishMazeReference::step(int action) {
   if (to != from && main_path_[from] && map_.cells[to] == MazeCell::DeadEnd) ++errors_;
 
   const bool at_goal = map_.cells[to] == MazeCell::Goal;
-  reward_ = at_goal ? goal_reward_ : step_reward_;
-  return_ += reward_;
-  ++length_;
-  terminated_ = at_goal;
-  truncated_ = length_ >= max_steps_;
-
-  if (terminated_ || truncated_) {
-    ended_last_step_ = true;
-    if (mode_ == AutoresetMode::SameStep) {
-      has_final_ = true;
-      final_obs_ = to;
-      // Reset the position now; the statistics of the ended episode stay visible this step.
-      const float ret = return_;
-      const int32_t len = length_, errs = errors_;
-      ++episode_;
-      start_episode();
-      return_ = ret;
-      length_ = len;
-      errors_ = errs;
-    }
-  }
-  return snapshot();
+  return {at_goal ? goal_reward_ : step_reward_, at_goal};
 }
 
 }  // namespace shoal::testing

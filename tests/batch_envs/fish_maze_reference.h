@@ -1,11 +1,13 @@
 #pragma once
 // A plain, one-env fish maze written for readability: rows and columns instead of tables, the
-// autoreset rules spelled out as in README's engine contract (Autoreset). The SoA kernel must match it exactly.
+// autoreset rules those of ReferenceEpisodes (reference_episodes.h). The SoA kernel must match
+// it exactly.
 
 #include <cstdint>
 #include <vector>
 
 #include "batch_envs/autoreset.h"
+#include "batch_envs/reference_episodes.h"
 #include "io/maze_map.h"
 
 namespace shoal::testing {
@@ -31,23 +33,20 @@ class FishMazeReference {
   FishOutput reset_next_episode();
 
  private:
-  void start_episode();
+  friend class ReferenceEpisodes;
+  void start_episode(CounterRng& rng);
+  void clear_stats() { errors_ = 0; }
+  Move move(int action, CounterRng& rng);
+  void keep_final() { final_obs_ = row_ * map_.cols + col_; }
   FishOutput snapshot() const;
 
   const MazeMap& map_;
   std::vector<uint8_t> main_path_;
   float step_reward_, goal_reward_;
-  int32_t max_steps_;
-  AutoresetMode mode_;
+  ReferenceEpisodes episodes_;
 
-  uint64_t seed_ = 0;
-  uint32_t episode_ = 0;
   int32_t row_ = 0, col_ = 0;
-  float reward_ = 0, return_ = 0;
-  int32_t length_ = 0, errors_ = 0;
-  bool terminated_ = false, truncated_ = false;
-  bool ended_last_step_ = false;
-  bool has_final_ = false;
+  int32_t errors_ = 0;
   int32_t final_obs_ = 0;
 };
 

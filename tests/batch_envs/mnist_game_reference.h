@@ -1,13 +1,15 @@
 #pragma once
 // A plain, one-env MNIST game written for readability: ops applied as arithmetic on the digit,
-// images picked from per-digit lists built by scanning the labels, the autoreset rules spelled
-// out as in README's engine contract (Autoreset). The SoA kernel must match it exactly (same draws from the same counters).
+// images picked from per-digit lists built by scanning the labels, the autoreset rules those of
+// ReferenceEpisodes (reference_episodes.h). The SoA kernel must match it exactly (same draws from
+// the same counters).
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "batch_envs/autoreset.h"
+#include "batch_envs/reference_episodes.h"
 #include "io/mnist_files.h"
 #include "kernels/rng.h"
 
@@ -33,24 +35,20 @@ class MnistGameReference {
   MnistOutput reset_next_episode();
 
  private:
-  void start_episode();
+  friend class ReferenceEpisodes;
+  void start_episode(CounterRng& rng);
+  void clear_stats() {}
+  Move move(int action, CounterRng& rng);
+  void keep_final() { final_image_ = image_; }
   int32_t random_image(int32_t digit, CounterRng& rng) const;
   MnistOutput snapshot() const;
 
   std::vector<std::vector<int32_t>> images_of_;  // [digit] ids in increasing order
   std::vector<std::string> ops_;
   std::vector<int32_t> targets_;
-  int32_t max_steps_;
-  AutoresetMode mode_;
+  ReferenceEpisodes episodes_;
 
-  uint64_t seed_ = 0;
-  uint32_t episode_ = 0;
   int32_t digit_ = 0, image_ = 0, goal_ = 0, goal_image_ = 0;
-  float reward_ = 0, return_ = 0;
-  int32_t length_ = 0;
-  bool terminated_ = false, truncated_ = false;
-  bool ended_last_step_ = false;
-  bool has_final_ = false;
   int32_t final_image_ = 0;
 };
 
