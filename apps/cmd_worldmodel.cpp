@@ -60,6 +60,34 @@ void write_json(const fs::path& path, const json& j) {
   if (!f) throw FileError(path.string() + ": cannot write");
 }
 
+// NMI per simulated step into result, nmi.csv and pca.png.
+void run_nmi(const EvalArgs& a, const wm::LoadedModel& loaded, wm::GameSource& source,
+             const wm::DataSplit& split, const fs::path& out, json& result) {
+  const ParallelConfig par{a.threads, 0};
+  wm::KMeansConfig kc;
+  kc.restarts = a.restarts;
+  kc.max_iterations = a.iterations;
+  kc.seed = a.seed;
+  const auto norm = a.norm == "arithmetic" ? wm::NmiNorm::Arithmetic : wm::NmiNorm::Geometric;
+  if (a.norm != "arithmetic" && a.norm != "geometric")
+    throw InvalidArgument("--norm '" + a.norm + "', expected geometric or arithmetic");
+  const auto ne = wm::evaluate_nmi(*loaded.model, loaded.params.data(), source, a.nmi_sequences,
+                                   a.nmi_steps, kc, norm, a.seed, par);
+  std::ofstream csv(out / "nmi.csv");
+  csv << "step,nmi,split\n";
+  std::printf("NMI by simulated step:");
+  for (std::size_t j = 0; j < ne.nmi.size(); ++j) {
+    csv << j << ',' << ne.nmi[j] << ',' << split.name << '\n';
+    std::printf(" %zu:%.3f", j, ne.nmi[j]);
+  }
+  std::printf("\n");
+  result["nmi"] = ne.nmi;
+  result["nmi_sequences"] = a.nmi_sequences;
+  result["kmeans_restarts"] = a.restarts;
+  result["nmi_norm"] = a.norm;
+  wm::write_pca_png((out / "pca.png").string(), ne);
+}
+
 void run_eval(const EvalArgs& a) {
   const auto loaded = wm::load_world_model(a.checkpoint);
   const fs::path out = a.out.empty() ? fs::path(a.checkpoint).parent_path() : fs::path(a.out);
@@ -90,30 +118,7 @@ void run_eval(const EvalArgs& a) {
                  {"success", pe.success_rate()},
                  {"mean_plan_length", pe.mean_plan_length},
                  {"depth", a.depth}};
-  if (a.nmi_sequences > 0) {
-    wm::KMeansConfig kc;
-    kc.restarts = a.restarts;
-    kc.max_iterations = a.iterations;
-    kc.seed = a.seed;
-    const auto norm = a.norm == "arithmetic" ? wm::NmiNorm::Arithmetic : wm::NmiNorm::Geometric;
-    if (a.norm != "arithmetic" && a.norm != "geometric")
-      throw InvalidArgument("--norm '" + a.norm + "', expected geometric or arithmetic");
-    const auto ne = wm::evaluate_nmi(*loaded.model, loaded.params.data(), source, a.nmi_sequences,
-                                     a.nmi_steps, kc, norm, a.seed, par);
-    std::ofstream csv(out / "nmi.csv");
-    csv << "step,nmi,split\n";
-    std::printf("NMI by simulated step:");
-    for (std::size_t j = 0; j < ne.nmi.size(); ++j) {
-      csv << j << ',' << ne.nmi[j] << ',' << split.name << '\n';
-      std::printf(" %zu:%.3f", j, ne.nmi[j]);
-    }
-    std::printf("\n");
-    result["nmi"] = ne.nmi;
-    result["nmi_sequences"] = a.nmi_sequences;
-    result["kmeans_restarts"] = a.restarts;
-    result["nmi_norm"] = a.norm;
-    wm::write_pca_png((out / "pca.png").string(), ne);
-  }
+  if (a.nmi_sequences > 0) run_nmi(a, loaded, source, split, out, result);
   result["eval_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_json(out / "eval.json", result);
@@ -156,8 +161,8 @@ void run_bench(const std::vector<int>& threads, int64_t batch, int64_t steps, in
                double seconds, int reps) {
   // frac: the kernel's GFLOP/s over the GEMM's in the same run (FLOPs counted from the shapes).
   std::printf("%7s %10s %14s %9s %7s %9s %9s %7s %10s %9s %7s %10s %9s %7s\n", "threads",
-              "gemm GF/s", "transitions/s", "GF/s", "frac", "plans/s", "GF/s", "frac",
-              "encodes/s", "GF/s", "frac", "enc f+b/s", "GF/s", "frac");
+              "gemm GF/s", "transitions/s", "GF/s", "frac", "plans/s", "GF/s", "frac", "encodes/s",
+              "GF/s", "frac", "enc f+b/s", "GF/s", "frac");
   for (int t : threads) {
     const auto r = wm::bench_kernels(t, batch, steps, games, seconds, reps);
     const double g = r.gemm_gflops;
@@ -170,13 +175,7 @@ void run_bench(const std::vector<int>& threads, int64_t batch, int64_t steps, in
   }
 }
 
-}  // namespace
-
-void add_worldmodel_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("worldmodel",
-                                 "The thesis' reward-prediction world model (docs/world_model.md)");
-  cmd->require_subcommand(1);
-
+void add_train(CLI::App* cmd) {
   auto ta = std::make_shared<TrainArgs>();
   auto* t = cmd->add_subcommand("train", "Train E, T, G on random MnistGame-v0 games");
   t->add_option("--config", ta->config, "Learner config as JSON (see docs/world_model.md)");
@@ -199,7 +198,9 @@ void add_worldmodel_command(CLI::App& app) {
       run_eval(e);
     }
   });
+}
 
+void add_eval(CLI::App* cmd) {
   auto ea = std::make_shared<EvalArgs>();
   auto* e = cmd->add_subcommand("eval", "Planner success and NMI per simulated step");
   e->add_option("--checkpoint", ea->checkpoint, "model.ckpt of a run")->required();
@@ -217,14 +218,38 @@ void add_worldmodel_command(CLI::App& app) {
   e->add_option("--threads", ea->threads, "Threads")->capture_default_str();
   e->add_option("--seed", ea->seed, "Evaluation seed")->capture_default_str();
   e->callback([ea] { run_eval(*ea); });
+}
 
+void add_report(CLI::App* cmd) {
   auto runs = std::make_shared<std::string>("worldmodel_runs");
   auto rout = std::make_shared<std::string>();
   auto* r = cmd->add_subcommand("report", "Collect */eval.json into CSVs and plots");
   r->add_option("--runs", *runs, "Directory of run directories")->capture_default_str();
   r->add_option("--out", *rout, "Output directory (default: --runs)");
   r->callback([runs, rout] { run_report(*runs, *rout); });
+}
 
+// Trains and evaluates every h_max of each game into <runs>/<game>_h<h>, then the report.
+void run_sweep(const TrainArgs& base, const std::string& runs,
+               const std::vector<std::string>& games) {
+  for (const auto& g : games) {
+    const int64_t top = game_name(g) == "linear" ? 6 : 8;
+    for (int64_t h = 1; h <= top; ++h) {
+      TrainArgs a = base;
+      a.ops = g;
+      a.h_max = h;
+      const std::string out = (fs::path(runs) / (game_name(g) + "_h" + std::to_string(h))).string();
+      run_train(a, out);
+      EvalArgs e;
+      e.checkpoint = (fs::path(out) / "model.ckpt").string();
+      e.threads = a.threads;
+      run_eval(e);
+    }
+  }
+  run_report(runs, "");
+}
+
+void add_sweep(CLI::App* cmd) {
   auto sa = std::make_shared<TrainArgs>();
   auto sdir = std::make_shared<std::string>("worldmodel_runs");
   auto sgames =
@@ -237,25 +262,10 @@ void add_worldmodel_command(CLI::App& app) {
   s->add_option("--time-budget", sa->time_budget, "Seconds of training per run");
   s->add_option("--samples", sa->samples, "Subsequences per run");
   s->add_option("--threads", sa->threads, "Threads")->capture_default_str();
-  s->callback([sa, sdir, sgames] {
-    for (const auto& g : *sgames) {
-      const int64_t top = game_name(g) == "linear" ? 6 : 8;
-      for (int64_t h = 1; h <= top; ++h) {
-        TrainArgs a = *sa;
-        a.ops = g;
-        a.h_max = h;
-        const std::string out =
-            (fs::path(*sdir) / (game_name(g) + "_h" + std::to_string(h))).string();
-        run_train(a, out);
-        EvalArgs e;
-        e.checkpoint = (fs::path(out) / "model.ckpt").string();
-        e.threads = a.threads;
-        run_eval(e);
-      }
-    }
-    run_report(*sdir, "");
-  });
+  s->callback([sa, sdir, sgames] { run_sweep(*sa, *sdir, *sgames); });
+}
 
+void add_bench(CLI::App* cmd) {
   auto bt = std::make_shared<std::vector<int>>(std::vector<int>{1, 2});
   auto bb = std::make_shared<int64_t>(4096);
   auto bs = std::make_shared<int64_t>(8);
@@ -271,6 +281,19 @@ void add_worldmodel_command(CLI::App& app) {
   b->add_option("--seconds", *bsec, "Seconds per repetition")->capture_default_str();
   b->add_option("--repetitions", *breps, "Repetitions (median)")->capture_default_str();
   b->callback([=] { run_bench(*bt, *bb, *bs, *bg, *bsec, *breps); });
+}
+
+}  // namespace
+
+void add_worldmodel_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("worldmodel",
+                                 "The thesis' reward-prediction world model (docs/world_model.md)");
+  cmd->require_subcommand(1);
+  add_train(cmd);
+  add_eval(cmd);
+  add_report(cmd);
+  add_sweep(cmd);
+  add_bench(cmd);
 }
 
 }  // namespace shoal::cli

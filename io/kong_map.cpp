@@ -34,14 +34,35 @@ std::vector<int32_t> KongMap::cells_of(uint8_t code) const {
   return out;
 }
 
-KongMap parse_kong_map(std::string_view text, const std::string& source,
-                       const KongMapCheck& check) {
-  KongMap map;
-  map.source = source;
-  // Field start columns of every cell (1-based character columns), for error messages.
-  std::vector<int32_t> char_col;
+namespace {
 
-  // Rows: comma-separated integers, all rows of one width.
+// One field of a row, trimmed: an integer, and a known cell code. (line, col) is its place in the
+// file, (r, c) its map cell, for the messages.
+uint8_t parse_cell(std::string field, const std::string& source, int32_t line, int32_t col,
+                   int32_t r, int32_t c) {
+  const auto a = field.find_first_not_of(" \t");
+  const auto b = field.find_last_not_of(" \t");
+  field = a == std::string::npos ? "" : field.substr(a, b - a + 1);
+  std::size_t used = 0;
+  long v = -1;
+  try {
+    v = std::stol(field, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (field.empty() || used != field.size())
+    throw FileError(where(source, line, col) + cell_words(r, c) + "'" + field +
+                    "' is not an integer cell code");
+  if (!known_code(v))
+    throw FileError(where(source, line, col) + cell_words(r, c) + "unknown cell code " +
+                    std::to_string(v) +
+                    "; expected one of 0 1 2 4 5 6 7 9 11 12 20 21 (docs/monster_kong.md)");
+  return static_cast<uint8_t>(v);
+}
+
+// Rows: comma-separated integers, all rows of one width. char_col gets the field start column
+// (1-based) of every cell, for later messages.
+void parse_rows(std::string_view text, KongMap& map, std::vector<int32_t>& char_col) {
   std::istringstream in{std::string(text)};
   std::string row;
   for (int32_t line = 1; std::getline(in, row); ++line) {
@@ -54,42 +75,29 @@ KongMap parse_kong_map(std::string_view text, const std::string& source,
       const std::size_t comma = row.find(',', pos);
       const std::size_t end = comma == std::string::npos ? row.size() : comma;
       const int32_t col = static_cast<int32_t>(pos) + 1;
-      std::string field = row.substr(pos, end - pos);
-      const auto a = field.find_first_not_of(" \t");
-      const auto b = field.find_last_not_of(" \t");
-      field = a == std::string::npos ? "" : field.substr(a, b - a + 1);
-      const int32_t r = map.rows;
-      std::size_t used = 0;
-      long v = -1;
-      try {
-        v = std::stol(field, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (field.empty() || used != field.size())
-        throw FileError(where(source, line, col) + cell_words(r, fields) + "'" + field +
-                        "' is not an integer cell code");
-      if (!known_code(v))
-        throw FileError(where(source, line, col) + cell_words(r, fields) + "unknown cell code " +
-                        std::to_string(v) +
-                        "; expected one of 0 1 2 4 5 6 7 9 11 12 20 21 (docs/monster_kong.md)");
-      map.codes.push_back(static_cast<uint8_t>(v));
+      map.codes.push_back(
+          parse_cell(row.substr(pos, end - pos), map.source, line, col, map.rows, fields));
       char_col.push_back(col);
       ++fields;
       if (comma == std::string::npos) break;
       pos = comma + 1;
     }
     if (map.rows > 0 && fields != map.cols)
-      throw FileError(where(source, line, 1) + "map row " + std::to_string(map.rows) + " has " +
+      throw FileError(where(map.source, line, 1) + "map row " + std::to_string(map.rows) + " has " +
                       std::to_string(fields) + " cells, expected " + std::to_string(map.cols) +
                       " like the first row");
     map.cols = fields;
     map.line.push_back(line);
     ++map.rows;
   }
-  if (map.rows == 0) throw FileError(source + ": the map has no rows");
+  if (map.rows == 0) throw FileError(map.source + ": the map has no rows");
+}
 
-  // Exactly one player start and one princess.
+// Exactly one player start and one princess, and a spawn box (centre of the start cell,
+// truncated, as the physics does) that overlaps no wall, or the player would start stuck.
+void check_start(const KongMap& map, const std::vector<int32_t>& char_col,
+                 const KongMapCheck& check) {
+  const std::string& source = map.source;
   const auto fail_at = [&](int32_t cell, const std::string& what) {
     const int32_t r = cell / map.cols, c = cell % map.cols;
     return FileError(where(source, map.line[r], char_col[cell]) + cell_words(r, c) + what);
@@ -101,8 +109,6 @@ KongMap parse_kong_map(std::string_view text, const std::string& source,
   if (players.size() > 1) throw fail_at(players[1], "a second player start (code 21)");
   if (princesses.size() > 1) throw fail_at(princesses[1], "a second princess (code 20)");
 
-  // The spawn box (centre of the start cell, truncated, as the physics does) must not overlap a
-  // wall, or the player would start stuck.
   const int32_t p = players[0];
   const int32_t cx = (p % map.cols) * kCell + kCell / 2, cy = (p / map.cols) * kCell + kCell / 2;
   const int32_t left = cx - check.player_width / 2, top = cy - check.player_height / 2;
@@ -117,6 +123,17 @@ KongMap parse_kong_map(std::string_view text, const std::string& source,
                              std::to_string(check.player_width) + "x" +
                              std::to_string(check.player_height) + " player box)");
     }
+}
+
+}  // namespace
+
+KongMap parse_kong_map(std::string_view text, const std::string& source,
+                       const KongMapCheck& check) {
+  KongMap map;
+  map.source = source;
+  std::vector<int32_t> char_col;
+  parse_rows(text, map, char_col);
+  check_start(map, char_col, check);
   return map;
 }
 

@@ -49,11 +49,17 @@ std::string num(double x) {
   return s.str();
 }
 
-}  // namespace
+// The data ranges and the plot area inside the margins, with the data -> pixel maps.
+struct Frame {
+  double x0 = INFINITY, x1 = -INFINITY, y0 = 0.0, y1 = -INFINITY, ystep = 1;
+  double left = 70, right = 220, top = 40, bottom = 60, w = 0, h = 0;
+  double px(double x) const { return left + (x - x0) / (x1 - x0) * w; }
+  double py(double y) const { return top + (1.0 - (y - y0) / (y1 - y0)) * h; }
+};
 
-std::string render_svg(const LinePlot& plot) {
-  // Data ranges over every point and error bar; y always includes 0.
-  double x0 = INFINITY, x1 = -INFINITY, y0 = 0.0, y1 = -INFINITY;
+// Data ranges over every point and error bar; y always includes 0 and is rounded out to ticks.
+Frame plot_frame(const LinePlot& plot) {
+  Frame f;
   for (const auto& s : plot.series) {
     if (s.x.size() != s.y.size() || (!s.error.empty() && s.error.size() != s.y.size()))
       throw InvalidArgument("render_svg: series \"" + s.name + "\" has " +
@@ -61,71 +67,82 @@ std::string render_svg(const LinePlot& plot) {
                             " y and " + std::to_string(s.error.size()) + " error values");
     for (std::size_t i = 0; i < s.x.size(); ++i) {
       const double e = s.error.empty() ? 0.0 : s.error[i];
-      x0 = std::min(x0, s.x[i]);
-      x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, s.y[i] - e);
-      y1 = std::max(y1, s.y[i] + e);
+      f.x0 = std::min(f.x0, s.x[i]);
+      f.x1 = std::max(f.x1, s.x[i]);
+      f.y0 = std::min(f.y0, s.y[i] - e);
+      f.y1 = std::max(f.y1, s.y[i] + e);
     }
   }
-  if (!(x1 >= x0)) throw InvalidArgument("render_svg: no points to draw in \"" + plot.title + "\"");
-  if (x1 == x0) x1 = x0 + 1;
-  if (y1 <= y0) y1 = y0 + 1;
-  const double ystep = tick_step(y1 - y0, 6);
-  y1 = std::ceil(y1 / ystep) * ystep;
-  y0 = std::floor(y0 / ystep) * ystep;
+  if (!(f.x1 >= f.x0))
+    throw InvalidArgument("render_svg: no points to draw in \"" + plot.title + "\"");
+  if (f.x1 == f.x0) f.x1 = f.x0 + 1;
+  if (f.y1 <= f.y0) f.y1 = f.y0 + 1;
+  f.ystep = tick_step(f.y1 - f.y0, 6);
+  f.y1 = std::ceil(f.y1 / f.ystep) * f.ystep;
+  f.y0 = std::floor(f.y0 / f.ystep) * f.ystep;
+  f.w = plot.width - f.left - f.right;
+  f.h = plot.height - f.top - f.bottom;
+  return f;
+}
 
-  // Plot area inside margins; data -> pixel maps.
-  const double left = 70, right = 220, top = 40, bottom = 60;
-  const double w = plot.width - left - right, h = plot.height - top - bottom;
-  auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * w; };
-  auto py = [&](double y) { return top + (1.0 - (y - y0) / (y1 - y0)) * h; };
-
-  std::ostringstream o;
+// The title, axes, ticks, grid and axis labels.
+void draw_axes(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
+  const double left = f.left, top = f.top, w = f.w, h = f.h;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << plot.width << "\" height=\""
     << plot.height << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     << "<text x=\"" << plot.width / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">"
     << xml(plot.title) << "</text>\n";
-
-  // Axes, ticks and grid.
   o << "<g stroke=\"#444\">\n<line x1=\"" << left << "\" y1=\"" << top + h << "\" x2=\"" << left + w
     << "\" y2=\"" << top + h << "\"/>\n<line x1=\"" << left << "\" y1=\"" << top << "\" x2=\""
     << left << "\" y2=\"" << top + h << "\"/>\n</g>\n";
-  for (double y = y0; y <= y1 + ystep * 1e-9; y += ystep)
-    o << "<line x1=\"" << left << "\" y1=\"" << num(py(y)) << "\" x2=\"" << left + w << "\" y2=\""
-      << num(py(y)) << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\"" << num(py(y) + 4)
-      << "\" text-anchor=\"end\">" << num(y) << "</text>\n";
-  const double xstep = tick_step(x1 - x0, 6) < 1 && x1 - x0 <= 10 ? 1.0 : tick_step(x1 - x0, 6);
-  for (double x = std::ceil(x0 / xstep) * xstep; x <= x1 + xstep * 1e-9; x += xstep)
-    o << "<text x=\"" << num(px(x)) << "\" y=\"" << top + h + 18 << "\" text-anchor=\"middle\">"
+  for (double y = f.y0; y <= f.y1 + f.ystep * 1e-9; y += f.ystep)
+    o << "<line x1=\"" << left << "\" y1=\"" << num(f.py(y)) << "\" x2=\"" << left + w << "\" y2=\""
+      << num(f.py(y)) << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\""
+      << num(f.py(y) + 4) << "\" text-anchor=\"end\">" << num(y) << "</text>\n";
+  const double span = f.x1 - f.x0;
+  const double xstep = tick_step(span, 6) < 1 && span <= 10 ? 1.0 : tick_step(span, 6);
+  for (double x = std::ceil(f.x0 / xstep) * xstep; x <= f.x1 + xstep * 1e-9; x += xstep)
+    o << "<text x=\"" << num(f.px(x)) << "\" y=\"" << top + h + 18 << "\" text-anchor=\"middle\">"
       << num(x) << "</text>\n";
   o << "<text x=\"" << left + w / 2 << "\" y=\"" << plot.height - 18 << "\" text-anchor=\"middle\">"
     << xml(plot.x_label) << "</text>\n"
     << "<text transform=\"translate(18," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
     << xml(plot.y_label) << "</text>\n";
+}
 
-  // Series: error bars, the line, the points; then the legend entry.
+// Each series: error bars, the line, the points; then its legend entry.
+void draw_series(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     const auto& s = plot.series[k];
     const std::string dash = s.dashed ? " stroke-dasharray=\"6,4\"" : "";
     for (std::size_t i = 0; i < s.error.size(); ++i)
-      o << "<line x1=\"" << num(px(s.x[i])) << "\" y1=\"" << num(py(s.y[i] - s.error[i]))
-        << "\" x2=\"" << num(px(s.x[i])) << "\" y2=\"" << num(py(s.y[i] + s.error[i]))
+      o << "<line x1=\"" << num(f.px(s.x[i])) << "\" y1=\"" << num(f.py(s.y[i] - s.error[i]))
+        << "\" x2=\"" << num(f.px(s.x[i])) << "\" y2=\"" << num(f.py(s.y[i] + s.error[i]))
         << "\" stroke=\"" << s.color << "\"/>\n";
     o << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"2\"" << dash
       << " points=\"";
     for (std::size_t i = 0; i < s.x.size(); ++i)
-      o << num(px(s.x[i])) << "," << num(py(s.y[i])) << " ";
+      o << num(f.px(s.x[i])) << "," << num(f.py(s.y[i])) << " ";
     o << "\"/>\n";
     for (std::size_t i = 0; i < s.x.size(); ++i)
-      o << "<circle cx=\"" << num(px(s.x[i])) << "\" cy=\"" << num(py(s.y[i]))
+      o << "<circle cx=\"" << num(f.px(s.x[i])) << "\" cy=\"" << num(f.py(s.y[i]))
         << "\" r=\"3\" fill=\"" << s.color << "\"/>\n";
-    const double ly = top + 10 + 20.0 * static_cast<double>(k);
-    o << "<line x1=\"" << left + w + 15 << "\" y1=\"" << ly << "\" x2=\"" << left + w + 45
+    const double ly = f.top + 10 + 20.0 * static_cast<double>(k);
+    o << "<line x1=\"" << f.left + f.w + 15 << "\" y1=\"" << ly << "\" x2=\"" << f.left + f.w + 45
       << "\" y2=\"" << ly << "\" stroke=\"" << s.color << "\" stroke-width=\"2\"" << dash
-      << "/>\n<text x=\"" << left + w + 50 << "\" y=\"" << ly + 4 << "\">" << xml(s.name)
+      << "/>\n<text x=\"" << f.left + f.w + 50 << "\" y=\"" << ly + 4 << "\">" << xml(s.name)
       << "</text>\n";
   }
+}
+
+}  // namespace
+
+std::string render_svg(const LinePlot& plot) {
+  const Frame f = plot_frame(plot);
+  std::ostringstream o;
+  draw_axes(o, plot, f);
+  draw_series(o, plot, f);
   o << "</svg>\n";
   return o.str();
 }

@@ -151,33 +151,49 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
                                     const SequenceBatch& batch, std::int64_t begin,
                                     std::int64_t end, float norm, const LossOptions& opt,
                                     float* grads, LossWorkspace& ws) const {
-  const std::int64_t n = end - begin, hs = batch.steps, lat = shape_.latent;
+  const std::int64_t n = end - begin, hs = batch.steps;
   // Steps actually used by this chunk: the longest real prefix among its sequences.
   std::int64_t h = 0;
   for (std::int64_t b = begin; b < end; ++b)
     for (std::int64_t j = 0; j < hs; ++j)
       if (batch.weight[b * hs + j] > 0) h = std::max(h, j + 1);
-  LossParts parts;
-  if (n <= 0 || h == 0) return parts;
+  if (n <= 0 || h == 0) return {};
 
-  // Which images to encode: every real observation and each sequence's goal image, once each.
+  const LossChunk chunk{batch, begin, n, h};
+  encode_chunk(params, pixels, chunk, ws);
+  transition_forward(params, chunk, ws);
+  gather_head_inputs(chunk, norm, opt, ws);
+  const LossParts parts = head_losses(params, opt, grads != nullptr, ws);
+  if (grads == nullptr) return parts;
+  backward(params, chunk, opt, grads, ws);
+  return parts;
+}
+
+// Which images to encode: every real observation and each sequence's goal image, once each.
+void WorldModel::encode_chunk(const float* params, const std::uint8_t* pixels, const LossChunk& c,
+                              LossWorkspace& ws) const {
+  const std::int64_t n = c.n, h = c.h, hs = c.batch.steps;
   std::vector<const std::uint8_t*> rows;
   ws.obs_col.assign(n * (h + 1), -1);
   ws.goal_col.assign(n, -1);
   for (std::int64_t b = 0; b < n; ++b) {
     for (std::int64_t j = 0; j <= h; ++j) {
-      const bool real = j == 0 || batch.weight[(begin + b) * hs + j - 1] > 0;
+      const bool real = j == 0 || c.batch.weight[(c.begin + b) * hs + j - 1] > 0;
       if (!real) continue;
       ws.obs_col[b * (h + 1) + j] = static_cast<std::int64_t>(rows.size());
-      rows.push_back(pixels + std::int64_t{batch.obs[(begin + b) * (hs + 1) + j]} * kPixels);
+      rows.push_back(pixels + std::int64_t{c.batch.obs[(c.begin + b) * (hs + 1) + j]} * kPixels);
     }
     ws.goal_col[b] = static_cast<std::int64_t>(rows.size());
-    rows.push_back(pixels + std::int64_t{batch.goal_image[begin + b]} * kPixels);
+    rows.push_back(pixels + std::int64_t{c.batch.goal_image[c.begin + b]} * kPixels);
   }
   encode(params, rows.data(), static_cast<std::int64_t>(rows.size()), nullptr, ws.enc);
-  const nn::Matrix& z = ws.enc.z;
+}
 
-  // T: h steps of the rollout kernel from E(o_t), recording what GruCell::backward needs.
+// T: h steps of the rollout kernel from E(o_t), recording what GruCell::backward needs.
+void WorldModel::transition_forward(const float* params, const LossChunk& c,
+                                    LossWorkspace& ws) const {
+  const std::int64_t n = c.n, h = c.h, hs = c.batch.steps, lat = shape_.latent;
+  const nn::Matrix& z = ws.enc.z;
   const GruKernel kernel = make_gru_kernel(gru_, params);
   if (static_cast<std::int64_t>(ws.steps.size()) < h) ws.steps.resize(h);
   std::vector<std::int32_t> acts(n);
@@ -191,7 +207,7 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
     }
     s.x.setZero(shape_.num_actions, n);
     for (std::int64_t b = 0; b < n; ++b) {
-      acts[b] = batch.actions[(begin + b) * hs + j];
+      acts[b] = c.batch.actions[(c.begin + b) * hs + j];
       s.x(acts[b], b) = 1.0f;
     }
     s.r.resize(lat, n);
@@ -202,9 +218,14 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
     const StepRecord record{s.r.data(), s.u.data(), s.c.data(), s.rh.data()};
     gru_step(kernel, s.h_prev.data(), acts.data(), n, s.h.data(), ws.rollout, &record);
   }
+}
 
-  // G on every (step, sequence): column j * n + b holds [T^{j+1}; E(goal)]. Consistency pairs
-  // T^{j+1} with E(o_{t+j+1}) (zero and weight 0 where padded).
+// G on every (step, sequence): column j * n + b holds [T^{j+1}; E(goal)]. Consistency pairs
+// T^{j+1} with E(o_{t+j+1}) (zero and weight 0 where padded).
+void WorldModel::gather_head_inputs(const LossChunk& c, float norm, const LossOptions& opt,
+                                    LossWorkspace& ws) const {
+  const std::int64_t n = c.n, h = c.h, hs = c.batch.steps, lat = shape_.latent;
+  const nn::Matrix& z = ws.enc.z;
   const std::int64_t cols = h * n;
   ws.gin.resize(2 * lat, cols);
   ws.pred.resize(lat, cols);
@@ -214,21 +235,26 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
   ws.cons_weights.assign(cols, 0.0f);
   for (std::int64_t j = 0; j < h; ++j)
     for (std::int64_t b = 0; b < n; ++b) {
-      const std::int64_t col = j * n + b, idx = (begin + b) * hs + j;
+      const std::int64_t col = j * n + b, idx = (c.begin + b) * hs + j;
       ws.gin.col(col).head(lat) = ws.steps[j].h.col(b);
       ws.gin.col(col).tail(lat) = z.col(ws.goal_col[b]);
       ws.pred.col(col) = ws.steps[j].h.col(b);
-      ws.targets(0, col) = batch.goal[idx];
-      const float w = batch.weight[idx] > 0 ? norm : 0.0f;
+      ws.targets(0, col) = c.batch.goal[idx];
+      const float w = c.batch.weight[idx] > 0 ? norm : 0.0f;
       ws.weights[col] = w;
       ws.cons_weights[col] = w * opt.lambda_c;
       const std::int64_t oc = ws.obs_col[b * (h + 1) + j + 1];
       if (oc >= 0) ws.cons_target.col(col) = z.col(oc);
     }
+}
+
+// G forward and the two losses, with their gradients (dlogits, dpred, dtarget) when wanted.
+LossParts WorldModel::head_losses(const float* params, const LossOptions& opt, bool want,
+                                  LossWorkspace& ws) const {
+  LossParts parts;
   g1_.forward(params, ws.gin, ws.g_hidden);
   nn::activate(nn::Activation::Elu, ws.g_hidden);
   g2_.forward(params, ws.g_hidden, ws.logits);
-  const bool want = grads != nullptr;
   parts.goal_bce =
       nn::bce_with_logits(ws.logits, ws.targets, ws.weights, want ? &ws.dlogits : nullptr);
   parts.consistency =
@@ -236,19 +262,23 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
           ? nn::mean_squared_error(ws.pred, ws.cons_target, ws.cons_weights,
                                    want ? &ws.dpred : nullptr, want ? &ws.dtarget : nullptr)
           : 0.0;
-  if (!want) return parts;
-  if (opt.lambda_c <= 0) {
-    ws.dpred.setZero(lat, cols);
-    ws.dtarget.setZero(lat, cols);
+  if (want && opt.lambda_c <= 0) {
+    ws.dpred.setZero(shape_.latent, ws.pred.cols());
+    ws.dtarget.setZero(shape_.latent, ws.pred.cols());
   }
+  return parts;
+}
 
-  // Back through G.
+// Back through G, then T (last step first), then E, accumulating into grads.
+void WorldModel::backward(const float* params, const LossChunk& c, const LossOptions& opt,
+                          float* grads, LossWorkspace& ws) const {
+  const std::int64_t n = c.n, h = c.h, lat = shape_.latent;
   g2_.backward(params, ws.g_hidden, ws.dlogits, grads, &ws.dg_hidden);
   nn::activation_backward(nn::Activation::Elu, ws.g_hidden, ws.dg_hidden);
   g1_.backward(params, ws.gin, ws.dg_hidden, grads, &ws.dgin);
 
   // Gradients reaching the encoder's outputs: goal latents, consistency targets, E(o_t).
-  ws.dz.setZero(lat, z.cols());
+  ws.dz.setZero(lat, ws.enc.z.cols());
   for (std::int64_t j = 0; j < h; ++j)
     for (std::int64_t b = 0; b < n; ++b) {
       const std::int64_t col = j * n + b;
@@ -257,7 +287,6 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
       if (oc >= 0 && !opt.stop_gradient) ws.dz.col(oc) += ws.dtarget.col(col);
     }
 
-  // Back through T, last step first.
   ws.dh.setZero(lat, n);
   for (std::int64_t j = h - 1; j >= 0; --j) {
     for (std::int64_t b = 0; b < n; ++b)
@@ -268,7 +297,6 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
   for (std::int64_t b = 0; b < n; ++b) ws.dz.col(ws.obs_col[b * (h + 1)]) += ws.dh.col(b);
 
   encoder_backward(params, ws.enc, ws.dz, grads);
-  return parts;
 }
 
 }  // namespace shoal::wm

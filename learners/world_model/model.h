@@ -141,6 +141,22 @@ class WorldModel {
                           LossWorkspace& ws) const;
 
  private:
+  // The stages of sequence_loss, over sequences [begin, begin + n) of a batch and their first
+  // h steps (the chunk's longest real prefix).
+  struct LossChunk {
+    const SequenceBatch& batch;
+    std::int64_t begin, n, h;
+  };
+  void encode_chunk(const float* params, const std::uint8_t* pixels, const LossChunk& chunk,
+                    LossWorkspace& ws) const;
+  void transition_forward(const float* params, const LossChunk& chunk, LossWorkspace& ws) const;
+  void gather_head_inputs(const LossChunk& chunk, float norm, const LossOptions& options,
+                          LossWorkspace& ws) const;
+  LossParts head_losses(const float* params, const LossOptions& options, bool want_grads,
+                        LossWorkspace& ws) const;
+  void backward(const float* params, const LossChunk& chunk, const LossOptions& options,
+                float* grads, LossWorkspace& ws) const;
+
   ModelShape shape_;
   nn::ParamLayout layout_;
   nn::Conv2d c1_, c2_, c3_;

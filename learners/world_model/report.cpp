@@ -51,37 +51,16 @@ const json& need(const json& r, const char* key) {
   return r.at(key);
 }
 
-}  // namespace
+using CellKey = std::tuple<std::string, std::int64_t, std::string>;  // game, h_max, split
+using Cells = std::map<CellKey, Cell>;
 
-std::optional<double> author_success(const std::string& game, std::int64_t h_max) {
-  const auto it = success_table().find(game);
-  if (it == success_table().end() || h_max < 1 ||
-      h_max > static_cast<std::int64_t>(it->second.size()))
-    return std::nullopt;
-  return it->second[h_max - 1];
-}
-
-std::optional<double> author_nmi(const std::string& game, std::int64_t h_max, std::int64_t step) {
-  const auto it = nmi_table().find(h_max);
-  if (game != "complex" || it == nmi_table().end() || step < 0 ||
-      step >= static_cast<std::int64_t>(it->second.size()))
-    return std::nullopt;
-  return it->second[step];
-}
-
-std::string game_name(const std::string& ops) {
-  if (ops == "linear4" || ops == "linear") return "linear";
-  return ops;
-}
-
-std::vector<std::string> write_report(const std::vector<json>& results,
-                                      const std::string& out_dir) {
-  if (results.empty()) throw InvalidArgument("write_report: no results");
-  using Key = std::tuple<std::string, std::int64_t, std::string>;
-  std::map<Key, Cell> cells;
+// Pools the results by (game, h_max, split): games and successes add up, samples and seconds
+// are averaged over the seeds later, NMI per step summed over the runs that have it.
+Cells pool_results(const std::vector<json>& results) {
+  Cells cells;
   for (const auto& r : results) {
-    const Key key{need(r, "game").get<std::string>(), need(r, "h_max").get<std::int64_t>(),
-                  need(r, "split").get<std::string>()};
+    const CellKey key{need(r, "game").get<std::string>(), need(r, "h_max").get<std::int64_t>(),
+                      need(r, "split").get<std::string>()};
     Cell& c = cells[key];
     const auto games = need(r, "games").get<std::int64_t>();
     c.games += games;
@@ -96,11 +75,11 @@ std::vector<std::string> write_report(const std::vector<json>& results,
       ++c.nmi_runs;
     }
   }
-  const fs::path out(out_dir.empty() ? "." : out_dir);
-  fs::create_directories(out);
-  std::vector<std::string> files;
+  return cells;
+}
 
-  // success.csv and its plot: one row per cell, sorted by game then h_max.
+// success.csv and its plot: one row per cell, sorted by game then h_max.
+void write_success(const Cells& cells, const fs::path& out, std::vector<std::string>& files) {
   const fs::path success_csv = out / "success.csv";
   std::ofstream csv(success_csv);
   csv << "game,h_max,success,games,samples,train_seconds,author,split,seeds\n";
@@ -141,8 +120,10 @@ std::vector<std::string> write_report(const std::vector<json>& results,
   }
   write_svg((out / "success.svg").string(), sp);
   files.push_back((out / "success.svg").string());
+}
 
-  // nmi.csv and its plot: every cell with NMI, by step, the author's beside it.
+// nmi.csv and its plot: every cell with NMI, by step, the author's beside it.
+void write_nmi(const Cells& cells, const fs::path& out, std::vector<std::string>& files) {
   const fs::path nmi_csv = out / "nmi.csv";
   std::ofstream ncsv(nmi_csv);
   ncsv << "game,h_max,step,nmi,author,split\n";
@@ -185,6 +166,40 @@ std::vector<std::string> write_report(const std::vector<json>& results,
     write_svg((out / "nmi.svg").string(), np);
     files.push_back((out / "nmi.svg").string());
   }
+}
+
+}  // namespace
+
+std::optional<double> author_success(const std::string& game, std::int64_t h_max) {
+  const auto it = success_table().find(game);
+  if (it == success_table().end() || h_max < 1 ||
+      h_max > static_cast<std::int64_t>(it->second.size()))
+    return std::nullopt;
+  return it->second[h_max - 1];
+}
+
+std::optional<double> author_nmi(const std::string& game, std::int64_t h_max, std::int64_t step) {
+  const auto it = nmi_table().find(h_max);
+  if (game != "complex" || it == nmi_table().end() || step < 0 ||
+      step >= static_cast<std::int64_t>(it->second.size()))
+    return std::nullopt;
+  return it->second[step];
+}
+
+std::string game_name(const std::string& ops) {
+  if (ops == "linear4" || ops == "linear") return "linear";
+  return ops;
+}
+
+std::vector<std::string> write_report(const std::vector<json>& results,
+                                      const std::string& out_dir) {
+  if (results.empty()) throw InvalidArgument("write_report: no results");
+  const Cells cells = pool_results(results);
+  const fs::path out(out_dir.empty() ? "." : out_dir);
+  fs::create_directories(out);
+  std::vector<std::string> files;
+  write_success(cells, out, files);
+  write_nmi(cells, out, files);
   return files;
 }
 
