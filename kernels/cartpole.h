@@ -56,9 +56,8 @@ struct CartPoleState {
 };
 
 inline void cartpole_write_obs(CartPoleState& s, int64_t i) {
-  float* row = s.obs.data() + kCartPoleStateSize * i;
-  int k = 0;
-#define SHOAL_CARTPOLE_OBS(name) row[k++] = static_cast<float>(s.name[i]);
+  int64_t k = kCartPoleStateSize * i;
+#define SHOAL_CARTPOLE_OBS(name) s.obs[k++] = static_cast<float>(s.name[i]);
   SHOAL_CARTPOLE_FIELDS(SHOAL_CARTPOLE_OBS)
 #undef SHOAL_CARTPOLE_OBS
 }

@@ -1,12 +1,15 @@
 // CartPole-v1 against Gymnasium's equations, and its episode rules.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "batch_envs/cartpole_env.h"
 #include "batch_envs/registry.h"
 #include "batch_envs/vector_env.h"
+#include "kernels/error.h"
 
 namespace shoal {
 namespace {
@@ -110,6 +113,29 @@ TEST(CartPole, TruncatesAt500Steps) {
   }
   EXPECT_EQ(env->episode_return()[0], 500.0f);
   EXPECT_EQ(env->spec().max_episode_steps, 500);
+}
+
+// The physics constants follow the one rule of config_positive: finite and > 0 (infinity can
+// come from C++ or Python, not from JSON text).
+TEST(CartPole, PhysicsConstantsMustBeFinitePositiveNumbers) {
+  auto error = [](const nlohmann::json& config) {
+    try {
+      make_cartpole(config, 1, AutoresetMode::NextStep);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  using ::testing::AllOf;
+  using ::testing::HasSubstr;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const char* key : {"gravity", "masscart", "masspole", "length", "force_mag", "tau"}) {
+    SCOPED_TRACE(key);
+    EXPECT_THAT(error({{key, 0.0}}), AllOf(HasSubstr(std::string("'") + key + "'"),
+                                           HasSubstr("must be a positive number")));
+    EXPECT_THAT(error({{key, -2.5}}), HasSubstr("-2.5"));
+    EXPECT_THAT(error({{key, inf}}), HasSubstr("must be a positive number"));
+  }
 }
 
 TEST(CartPole, TwoThreadsGiveTheSameRun) {
