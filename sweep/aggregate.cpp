@@ -116,78 +116,93 @@ void write_aggregate_csv(const std::string& path, const SweepConfig& config,
   write_file_atomically(path, text);
 }
 
-std::vector<std::string> write_plots(const std::string& dir, const SweepConfig& config,
-                                     const std::vector<ConfigAggregate>& aggregates) {
-  std::vector<PlotSpec> plots = config.plots;
-  if (!config.plots_given) {
-    // Default: every non-array metric against the first numeric grid key with 2+ values.
-    std::string x;
-    for (const auto& [key, values] : config.grid) {
-      bool numeric = values.size() > 1;
-      for (const auto& v : values) numeric = numeric && v.is_number();
-      if (numeric && x.empty()) x = key;
-    }
-    if (x.empty()) return {};
-    std::set<std::string> names;
-    for (const auto& a : aggregates)
-      for (const auto& [k, s] : a.metrics)
-        if (k.find('[') == std::string::npos) names.insert(k);
-    for (const auto& n : names) plots.push_back({x, n});
-  }
-  if (plots.empty() || aggregates.empty()) return {};
+namespace {
 
+// Without "plots" in the config: every non-array metric against the first numeric grid key
+// with 2+ values (none when there is no such key).
+std::vector<PlotSpec> default_plots(const SweepConfig& config,
+                                    const std::vector<ConfigAggregate>& aggregates) {
+  std::string x;
+  for (const auto& [key, values] : config.grid) {
+    bool numeric = values.size() > 1;
+    for (const auto& v : values) numeric = numeric && v.is_number();
+    if (numeric && x.empty()) x = key;
+  }
+  if (x.empty()) return {};
+  std::set<std::string> names;
+  for (const auto& a : aggregates)
+    for (const auto& [k, s] : a.metrics)
+      if (k.find('[') == std::string::npos) names.insert(k);
+  std::vector<PlotSpec> plots;
+  for (const auto& n : names) plots.push_back({x, n});
+  return plots;
+}
+
+// One plot: a series per combination of the other grid values, mean with its 95% CI, points in
+// increasing x. ConfigError when spec.y is no metric of the records.
+LinePlot build_plot(const SweepConfig& config, const PlotSpec& spec,
+                    const std::vector<ConfigAggregate>& aggregates) {
   static const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                                   "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
+  LinePlot plot;
+  plot.title = config.name + ": " + spec.y + " (mean, 95% CI)";
+  plot.x_label = spec.x;
+  plot.y_label = spec.y;
+  std::map<std::string, std::size_t> series_of;  // other grid values -> series
+  bool found = false;
+  for (const auto& a : aggregates) {
+    const auto it = a.metrics.find(spec.y);
+    if (it == a.metrics.end()) continue;
+    found = true;
+    std::string label;
+    for (const auto& [key, values] : config.grid)
+      if (key != spec.x && values.size() > 1)
+        label += (label.empty() ? "" : ", ") + key + "=" + value_text(a.params[key]);
+    if (label.empty()) label = spec.y;
+    auto [pos, fresh] = series_of.emplace(label, plot.series.size());
+    if (fresh) {
+      PlotSeries s;
+      s.name = label;
+      s.color = kColors[plot.series.size() % std::size(kColors)];
+      plot.series.push_back(s);
+    }
+    auto& s = plot.series[pos->second];
+    s.x.push_back(a.params[spec.x].get<double>());
+    s.y.push_back(it->second.mean);
+    s.error.push_back(std::isnan(it->second.ci95) ? 0.0 : it->second.ci95);
+  }
+  if (!found) {
+    std::string valid;
+    for (const auto& [k, s] : aggregates.front().metrics) valid += (valid.empty() ? "" : ", ") + k;
+    throw ConfigError("sweep config: plot y = \"" + spec.y +
+                      "\" is not a metric of the records; metrics: " + valid);
+  }
+  for (auto& s : plot.series) {
+    std::vector<std::size_t> order(s.x.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return s.x[a] < s.x[b]; });
+    PlotSeries sorted = s;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      sorted.x[i] = s.x[order[i]];
+      sorted.y[i] = s.y[order[i]];
+      sorted.error[i] = s.error[order[i]];
+    }
+    s = sorted;
+  }
+  return plot;
+}
+
+}  // namespace
+
+std::vector<std::string> write_plots(const std::string& dir, const SweepConfig& config,
+                                     const std::vector<ConfigAggregate>& aggregates) {
+  const std::vector<PlotSpec> plots =
+      config.plots_given ? config.plots : default_plots(config, aggregates);
+  if (plots.empty() || aggregates.empty()) return {};
   std::filesystem::create_directories(dir);
   std::vector<std::string> files;
   for (const auto& spec : plots) {
-    LinePlot plot;
-    plot.title = config.name + ": " + spec.y + " (mean, 95% CI)";
-    plot.x_label = spec.x;
-    plot.y_label = spec.y;
-    std::map<std::string, std::size_t> series_of;  // other grid values -> series
-    bool found = false;
-    for (const auto& a : aggregates) {
-      const auto it = a.metrics.find(spec.y);
-      if (it == a.metrics.end()) continue;
-      found = true;
-      std::string label;
-      for (const auto& [key, values] : config.grid)
-        if (key != spec.x && values.size() > 1)
-          label += (label.empty() ? "" : ", ") + key + "=" + value_text(a.params[key]);
-      if (label.empty()) label = spec.y;
-      auto [pos, fresh] = series_of.emplace(label, plot.series.size());
-      if (fresh) {
-        PlotSeries s;
-        s.name = label;
-        s.color = kColors[plot.series.size() % std::size(kColors)];
-        plot.series.push_back(s);
-      }
-      auto& s = plot.series[pos->second];
-      s.x.push_back(a.params[spec.x].get<double>());
-      s.y.push_back(it->second.mean);
-      s.error.push_back(std::isnan(it->second.ci95) ? 0.0 : it->second.ci95);
-    }
-    if (!found) {
-      std::string valid;
-      for (const auto& [k, s] : aggregates.front().metrics)
-        valid += (valid.empty() ? "" : ", ") + k;
-      throw ConfigError("sweep config: plot y = \"" + spec.y +
-                        "\" is not a metric of the records; metrics: " + valid);
-    }
-    // Points of a series in increasing x.
-    for (auto& s : plot.series) {
-      std::vector<std::size_t> order(s.x.size());
-      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&](auto a, auto b) { return s.x[a] < s.x[b]; });
-      PlotSeries sorted = s;
-      for (std::size_t i = 0; i < order.size(); ++i) {
-        sorted.x[i] = s.x[order[i]];
-        sorted.y[i] = s.y[order[i]];
-        sorted.error[i] = s.error[order[i]];
-      }
-      s = sorted;
-    }
+    const LinePlot plot = build_plot(config, spec, aggregates);
     const std::string path =
         (std::filesystem::path(dir) / (file_safe(spec.y) + "_vs_" + file_safe(spec.x) + ".svg"))
             .string();

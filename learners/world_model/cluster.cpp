@@ -29,16 +29,10 @@ double sq_dist(const float* a, const float* b, std::int64_t d) {
   return s;
 }
 
-// One k-means++ + Lloyd run. Distances in double so that assignments do not hinge on rounding.
-KMeansResult run_once(const float* x, std::int64_t d, std::int64_t n, const KMeansConfig& c,
-                      std::uint32_t restart) {
-  const std::int64_t k = c.clusters;
-  KMeansResult r;
-  r.centers.assign(d * k, 0.0f);
-  r.labels.assign(n, -1);
-  CounterRng rng(c.seed, restart, 0, RngStream::Policy);
-  // k-means++: the first center uniformly, each next one with probability proportional to the
-  // squared distance to the nearest center chosen so far.
+// k-means++ seeding into r.centers: the first center uniformly, each next one with probability
+// proportional to the squared distance to the nearest center chosen so far.
+void seed_centers(const float* x, std::int64_t d, std::int64_t n, std::int64_t k, CounterRng& rng,
+                  KMeansResult& r) {
   std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
   std::int64_t pick = rng.uniform_int(static_cast<std::uint32_t>(n));
   for (std::int64_t j = 0; j < k; ++j) {
@@ -64,44 +58,69 @@ KMeansResult run_once(const float* x, std::int64_t d, std::int64_t n, const KMea
       }
     }
   }
+}
+
+// Lloyd's assignment step: each point's nearest center into r.labels, its squared distance
+// into dist. Returns whether any label changed.
+bool assign_labels(const float* x, std::int64_t d, std::int64_t n, std::int64_t k, KMeansResult& r,
+                   std::vector<double>& dist) {
+  bool changed = false;
+  for (std::int64_t i = 0; i < n; ++i) {
+    double best = std::numeric_limits<double>::infinity();
+    std::int32_t arg = 0;
+    for (std::int64_t j = 0; j < k; ++j) {
+      const double s = sq_dist(x + i * d, r.centers.data() + j * d, d);
+      if (s < best) {
+        best = s;
+        arg = static_cast<std::int32_t>(j);
+      }
+    }
+    dist[i] = best;
+    if (r.labels[i] != arg) changed = true;
+    r.labels[i] = arg;
+  }
+  return changed;
+}
+
+// Lloyd's update step: each center the mean of its points; an empty cluster is re-seeded at the
+// point farthest from its center.
+void update_centers(const float* x, std::int64_t d, std::int64_t n, std::int64_t k, KMeansResult& r,
+                    std::vector<double>& dist, std::vector<double>& sums,
+                    std::vector<std::int64_t>& counts) {
+  std::fill(sums.begin(), sums.end(), 0.0);
+  std::fill(counts.begin(), counts.end(), 0);
+  for (std::int64_t i = 0; i < n; ++i) {
+    ++counts[r.labels[i]];
+    for (std::int64_t q = 0; q < d; ++q) sums[r.labels[i] * d + q] += x[i * d + q];
+  }
+  for (std::int64_t j = 0; j < k; ++j) {
+    if (counts[j] == 0) {
+      const auto far = std::max_element(dist.begin(), dist.end()) - dist.begin();
+      std::copy(x + far * d, x + (far + 1) * d, r.centers.begin() + j * d);
+      dist[far] = 0;
+      continue;
+    }
+    for (std::int64_t q = 0; q < d; ++q)
+      r.centers[j * d + q] = static_cast<float>(sums[j * d + q] / counts[j]);
+  }
+}
+
+// One k-means++ + Lloyd run. Distances in double so that assignments do not hinge on rounding.
+KMeansResult run_once(const float* x, std::int64_t d, std::int64_t n, const KMeansConfig& c,
+                      std::uint32_t restart) {
+  const std::int64_t k = c.clusters;
+  KMeansResult r;
+  r.centers.assign(d * k, 0.0f);
+  r.labels.assign(n, -1);
+  CounterRng rng(c.seed, restart, 0, RngStream::Policy);
+  seed_centers(x, d, n, k, rng, r);
   // Lloyd iterations until no label changes.
   std::vector<double> sums(d * k);
   std::vector<std::int64_t> counts(k);
   std::vector<double> dist(n);
   for (r.iterations = 0; r.iterations < c.max_iterations; ++r.iterations) {
-    bool changed = false;
-    for (std::int64_t i = 0; i < n; ++i) {
-      double best = std::numeric_limits<double>::infinity();
-      std::int32_t arg = 0;
-      for (std::int64_t j = 0; j < k; ++j) {
-        const double s = sq_dist(x + i * d, r.centers.data() + j * d, d);
-        if (s < best) {
-          best = s;
-          arg = static_cast<std::int32_t>(j);
-        }
-      }
-      dist[i] = best;
-      if (r.labels[i] != arg) changed = true;
-      r.labels[i] = arg;
-    }
-    if (!changed) break;
-    std::fill(sums.begin(), sums.end(), 0.0);
-    std::fill(counts.begin(), counts.end(), 0);
-    for (std::int64_t i = 0; i < n; ++i) {
-      ++counts[r.labels[i]];
-      for (std::int64_t q = 0; q < d; ++q) sums[r.labels[i] * d + q] += x[i * d + q];
-    }
-    for (std::int64_t j = 0; j < k; ++j) {
-      if (counts[j] == 0) {
-        // Re-seed an empty cluster at the point farthest from its center.
-        const auto far = std::max_element(dist.begin(), dist.end()) - dist.begin();
-        std::copy(x + far * d, x + (far + 1) * d, r.centers.begin() + j * d);
-        dist[far] = 0;
-        continue;
-      }
-      for (std::int64_t q = 0; q < d; ++q)
-        r.centers[j * d + q] = static_cast<float>(sums[j * d + q] / counts[j]);
-    }
+    if (!assign_labels(x, d, n, k, r, dist)) break;
+    update_centers(x, d, n, k, r, dist, sums, counts);
   }
   r.inertia = 0;
   for (std::int64_t i = 0; i < n; ++i)
