@@ -36,8 +36,9 @@ void write_csv(const std::string& path, const FishExperimentResult& r) {
 }
 
 // Errors per trial per method (mean +- standard error over fish) beside the guppies of
-// Lucon-Xiccato & Bisazza 2017 ("Complex maze learning by fish": 68% correct on day 1 -> over 80% by day 5 over six
-// junctions, i.e. about 1.9 -> 1.2 errors per trial; only the end points are given).
+// Lucon-Xiccato & Bisazza 2017 ("Complex maze learning by fish": 68% correct on day 1 -> over 80%
+// by day 5 over six junctions, i.e. about 1.9 -> 1.2 errors per trial; only the end points are
+// given).
 LinePlot fish_plot(const FishExperimentResult& r, const FishArgs& a) {
   static const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"};
   LinePlot plot;
@@ -133,7 +134,9 @@ void add_nexting_command(CLI::App& app) {
   cmd->require_subcommand(1);
 
   auto fish = std::make_shared<FishArgs>();
-  auto* f = cmd->add_subcommand("fish", "The fish maze protocol of \"Can Machines Learn like Fish\": nexting vs TD(0/1/lambda)");
+  auto* f = cmd->add_subcommand(
+      "fish",
+      "The fish maze protocol of \"Can Machines Learn like Fish\": nexting vs TD(0/1/lambda)");
   f->add_option("--repeats", fish->repeats, "Fish per (method, start state)")
       ->capture_default_str();
   f->add_option("--trials", fish->trials, "Trials (days) per fish")->capture_default_str();

@@ -1,7 +1,7 @@
 #pragma once
-// Monster Kong map files (docs/monster_kong.md): a grid of comma-separated integer cell codes, one map row
-// per text line. Blank lines and lines starting with '#' are skipped. Any size is allowed; the
-// reference maps are 16 x 16.
+// Monster Kong map files (docs/monster_kong.md): a grid of comma-separated integer cell codes, one
+// map row per text line. Blank lines and lines starting with '#' are skipped. Any size is allowed;
+// the reference maps are 16 x 16.
 
 #include <cstdint>
 #include <string>

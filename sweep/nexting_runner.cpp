@@ -76,15 +76,17 @@ RunOutput run_nexting(const nlohmann::json& p, uint64_t seed, const RunContext& 
 }  // namespace
 
 RunnerKind nexting_runner() {
-  return {"the fish maze experiment of \"Can Machines Learn like Fish\": nexting vs single-timescale TD",
-          {{"repeats", 2},
-           {"trials", 5},
-           {"combine", "mean"},
-           {"lookahead", "step"},
-           {"init_noise", 0.0},
-           {"methods", nlohmann::json::array()},
-           {"env_config", nlohmann::json::object()}},
-          run_nexting};
+  return {
+      "the fish maze experiment of \"Can Machines Learn like Fish\": nexting vs single-timescale "
+      "TD",
+      {{"repeats", 2},
+       {"trials", 5},
+       {"combine", "mean"},
+       {"lookahead", "step"},
+       {"init_noise", 0.0},
+       {"methods", nlohmann::json::array()},
+       {"env_config", nlohmann::json::object()}},
+      run_nexting};
 }
 
 }  // namespace shoal::sweep

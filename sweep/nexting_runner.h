@@ -1,6 +1,6 @@
 #pragma once
-// Run kind "nexting": the fish maze experiment of "Can Machines Learn like Fish" (learners/nexting/fish_experiment.h),
-// every learner from every start state, `repeats` fish each.
+// Run kind "nexting": the fish maze experiment of "Can Machines Learn like Fish"
+// (learners/nexting/fish_experiment.h), every learner from every start state, `repeats` fish each.
 //
 // Parameters (defaults): repeats 2, trials 5, combine "mean", lookahead "step", init_noise 0,
 // methods [] (all of seed_fish_methods(); or a list of their names), env_config {}.

@@ -1,6 +1,7 @@
 #pragma once
-// The greedy fish policy of "Can Machines Learn like Fish" (its §6; docs/nexting.md): move to the adjacent open cell of highest value, ties
-// broken uniformly at random. The value of a cell combines the agent's K predictions for it.
+// The greedy fish policy of "Can Machines Learn like Fish" (its §6; docs/nexting.md): move to the
+// adjacent open cell of highest value, ties broken uniformly at random. The value of a cell
+// combines the agent's K predictions for it.
 
 #include <cstdint>
 #include <span>

@@ -1,6 +1,7 @@
 #pragma once
-// Evaluations of a trained world model (docs/world_model.md): BFS-planner success in the real game, and the
-// NMI between k-means clusters of simulated latents and the true digits at each simulated step.
+// Evaluations of a trained world model (docs/world_model.md): BFS-planner success in the real game,
+// and the NMI between k-means clusters of simulated latents and the true digits at each simulated
+// step.
 
 #include <cstdint>
 #include <string>

@@ -1,4 +1,5 @@
-// Bit-identical runs for any thread count, chunk size and batch split (README's engine contract (Seeding)).
+// Bit-identical runs for any thread count, chunk size and batch split (README's engine contract
+// (Seeding)).
 #include <gtest/gtest.h>
 
 #include <cstring>

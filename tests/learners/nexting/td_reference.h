@@ -1,7 +1,7 @@
 #pragma once
 // A plain scalar TD(lambda) learner over sparse binary features, written straight from the
-// update equations of docs/nexting.md ("The update") with one loop per step of the recipe. The batched kernels must
-// match it bit for bit.
+// update equations of docs/nexting.md ("The update") with one loop per step of the recipe. The
+// batched kernels must match it bit for bit.
 
 #include <cstdint>
 #include <vector>
