@@ -1,6 +1,7 @@
 #pragma once
-// Evaluation of a trained policy: success rate of the sampled (non-greedy) policy, as the seed
-// evaluated, and the seed's action-probability heat maps (the player placed at every free cell).
+// Evaluation of a trained policy: success rate of the sampled (non-greedy) policy, as the
+// curriculum paper evaluated, and its Fig. 7 action-probability heat maps (the player placed at
+// every free cell).
 
 #include <cstdint>
 #include <nlohmann/json.hpp>

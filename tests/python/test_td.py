@@ -7,7 +7,7 @@ import shoal
 
 
 def numpy_td(theta, trace, s, c, s2, kind, gammas, lam, alpha):
-    """Tabular multi-timescale TD(lambda), accumulating traces, one agent (SPEC §3.1)."""
+    """Tabular multi-timescale TD(lambda), accumulating traces, one agent (docs/nexting.md)."""
     for p, g in enumerate(gammas):
         v2 = 0.0 if kind == 1 else theta[p, s2]
         delta = c + g * v2 - theta[p, s]

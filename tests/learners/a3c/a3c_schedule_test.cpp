@@ -53,7 +53,7 @@ TEST(A3cPresets, ReferenceScheduleOnTheSymbolicNetwork) {
       parse_a3c_config(a3c_preset("symbolic", {{"preset", "reference"}, {"lr", 3e-4}}));
   EXPECT_DOUBLE_EQ(d.lr, 3e-4);
   EXPECT_EQ(d.workers, 16);
-  // The reference schedule alone is the conv network on pixels (the seed's setup).
+  // The reference schedule alone is the conv network on pixels (the curriculum paper's setup).
   const A3cConfig r = parse_a3c_config(a3c_preset("reference", {}));
   EXPECT_EQ(r.encoder, Encoder::Conv);
   EXPECT_EQ(r.envs_per_worker, 1);
