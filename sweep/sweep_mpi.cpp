@@ -50,65 +50,102 @@ void worker_loop(const SweepConfig& config, const std::vector<SweepRun>& runs,
   }
 }
 
-// Rank 0 runs three threads: the main one serves the queue to the other ranks (the only MPI
-// caller, so MPI_THREAD_FUNNELED suffices), one executes runs from the same queue, and one
-// writes records to the store. Writing apart keeps a record's fsync from delaying the answer
-// to the next rank that asks for work.
-void serve(const SweepConfig& config, const std::vector<SweepRun>& runs,
-           std::deque<long long> queue, const RunContext& ctx, int world, const ResultStore& store,
-           Progress& progress) {
-  std::mutex mutex;
-  std::condition_variable wake_writer;
-  std::deque<nlohmann::json> to_write;
-  bool closing = false;
-  std::string write_error;
-  std::atomic<bool> local_finished{false}, write_failed{false};
-  auto take = [&]() -> long long {
-    std::lock_guard lock(mutex);
-    if (queue.empty()) return -1;
-    const long long i = queue.front();
-    queue.pop_front();
+// The runs not yet handed out; rank 0's serving loop and its local executor both take from it.
+class WorkQueue {
+ public:
+  explicit WorkQueue(std::deque<long long> queue) : queue_(std::move(queue)) {}
+  // The next run index, or -1 when none is left.
+  long long take() {
+    std::lock_guard lock(mutex_);
+    if (queue_.empty()) return -1;
+    const long long i = queue_.front();
+    queue_.pop_front();
     return i;
-  };
-  auto hand_to_writer = [&](nlohmann::json record) {
-    std::lock_guard lock(mutex);
-    to_write.push_back(std::move(record));
-    wake_writer.notify_one();
-  };
-  std::thread writer([&] {
+  }
+
+ private:
+  std::mutex mutex_;
+  std::deque<long long> queue_;
+};
+
+// Writes records to the store on a thread of its own: a record's fsync must not delay the
+// answer to the next rank that asks for work. A failed write stops the writer; failed() tells
+// the serving loop, which must then abort every rank rather than lose records silently.
+class RecordWriter {
+ public:
+  RecordWriter(const ResultStore& store, Progress& progress)
+      : store_(store), progress_(progress), thread_([this] { loop(); }) {}
+  ~RecordWriter() { finish(); }
+
+  void put(nlohmann::json record) {
+    std::lock_guard lock(mutex_);
+    pending_.push_back(std::move(record));
+    wake_.notify_one();
+  }
+  bool failed() const { return failed_; }
+  std::string error() {
+    std::lock_guard lock(mutex_);
+    return error_;
+  }
+  // Writes what is pending and joins the thread; FileError if a write failed.
+  void close() {
+    finish();
+    if (failed_) throw FileError(error());
+  }
+
+ private:
+  void finish() {
+    {
+      std::lock_guard lock(mutex_);
+      closing_ = true;
+      wake_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+  }
+  void loop() {
     for (;;) {
-      std::unique_lock lock(mutex);
-      wake_writer.wait(lock, [&] { return closing || !to_write.empty(); });
-      if (to_write.empty()) return;
-      const nlohmann::json record = std::move(to_write.front());
-      to_write.pop_front();
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return closing_ || !pending_.empty(); });
+      if (pending_.empty()) return;
+      const nlohmann::json record = std::move(pending_.front());
+      pending_.pop_front();
       lock.unlock();
       const bool ok = !record.contains("error");
       try {
-        if (ok) store.put(record);
+        if (ok) store_.put(record);
       } catch (const std::exception& e) {
         lock.lock();
-        write_error = e.what();
-        write_failed = true;
+        error_ = e.what();
+        failed_ = true;
         return;
       }
       if (!ok)
         std::fprintf(stderr, "[sweep] run %s failed: %s\n", record["id"].get<std::string>().c_str(),
                      record["error"].get<std::string>().c_str());
-      progress.finished(ok);
+      progress_.finished(ok);
     }
-  });
-  std::thread local([&] {
-    for (long long i; (i = take()) >= 0;)
-      hand_to_writer(execute_run(config, runs[static_cast<std::size_t>(i)], ctx, 0));
-    local_finished = true;
-  });
+  }
 
-  int active = world - 1;
+  const ResultStore& store_;
+  Progress& progress_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<nlohmann::json> pending_;
+  bool closing_ = false;
+  std::string error_;
+  std::atomic<bool> failed_{false};
+  std::thread thread_;  // last: it starts once every other member exists
+};
+
+// Rank 0's main thread: answers every other rank's request with the next run index (-1 when
+// none is left) and passes the record that came with the request to the writer, until every
+// rank has been told to stop and the local executor is done.
+void answer_ranks(WorkQueue& work, RecordWriter& writer, int others,
+                  const std::atomic<bool>& local_finished) {
+  int active = others;
   while (active > 0 || !local_finished) {
-    if (write_failed) {
-      // The other ranks wait on this one: stop them all rather than lose records silently.
-      std::fprintf(stderr, "shoal: %s\n", write_error.c_str());
+    if (writer.failed()) {
+      std::fprintf(stderr, "shoal: %s\n", writer.error().c_str());
       MPI_Abort(MPI_COMM_WORLD, 2);
     }
     int flag = 0;
@@ -125,19 +162,58 @@ void serve(const SweepConfig& config, const std::vector<SweepRun>& runs,
     MPI_Recv(text.data(), length, MPI_CHAR, status.MPI_SOURCE, kTagResult, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
     // Answer first, then hand the record on.
-    const long long next = take();
+    const long long next = work.take();
     MPI_Send(&next, 1, MPI_LONG_LONG, status.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
     if (next < 0) --active;
-    if (!text.empty()) hand_to_writer(nlohmann::json::parse(text));
+    if (!text.empty()) writer.put(nlohmann::json::parse(text));
   }
+}
+
+// Rank 0 runs three threads: the main one serves the queue to the other ranks (the only MPI
+// caller, so MPI_THREAD_FUNNELED suffices), one executes runs from the same queue, and the
+// record writer.
+void serve(const SweepConfig& config, const std::vector<SweepRun>& runs,
+           std::deque<long long> queue, const RunContext& ctx, int world, const ResultStore& store,
+           Progress& progress) {
+  WorkQueue work(std::move(queue));
+  RecordWriter writer(store, progress);
+  std::atomic<bool> local_finished{false};
+  std::thread local([&] {
+    for (long long i; (i = work.take()) >= 0;)
+      writer.put(execute_run(config, runs[static_cast<std::size_t>(i)], ctx, 0));
+    local_finished = true;
+  });
+  answer_ranks(work, writer, world - 1, local_finished);
   local.join();
-  {
-    std::lock_guard lock(mutex);
-    closing = true;
-    wake_writer.notify_one();
+  writer.close();
+}
+
+// Rank 0's start: reads the config and the store and queues the runs not yet stored. Returns
+// the config text to broadcast, or "" when the others should stop (a dry run, or an error,
+// which goes to `error` and is rethrown after MPI_Finalize).
+std::string prepare_root(const std::string& config_path, const SweepOptions& options,
+                         SweepReport& report, SweepConfig& config, std::vector<SweepRun>& runs,
+                         std::unique_ptr<ResultStore>& store, std::deque<long long>& queue,
+                         std::exception_ptr& error) {
+  try {
+    config = load_sweep_config(config_path);
+    runs = expand(config);
+    report.total = static_cast<int64_t>(runs.size());
+    report.out_dir = options.out.empty() ? output_dir(config) : options.out;
+    if (options.dry_run) {
+      print_dry_run(config, options);
+      return "";
+    }
+    store = std::make_unique<ResultStore>(report.out_dir);
+    const auto records = store->load();
+    for (const auto& r : runs)
+      if (!records.count(r.id)) queue.push_back(r.index);
+    report.skipped = report.total - static_cast<int64_t>(queue.size());
+    return config.source.dump();
+  } catch (...) {
+    error = std::current_exception();
+    return "";
   }
-  writer.join();
-  if (write_failed) throw FileError(write_error);
 }
 
 }  // namespace
@@ -161,26 +237,8 @@ SweepReport run_sweep_mpi(const std::string& config_path, const SweepOptions& op
   SweepConfig config;
   std::vector<SweepRun> runs;
   std::deque<long long> queue;
-  if (rank == 0) {
-    try {
-      config = load_sweep_config(config_path);
-      runs = expand(config);
-      report.total = static_cast<int64_t>(runs.size());
-      report.out_dir = options.out.empty() ? output_dir(config) : options.out;
-      if (options.dry_run) {
-        print_dry_run(config, options);
-      } else {
-        store = std::make_unique<ResultStore>(report.out_dir);
-        const auto records = store->load();
-        for (const auto& r : runs)
-          if (!records.count(r.id)) queue.push_back(r.index);
-        report.skipped = report.total - static_cast<int64_t>(queue.size());
-        text = config.source.dump();
-      }
-    } catch (...) {
-      error = std::current_exception();
-    }
-  }
+  if (rank == 0)
+    text = prepare_root(config_path, options, report, config, runs, store, queue, error);
   broadcast_text(text, rank);
   if (text.empty()) {
     MPI_Finalize();
