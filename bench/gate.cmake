@@ -6,6 +6,11 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" _shoal_gate_bt)
 target_compile_definitions(gate_step_count PRIVATE
   SHOAL_GATE_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
   SHOAL_GATE_FLAGS="${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_shoal_gate_bt}} SHOAL_NATIVE=${SHOAL_NATIVE}")
+# The learners' hot paths (TD(lambda), world-model rollout and plan, A3C updates), counted the
+# same way; the Python step path is counted by running bench/gate_python_step.py.
+add_executable(gate_learner_count gate_learner_count.cpp)
+target_link_libraries(gate_learner_count PRIVATE shoal_learners shoal_world_model shoal_a3c
+  shoal_options)
 
 # The gate's own tests, registered in the `gate` preset's build (SHOAL_BUILD_GATE): two runs of
 # the unmodified code both pass and agree, an injected slow-down just above the 3 % threshold
@@ -14,6 +19,7 @@ target_compile_definitions(gate_step_count PRIVATE
 if(SHOAL_BUILD_GATE)
   set(_gate ${PROJECT_SOURCE_DIR}/scripts/perf_gate.py)
   set(_gate_args --driver $<TARGET_FILE:gate_step_count>
+    --learner-driver $<TARGET_FILE:gate_learner_count> --python-dir ${CMAKE_BINARY_DIR}/python
     --baseline ${PROJECT_SOURCE_DIR}/bench/baseline/perf_gate.json)
   add_test(NAME perf_gate_repeat_stable COMMAND python3 ${_gate} ${_gate_args} --repeat-check)
   add_test(NAME perf_gate_fails_on_injected_slowdown
@@ -25,7 +31,14 @@ if(SHOAL_BUILD_GATE)
     COMMAND python3 ${_gate} ${_gate_args} --no-timing --case kong_grid --case mnist_pixels)
   set_tests_properties(perf_gate_passes_below_threshold PROPERTIES
     ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.02)
+  # A learner case: the world model's rollout and plan (their rounds recompute the same
+  # result, so only the count can fail), 1.04x as above.
+  add_test(NAME perf_gate_fails_on_injected_learner_slowdown
+    COMMAND python3 ${_gate} ${_gate_args} --no-timing --expect-fail --case wm_rollout --case wm_plan)
+  set_tests_properties(perf_gate_fails_on_injected_learner_slowdown PROPERTIES
+    ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.04)
   add_test(NAME perf_gate_comparator COMMAND python3 ${_gate} --self-test)
   set_tests_properties(perf_gate_repeat_stable perf_gate_fails_on_injected_slowdown
-    perf_gate_passes_below_threshold PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    perf_gate_passes_below_threshold perf_gate_fails_on_injected_learner_slowdown
+    PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()

@@ -38,7 +38,20 @@ DEFAULT_CASES = [
      "num_envs": 4096, "steps": 20},
     {"name": "kong_pixels", "env": "MonsterKong-v0", "config": {"obs": "pixels"},
      "num_envs": 1024, "steps": 20},
+    # The learners' hot paths (bench/gate_learner_count.cpp): "size" is the case's batch, a unit
+    # one update (td_modayil), latent step (wm_rollout), plan (wm_plan) or trained agent step.
+    {"name": "td_modayil", "learner": "td_modayil", "size": 2160, "steps": 4},
+    {"name": "wm_rollout", "learner": "wm_rollout", "size": 256, "steps": 25},
+    {"name": "wm_plan", "learner": "wm_plan", "size": 2, "steps": 25},
+    {"name": "a3c_mlp", "learner": "a3c_mlp", "size": 16, "steps": 2},
+    {"name": "a3c_conv", "learner": "a3c_conv", "size": 4, "steps": 2},
+    # The Python step path (bench/gate_python_step.py): Ir of `steps` vector-env steps.
+    {"name": "python_step", "python": "FishMaze-v0", "num_envs": 256, "steps": 50},
 ]
+CASE_KEYS = ("name", "env", "learner", "python", "config", "num_envs", "size", "steps")
+# The Python case runs the script with this many steps and with this many plus the case's; the
+# difference of the two counts is the case's (start-up and imports cancel).
+PYTHON_BASE_STEPS = 10
 # Two unmodified runs agree to 0.2 % or better (docs/perf_gate.md), so 3 % is 15 times the
 # spread: a real 4 % regression fails, noise never does.
 DEFAULT_TOLERANCE = 0.03
@@ -78,26 +91,72 @@ def driver_info(driver):
     return info
 
 
-def run_case(driver, case):
-    """Ir of one case's measured region, plus the driver's report (hash, extra steps)."""
+def callgrind(name, cmd, env, instr_atstart):
+    """Runs cmd under callgrind, one output file per thread. Returns the driver's JSON report
+    and the Ir of each thread, in thread order."""
     with tempfile.TemporaryDirectory(prefix="shoal_gate_") as tmp:
         out_file = os.path.join(tmp, "callgrind.out")
-        cmd = ["valgrind", "--tool=callgrind", "--instr-atstart=no",
-               f"--callgrind-out-file={out_file}", driver, case["env"],
-               json.dumps(case["config"]), str(case["num_envs"]), str(case["steps"])]
-        env = dict(os.environ, OMP_NUM_THREADS="1")
+        vg = ["valgrind", "--tool=callgrind", f"--instr-atstart={instr_atstart}",
+              "--separate-threads=yes", f"--callgrind-out-file={out_file}"]
         try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+            proc = subprocess.run(vg + cmd, capture_output=True, text=True, env=env, check=False)
         except FileNotFoundError as e:
             raise GateError("valgrind is not installed (scripts/install_deps.sh installs it)") from e
         if proc.returncode != 0:
-            raise GateError(f"case {case['name']}: driver failed ({proc.returncode}):\n"
+            raise GateError(f"case {name}: driver failed ({proc.returncode}):\n"
                             + proc.stderr[-2000:])
-        with open(out_file, encoding="utf-8") as f:
-            ir = parse_callgrind_total(f.read())
-    if ir == 0:
+        # Thread files are callgrind.out-01, -02, ... (thread 1 is the main thread).
+        files = sorted(f for f in os.listdir(tmp) if f.startswith("callgrind.out"))
+        per_thread = []
+        for name_ in files:
+            with open(os.path.join(tmp, name_), encoding="utf-8") as f:
+                per_thread.append(parse_callgrind_total(f.read()))
+    if not per_thread:
+        raise GateError(f"case {name}: callgrind wrote no output")
+    return json.loads(proc.stdout.strip().splitlines()[-1]), per_thread
+
+
+def case_command(case, drivers):
+    """The driver command line of an env or learner case."""
+    if "learner" in case:
+        if not drivers.get("learner"):
+            raise GateError(f"case {case['name']}: needs --learner-driver (gate_learner_count)")
+        return [drivers["learner"], case["learner"], str(case["size"]), str(case["steps"])]
+    return [drivers["env"], case["env"], json.dumps(case["config"]), str(case["num_envs"]),
+            str(case["steps"])]
+
+
+def run_python_case(case, drivers, env):
+    """Ir of `steps` Python vector-env steps: two runs of bench/gate_python_step.py, with
+    PYTHON_BASE_STEPS steps and with that plus the case's; the difference is the count."""
+    if not drivers.get("python_dir"):
+        raise GateError(f"case {case['name']}: needs --python-dir (the gate build's python/)")
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bench",
+                          "gate_python_step.py")
+    env = dict(env, PYTHONPATH=drivers["python_dir"], PYTHONHASHSEED="0")
+    totals, report = [], None
+    for steps in (PYTHON_BASE_STEPS, PYTHON_BASE_STEPS + case["steps"]):
+        cmd = [sys.executable, script, case["python"], str(case["num_envs"]), str(steps)]
+        report, per_thread = callgrind(case["name"], cmd, env, "yes")
+        totals.append(sum(per_thread))
+    return totals[1] - totals[0], report
+
+
+def run_case(drivers, case):
+    """Ir of one case's measured region, plus the driver's report (hash, extra steps)."""
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    inject = os.environ.get("SHOAL_GATE_INJECT_SLOWDOWN")
+    if "python" in case:
+        if inject:
+            raise GateError("SHOAL_GATE_INJECT_SLOWDOWN has no effect on the python case")
+        ir, report = run_python_case(case, drivers, env)
+    else:
+        report, per_thread = callgrind(case["name"], case_command(case, drivers), env, "no")
+        # A case whose work runs in threads it starts (the A3C worker) counts those only: its
+        # calling thread waits in a loop whose length depends on wall time.
+        ir = sum(per_thread[1:]) if report.get("threads") == "workers" else sum(per_thread)
+    if ir <= 0:
         raise GateError(f"case {case['name']}: callgrind counted nothing in the measured region")
-    report = json.loads(proc.stdout.strip().splitlines()[-1])
     return ir, report
 
 
@@ -176,12 +235,19 @@ REFRESH = ("If the change is intended, run scripts/perf_gate.sh --update-baselin
 # ----------------------------------------------------------------------------------------------
 # Reporting
 
+def work_units(case):
+    """Agent steps of an env or Python case; a learner case's units (see DEFAULT_CASES)."""
+    if "learner" in case:
+        return case["units"]
+    return case["num_envs"] * case["steps"]
+
+
 def per_agent_step(ir, case):
-    return ir / (case["num_envs"] * case["steps"])
+    return ir / work_units(case)
 
 
 def print_table(rows, cases_by_name, tolerance):
-    print(f"{'case':<14} {'baseline Ir/step':>17} {'Ir/step':>10} {'ratio':>7}  verdict "
+    print(f"{'case':<14} {'baseline Ir/unit':>17} {'Ir/unit':>10} {'ratio':>7}  verdict "
           f"(fail above {1 + tolerance:.2f})")
     for name, base, ir, ratio, verdict in rows:
         c = cases_by_name[name]
@@ -208,34 +274,59 @@ def print_timing(ratios, base_ratios):
 
 # ----------------------------------------------------------------------------------------------
 
-def measure_all(driver, cases):
+def measure_all(drivers, cases):
     measured, reports = {}, {}
     for case in cases:
-        measured[case["name"]], reports[case["name"]] = run_case(driver, case)
+        measured[case["name"]], reports[case["name"]] = run_case(drivers, case)
     return measured, reports
 
 
+def drivers_of(args):
+    return {"env": args.driver, "learner": args.learner_driver, "python_dir": args.python_dir}
+
+
+def baseline_cases(old, only):
+    """The case definitions to measure: the baseline's own, then DEFAULT_CASES' new ones; with
+    `only`, just those names (a partial refresh, e.g. for cases added since)."""
+    known = {c["name"]: c for c in DEFAULT_CASES}
+    known.update({c["name"]: c for c in (old.get("cases", []) if old else [])})
+    names = [c["name"] for c in (old.get("cases", []) if old else [])]
+    names += [c["name"] for c in DEFAULT_CASES if c["name"] not in names]
+    if only:
+        unknown = sorted(set(only) - set(names))
+        if unknown:
+            raise GateError(f"--case {', '.join(unknown)}: no such case (known: {', '.join(names)})")
+        names = [n for n in names if n in only]
+    return [{k: known[n][k] for k in CASE_KEYS if k in known[n]} for n in names]
+
+
 def update_baseline(args, old):
-    cases = [dict((k, c[k]) for k in ("name", "env", "config", "num_envs", "steps"))
-             for c in (old.get("cases") if old else DEFAULT_CASES)]
-    if args.case:
-        raise GateError("--update-baseline rewrites every case; drop --case")
     if os.environ.get("SHOAL_GATE_INJECT_SLOWDOWN"):
         raise GateError("refusing to write a baseline with SHOAL_GATE_INJECT_SLOWDOWN set")
     info = driver_info(args.driver)
-    measured, reports = measure_all(args.driver, cases)
+    if args.case and old and build_mismatch(old["build"], info):
+        raise GateError("--case refreshes part of a baseline, whose other cases come from another "
+                        "build; run --update-baseline without --case")
+    cases = baseline_cases(old, args.case)
+    measured, reports = measure_all(drivers_of(args), cases)
     for c in cases:
         c["ir"] = measured[c["name"]]
+        if "learner" in c:
+            c["units"] = reports[c["name"]]["units"]
         c["ir_per_agent_step"] = round(per_agent_step(c["ir"], c), 2)
         c["hash"] = reports[c["name"]]["hash"]
+    # A partial refresh keeps every other case of the baseline as it was, in its place.
+    fresh = {c["name"]: c for c in cases}
+    merged = [fresh.pop(c["name"], c) for c in (old.get("cases", []) if old else [])]
+    merged += [c for c in cases if c["name"] in fresh]
     new = {
         "about": "Perf gate baseline (docs/perf_gate.md); rewrite with scripts/perf_gate.sh "
                  "--update-baseline",
         "tolerance": old.get("tolerance", DEFAULT_TOLERANCE) if old else DEFAULT_TOLERANCE,
         "build": info,
-        "cases": cases,
+        "cases": merged,
     }
-    if args.bench:
+    if args.bench and not args.case:
         new["timing"] = {"yardstick": YARDSTICK, "machine": cpu_model(),
                          "ratios": run_timing(args.bench, args.repetitions)}
     elif old and "timing" in old:
@@ -268,7 +359,7 @@ def gate(args):
     if inject:
         print(f"note: SHOAL_GATE_INJECT_SLOWDOWN={inject} (artificial slow-down injected)")
 
-    measured, reports = measure_all(args.driver, cases)
+    measured, reports = measure_all(drivers_of(args), cases)
     rows = compare(cases, measured, tolerance)
     by_name = {c["name"]: c for c in cases}
     print_table(rows, by_name, tolerance)
@@ -279,7 +370,7 @@ def gate(args):
     status = decide(rows, mismatch, changed)
 
     if args.repeat_check:
-        again, _ = measure_all(args.driver, cases)
+        again, _ = measure_all(drivers_of(args), cases)
         print("repeat run:")
         rows2 = compare(cases, again, tolerance)
         print_table(rows2, by_name, tolerance)
@@ -362,13 +453,16 @@ class ComparatorTest(unittest.TestCase):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--driver", help="the gate preset's gate_step_count")
+    p.add_argument("--learner-driver", help="the gate preset's gate_learner_count")
+    p.add_argument("--python-dir", help="the gate build's python/ (PYTHONPATH of the Python case)")
     p.add_argument("--baseline", help="bench/baseline/perf_gate.json")
     p.add_argument("--bench", help="shoal_micro_bench for the informational timing part")
     p.add_argument("--repetitions", type=int, default=5, help="timing repetitions (median)")
     p.add_argument("--case", action="append", help="run only this case (repeatable)")
     p.add_argument("--tolerance", type=float, help="relative tolerance (default: baseline's)")
     p.add_argument("--no-timing", action="store_true", help="skip the timing part")
-    p.add_argument("--update-baseline", action="store_true", help="rewrite the baseline")
+    p.add_argument("--update-baseline", action="store_true",
+                   help="rewrite the baseline (with --case: only those cases, the rest kept)")
     p.add_argument("--repeat-check", action="store_true",
                    help="measure twice; both must pass and agree")
     p.add_argument("--expect-fail", action="store_true",

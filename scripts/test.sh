@@ -1,9 +1,16 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, then builds and runs ctest under the release
-# preset and under AddressSanitizer + UBSan (the asan preset), then the perf gate
-# (docs/perf_gate.md) and a short fuzz run (docs/fuzzing.md).
+# preset and under AddressSanitizer + UBSan (the asan preset), the threaded tests under
+# ThreadSanitizer (the tsan preset builds only those), then the perf gate (docs/perf_gate.md)
+# and a short fuzz run (docs/fuzzing.md). Each stage prints its wall time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+stage_start=$SECONDS
+stage_done() {
+  echo "=== $1: $((SECONDS - stage_start)) s ==="
+  stage_start=$SECONDS
+}
 
 scripts/install_deps.sh
 jobs=$(nproc)
@@ -21,10 +28,19 @@ for preset in release asan; do
     echo "MNIST fetch failed: the real-data tests will skip"
   fi
   ctest --preset "${preset}" -j "${jobs}"
+  stage_done "${preset}"
 done
+
+echo "=== tsan ==="
+cmake --preset tsan > /dev/null
+cmake --build --preset tsan -j "${jobs}"
+ctest --preset tsan -j "${jobs}"
+stage_done tsan
 
 echo "=== perf gate ==="
 scripts/perf_gate.sh
 ctest --preset gate
+stage_done "perf gate"
 echo "=== fuzz ==="
 scripts/fuzz.sh 10
+stage_done fuzz

@@ -1,5 +1,33 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+# The tsan preset (SHOAL_TSAN_TESTS_ONLY) builds the threaded tests only: parallel_for, Adam's
+# shared step from two threads, the A3C Hogwild workers (2, and the reference schedule's 16), and
+# the MPI sweep, whose rank 0 hands records to a writer thread (in the `shoal` binary it spawns).
+if(SHOAL_TSAN_TESTS_ONLY)
+  add_executable(shoal_tsan_tests kernels/parallel_for_test.cpp learners/nn/optimizers_test.cpp
+    learners/a3c/a3c_trainer_test.cpp learners/a3c/a3c_schedule_test.cpp sweep/kill_test.cpp)
+  target_include_directories(shoal_tsan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(shoal_tsan_tests PRIVATE
+    SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_link_libraries(shoal_tsan_tests PRIVATE shoal_a3c shoal_sweep GTest::gtest_main
+    shoal_options)
+  set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
+    "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
+  add_dependencies(shoal_tsan_tests shoal)
+  # OpenMP's own synchronisation is invisible to TSan unless the runtime reports it: LLVM's
+  # libomp does through its Archer tool (OMPT), which OMP_TOOL_LIBRARIES loads.
+  find_library(SHOAL_ARCHER NAMES archer PATHS /usr/lib/llvm-16/lib /usr/lib/llvm-15/lib
+    /usr/lib/llvm-14/lib NO_DEFAULT_PATH)
+  if(NOT SHOAL_LIBOMP OR NOT SHOAL_ARCHER)
+    message(WARNING "shoal: no libomp + Archer; TSan will report OpenMP's barriers as races")
+  endif()
+  # The tests that start threads; the rest of these files is covered by the release and asan runs.
+  gtest_discover_tests(shoal_tsan_tests DISCOVERY_TIMEOUT 60 TEST_FILTER
+    "ParallelFor.*:Adam.ConcurrentSharedStepsAreRaceFree:A3cTrainer.TwoWorkersShareParametersAsynchronously:A3cSchedule.ReferenceScheduleRunsSixteenWorkers:SweepMpi.*"
+    PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_TOOL_LIBRARIES=${SHOAL_ARCHER}")
+  return()
+endif()
 add_executable(shoal_tests
   kernels/aligned_buffer_test.cpp
   kernels/parallel_for_test.cpp
