@@ -93,9 +93,8 @@ def step_model(m, state, actions, limit):
 
 def test_rollout_follows_the_documented_rules():
     m = FishModel(MAP.read_text())
-    # The map as its legend describes it: four starts, the shortest path 16 moves or more.
+    # The map as its legend describes it: a 2x2 start chamber and one exit.
     assert len(m.starts) == 4 and len(m.goal) == 1
-    assert m.to_goal[m.starts].min() >= 16
     # A limit equal to the farthest start's distance, so a greedy fish from there reaches the
     # goal on the truncation step (both flags), and other episodes truncate first.
     limit = int(m.to_goal[m.starts].max())

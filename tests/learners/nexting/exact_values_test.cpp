@@ -7,7 +7,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <map>
 
 #include "kernels/error.h"
 #include "kernels/rng.h"
@@ -175,10 +175,15 @@ std::vector<double> replay_td(const PolicyMdp& mdp, const TdConfig& td, int64_t 
 // i mod S), exactly: the update theta' = (I + alpha phi_s (gamma phi_s' - phi_s)^T) theta +
 // alpha r_s phi_s is affine in theta, so m_t(s) = E[theta_t 1{s_t = s}] follows the linear
 // recursion m_{t+1}(s') = sum_s P(s, s') (M(s, s') m_t(s) + alpha r_s phi_s Pr(s_t = s)).
-std::vector<double> expected_td0(const PolicyMdp& mdp, double gamma, double alpha, int64_t A,
-                                 int T) {
+// Also the states' visit frequencies over the T steps.
+struct Td0Expectation {
+  std::vector<double> mean, visits;
+};
+
+Td0Expectation expected_td0(const PolicyMdp& mdp, double gamma, double alpha, int64_t A, int T) {
   const int64_t S = mdp.num_states;
   std::vector<double> m(S * S, 0.0), m2(S * S), p(S, 0.0), p2(S);
+  Td0Expectation out{std::vector<double>(S, 0.0), std::vector<double>(S, 0.0)};
   for (int64_t i = 0; i < A; ++i) p[i % S] += 1.0 / A;
   for (int t = 0; t < T; ++t) {
     std::fill(m2.begin(), m2.end(), 0.0);
@@ -193,13 +198,13 @@ std::vector<double> expected_td0(const PolicyMdp& mdp, double gamma, double alph
       mo[s] += q * alpha * (r * p[s] + gamma * ms[s2] - ms[s]);
       p2[s2] += q * p[s];
     }
+    for (int64_t s = 0; s < S; ++s) out.visits[s] += p[s] / T;
     m.swap(m2);
     p.swap(p2);
   }
-  std::vector<double> mean(S, 0.0);
   for (int64_t s = 0; s < S; ++s)
-    for (int64_t j = 0; j < S; ++j) mean[j] += m[s * S + j];
-  return mean;
+    for (int64_t j = 0; j < S; ++j) out.mean[j] += m[s * S + j];
+  return out;
 }
 
 // Standard deviation over agents of each of the K x S weights.
@@ -209,48 +214,115 @@ std::vector<double> agent_sd(const std::vector<double>& w, const std::vector<dou
   for (int64_t i = 0; i < A; ++i)
     for (std::size_t k = 0; k < mean.size(); ++k) {
       const double d = w[i * mean.size() + k] - mean[k];
-      var[k] += d * d / (A - 1);
+      var[k] += d * d / static_cast<double>(A - 1);
     }
   for (double& v : var) v = std::sqrt(v);
   return var;
 }
 
-TEST(TabularTd, ConvergesToExactValuesOnContinuingMdp) {
-  const PolicyMdp mdp = random_mdp(6, 11);
-  const int64_t A = 256;
-  const int T = 8000;
+// The continuing MDP of the tests below: 6 states, rewards in [-1, 1], gammas 0, 0.5, 0.9,
+// alpha 0.05, 256 agents for 8000 steps.
+constexpr int64_t kAgents = 256;
+constexpr int kSteps = 8000;
+TdConfig continuing_config(const PolicyMdp& mdp, float lambda) {
+  TdConfig td;
+  td.gammas = {0.0f, 0.5f, 0.9f};
+  td.lambda = lambda;
+  td.alpha = 0.05f;
+  td.num_features = mdp.num_states;
+  return td;
+}
+const PolicyMdp& continuing_mdp() {
+  static const PolicyMdp mdp = random_mdp(6, 11);
+  return mdp;
+}
+// One run per lambda, shared by the two tests below (the run is most of their time).
+const TdRun& continuing_run(float lambda) {
+  static std::map<float, TdRun> runs;
+  auto it = runs.find(lambda);
+  if (it == runs.end()) {
+    const TdConfig td = continuing_config(continuing_mdp(), lambda);
+    it = runs.emplace(lambda, run_td(continuing_mdp(), td, kAgents, kSteps, -1)).first;
+  }
+  return it->second;
+}
+
+// The kernel (float) against the double-precision replay of the same transitions, weight by
+// weight. The bound, from float rounding: an update rounds each of its ~8 operations on
+// quantities below M = max |v| + max |r| (weights stay near the values; a TD error is at most
+// |r| + |v| + |v'|) to 2^-24 relative, so it adds at most 8 * 2^-24 * M of error per touched
+// weight, and with traces up to 1 / (1 - gamma lambda) times that. An error is damped when its
+// state's TD error corrects it: state s is updated with frequency d(s), each update removing a
+// fraction alpha (1 - gamma) of it, so only the last 1 / (alpha d_min (1 - gamma)) updates
+// contribute. Summing them all with one sign gives
+//   tol = 8 * 2^-24 * M / ((1 - gamma lambda) alpha d_min (1 - gamma)),
+// 1.2e-2 at gamma 0.9, lambda 0.9 (d_min = 0.138; the old bound, 0.3, is 26 times that) and
+// 2.2e-3 at lambda 0; the measured worst difference is 1.8e-6 (the roundings of both signs
+// mostly cancel). Running the kernel with replacing traces where accumulating ones were asked
+// for moves the means by at most 0.2 of the old bound, which passed it; this test fails on it.
+TEST(TabularTd, KernelMatchesDoublePrecisionReplay) {
+  const PolicyMdp& mdp = continuing_mdp();
+  const int64_t S = mdp.num_states;
   for (float lambda : {0.0f, 0.9f}) {
-    TdConfig td;
-    td.gammas = {0.0f, 0.5f, 0.9f};
-    td.lambda = lambda;
-    td.alpha = 0.05f;
-    td.num_features = mdp.num_states;
-    const TdRun run = run_td(mdp, td, A, T, -1);
-    const auto replay = replay_td(mdp, td, A, T, run.states);
-    const auto mean = mean_weights(run.weights, A);
-    std::vector<double> replay_mean(mean.size(), 0.0);
-    for (int64_t i = 0; i < A; ++i)
-      for (std::size_t k = 0; k < mean.size(); ++k)
-        replay_mean[k] += replay[i * mean.size() + k] / A;
-    const auto sd = agent_sd(replay, replay_mean, A);
-    const std::vector<double> g(td.gammas.begin(), td.gammas.end());
-    const auto exact = exact_values(mdp, g);
-    for (std::size_t k = 0; k < g.size(); ++k) {
-      const auto td0 = expected_td0(mdp, g[k], td.alpha, A, T);
-      for (int s = 0; s < mdp.num_states; ++s) {
-        const std::size_t q = k * mdp.num_states + s;
-        std::printf(
-            "lambda %.1f gamma %.1f s %d: kernel %.6f replay %.6f exact %.6f td0 %.6f "
-            "sd %.5f se %.5f\n",
-            lambda, g[k], s, mean[q], replay_mean[q], exact[k][s], td0[s], sd[q],
-            sd[q] / std::sqrt(double(A)));
-        double worst = 0;
-        for (int64_t i = 0; i < A; ++i)
-          worst = std::max(
-              worst, std::abs(run.weights[i * mean.size() + q] - replay[i * mean.size() + q]));
-        std::printf("   worst kernel-replay %.3g\n", worst);
-      }
+    const TdConfig td = continuing_config(mdp, lambda);
+    const TdRun& run = continuing_run(lambda);
+    const auto replay = replay_td(mdp, td, kAgents, kSteps, run.states);
+    double max_r = 0;
+    for (double r : mdp.reward) max_r = std::max(max_r, std::abs(r));
+    for (int64_t k = 0; k < td.num_predictions(); ++k) {
+      const double g = td.gammas[k];
+      const auto v = exact_values(mdp, std::vector<double>{g})[0];
+      const auto e = expected_td0(mdp, g, td.alpha, kAgents, kSteps);
+      double max_v = 0, d_min = 1;
+      for (int64_t s = 0; s < S; ++s) max_v = std::max(max_v, std::abs(v[s]));
+      for (double d : e.visits) d_min = std::min(d_min, d);
+      const double tol = 8 * std::ldexp(1.0, -24) * (max_v + max_r) /
+                         ((1 - g * lambda) * td.alpha * d_min * (1 - g));
+      for (int64_t i = 0; i < kAgents; ++i)
+        for (int64_t s = 0; s < S; ++s) {
+          const std::size_t q = (i * td.num_predictions() + k) * S + s;
+          ASSERT_NEAR(run.weights[q], replay[q], tol)
+              << "lambda " << lambda << " gamma " << g << " agent " << i << " state " << s;
+        }
     }
+  }
+}
+
+// The agents' mean against E[theta_T], which is exact for TD(0) (expected_td0), and that
+// expectation against the exact values. The mean of 256 independent agents is normal to a good
+// approximation with standard error sd / 16 (sd over the agents, 0.09-0.16 at gamma 0.9), so
+// 5 standard errors (0.03-0.05 at gamma 0.9; a miss once in 1.7 million) bounds the noise. The
+// remaining gap E[theta_T] - v is the bias of a constant step on a Markov stream (the update's
+// state is correlated with the weights it reads): exactly computed, 0.047 at most at gamma 0.9
+// with alpha 0.05, and proportional to alpha, so a tenth of the step leaves a tenth of it.
+// (With lambda > 0 the update multiplies weights by traces, the recursion does not close, and
+// no exact expectation is available: the replay test above holds that kernel to the algorithm.)
+TEST(TabularTd, Td0MeanMatchesItsExactExpectationAndTheValues) {
+  const PolicyMdp& mdp = continuing_mdp();
+  const int64_t S = mdp.num_states;
+  const TdConfig td = continuing_config(mdp, 0.0f);
+  const TdRun& run = continuing_run(0.0f);
+  const auto mean = mean_weights(run.weights, kAgents);
+  std::vector<double> w(run.weights.begin(), run.weights.end());
+  const auto sd = agent_sd(w, mean, kAgents);
+  for (int64_t k = 0; k < td.num_predictions(); ++k) {
+    const double g = td.gammas[k];
+    const auto v = exact_values(mdp, std::vector<double>{g})[0];
+    const auto e = expected_td0(mdp, g, td.alpha, kAgents, kSteps);
+    // 40 times the steps: the expected iterate approaches its limit by a factor
+    // 1 - alpha d (1 - gamma) per step, so a tenth of alpha needs more than ten times as many.
+    const auto e_small = expected_td0(mdp, g, td.alpha / 10, kAgents, 40 * kSteps);
+    double bias = 0, bias_small = 0;
+    for (int64_t s = 0; s < S; ++s) {
+      const std::size_t q = k * S + s;
+      const double se = sd[q] / std::sqrt(static_cast<double>(kAgents));
+      EXPECT_NEAR(mean[q], e.mean[s], 5 * se + 1e-6) << "gamma " << g << " state " << s;
+      bias = std::max(bias, std::abs(e.mean[s] - v[s]));
+      bias_small = std::max(bias_small, std::abs(e_small.mean[s] - v[s]));
+    }
+    // O(alpha): a tenth of the step, about a tenth of the bias (0.2: room for the O(alpha^2)
+    // term); at gamma 0 there is none (each weight is an average of its state's rewards).
+    EXPECT_LE(bias_small, 0.2 * bias + 1e-9) << "gamma " << g;
   }
 }
 
