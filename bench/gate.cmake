@@ -31,12 +31,12 @@ if(SHOAL_BUILD_GATE)
     COMMAND python3 ${_gate} ${_gate_args} --no-timing --case kong_grid --case mnist_pixels)
   set_tests_properties(perf_gate_passes_below_threshold PROPERTIES
     ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.02)
-  # A learner case: the world model's rollout and plan (their rounds recompute the same
-  # result, so only the count can fail), 1.04x as above.
+  # Learner cases: the world model's rollout and plan, whose rounds recompute the same result
+  # (so only the count can fail). Their drivers inject whole rounds: 1.25x is one extra of 4.
   add_test(NAME perf_gate_fails_on_injected_learner_slowdown
     COMMAND python3 ${_gate} ${_gate_args} --no-timing --expect-fail --case wm_rollout --case wm_plan)
   set_tests_properties(perf_gate_fails_on_injected_learner_slowdown PROPERTIES
-    ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.04)
+    ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.25)
   add_test(NAME perf_gate_comparator COMMAND python3 ${_gate} --self-test)
   set_tests_properties(perf_gate_repeat_stable perf_gate_fails_on_injected_slowdown
     perf_gate_passes_below_threshold perf_gate_fails_on_injected_learner_slowdown

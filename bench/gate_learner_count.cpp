@@ -72,7 +72,8 @@ GateCase td_modayil(int64_t predictions) {
   constexpr int kFrames = 64;
   shoal::TdConfig c;
   const float timescales[4] = {0.0f, 0.8f, 0.95f, 0.9875f};
-  for (int64_t p = 0; p < predictions; ++p) c.gammas.push_back(timescales[p % 4]);
+  c.gammas.resize(predictions);
+  for (int64_t p = 0; p < predictions; ++p) c.gammas[p] = timescales[p % 4];
   c.lambda = 0.9f;
   c.alpha = 0.1f / static_cast<float>(m);
   c.num_features = n;

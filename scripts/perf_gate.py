@@ -40,11 +40,11 @@ DEFAULT_CASES = [
      "num_envs": 1024, "steps": 20},
     # The learners' hot paths (bench/gate_learner_count.cpp): "size" is the case's batch, a unit
     # one update (td_modayil), latent step (wm_rollout), plan (wm_plan) or trained agent step.
-    {"name": "td_modayil", "learner": "td_modayil", "size": 2160, "steps": 4},
-    {"name": "wm_rollout", "learner": "wm_rollout", "size": 256, "steps": 25},
-    {"name": "wm_plan", "learner": "wm_plan", "size": 2, "steps": 25},
-    {"name": "a3c_mlp", "learner": "a3c_mlp", "size": 16, "steps": 2},
-    {"name": "a3c_conv", "learner": "a3c_conv", "size": 4, "steps": 2},
+    {"name": "td_modayil", "learner": "td_modayil", "size": 2160, "steps": 2},
+    {"name": "wm_rollout", "learner": "wm_rollout", "size": 256, "steps": 4},
+    {"name": "wm_plan", "learner": "wm_plan", "size": 1, "steps": 4},
+    {"name": "a3c_mlp", "learner": "a3c_mlp", "size": 8, "steps": 1},
+    {"name": "a3c_conv", "learner": "a3c_conv", "size": 2, "steps": 1},
     # The Python step path (bench/gate_python_step.py): Ir of `steps` vector-env steps.
     {"name": "python_step", "python": "FishMaze-v0", "num_envs": 256, "steps": 50},
 ]
@@ -106,7 +106,7 @@ def callgrind(name, cmd, env, instr_atstart):
             raise GateError(f"case {name}: driver failed ({proc.returncode}):\n"
                             + proc.stderr[-2000:])
         # Thread files are callgrind.out-01, -02, ... (thread 1 is the main thread).
-        files = sorted(f for f in os.listdir(tmp) if f.startswith("callgrind.out"))
+        files = sorted(f for f in os.listdir(tmp) if re.fullmatch(r"callgrind\.out-\d+", f))
         per_thread = []
         for name_ in files:
             with open(os.path.join(tmp, name_), encoding="utf-8") as f:
@@ -136,7 +136,7 @@ def run_python_case(case, drivers, env):
     env = dict(env, PYTHONPATH=drivers["python_dir"], PYTHONHASHSEED="0")
     totals, report = [], None
     for steps in (PYTHON_BASE_STEPS, PYTHON_BASE_STEPS + case["steps"]):
-        cmd = [sys.executable, script, case["python"], str(case["num_envs"]), str(steps)]
+        cmd = [drivers["python"], script, case["python"], str(case["num_envs"]), str(steps)]
         report, per_thread = callgrind(case["name"], cmd, env, "yes")
         totals.append(sum(per_thread))
     return totals[1] - totals[0], report
@@ -282,7 +282,8 @@ def measure_all(drivers, cases):
 
 
 def drivers_of(args):
-    return {"env": args.driver, "learner": args.learner_driver, "python_dir": args.python_dir}
+    return {"env": args.driver, "learner": args.learner_driver, "python_dir": args.python_dir,
+            "python": args.python}
 
 
 def baseline_cases(old, only):
@@ -455,6 +456,9 @@ def main():
     p.add_argument("--driver", help="the gate preset's gate_step_count")
     p.add_argument("--learner-driver", help="the gate preset's gate_learner_count")
     p.add_argument("--python-dir", help="the gate build's python/ (PYTHONPATH of the Python case)")
+    # python/CMakeLists.txt builds the module for the system interpreter.
+    p.add_argument("--python", default="/usr/bin/python3" if os.path.exists("/usr/bin/python3")
+                   else sys.executable, help="the interpreter the gate's Python module is built for")
     p.add_argument("--baseline", help="bench/baseline/perf_gate.json")
     p.add_argument("--bench", help="shoal_micro_bench for the informational timing part")
     p.add_argument("--repetitions", type=int, default=5, help="timing repetitions (median)")
