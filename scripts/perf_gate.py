@@ -46,7 +46,7 @@ DEFAULT_CASES = [
     {"name": "a3c_mlp", "learner": "a3c_mlp", "size": 8, "steps": 1},
     {"name": "a3c_conv", "learner": "a3c_conv", "size": 2, "steps": 1},
     # The Python step path (bench/gate_python_step.py): Ir of `steps` vector-env steps.
-    {"name": "python_step", "python": "FishMaze-v0", "num_envs": 256, "steps": 50},
+    {"name": "python_step", "python": "FishMaze-v0", "num_envs": 256, "steps": 200},
 ]
 CASE_KEYS = ("name", "env", "learner", "python", "config", "num_envs", "size", "steps")
 # The Python case runs the script with this many steps and with this many plus the case's; the
