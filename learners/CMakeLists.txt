@@ -34,6 +34,7 @@ add_library(shoal_nn
   nn/losses.cpp
   nn/lstm.cpp
   nn/gru.cpp
+  nn/gate_block.cpp
   nn/optimizers.cpp
   nn/checkpoint.cpp
   nn/grad_check.cpp
@@ -60,9 +61,9 @@ target_link_libraries(shoal_world_model PUBLIC shoal_envs shoal::nn Eigen3::Eige
   PRIVATE shoal_io shoal_options)
 install(TARGETS shoal_world_model EXPORT shoalTargets)
 
-# A3C + ICM on Monster Kong (issue 6): asynchronous workers over learners/nn.
+# A3C + ICM on Monster Kong (docs/a3c.md): asynchronous workers over learners/nn.
 add_library(shoal_a3c a3c/a3c_config.cpp a3c/a3c_loss.cpp a3c/networks.cpp a3c/model.cpp
-  a3c/trainer.cpp a3c/evaluate.cpp a3c/stats.cpp a3c/experiment.cpp a3c/bench.cpp)
+  a3c/trainer.cpp a3c/evaluate.cpp a3c/stats.cpp a3c/rank_tests.cpp a3c/experiment.cpp a3c/bench.cpp)
 target_link_libraries(shoal_a3c PUBLIC shoal_envs shoal_io shoal::nn Eigen3::Eigen Threads::Threads PRIVATE shoal_options)
 # Workers are the parallelism: Eigen must not start OpenMP threads inside them.
 target_compile_definitions(shoal_a3c PUBLIC EIGEN_DONT_PARALLELIZE)

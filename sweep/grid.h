@@ -1,6 +1,6 @@
 #pragma once
-// A sweep config (JSON) and its expansion into runs: the Cartesian product of the grid's values,
-// each configuration repeated for every seed, in a fixed order, each run with a stable id.
+// A sweep config (JSON) and its expansion into runs: the Cartesian product of the grid's values
+// less the excluded points, each configuration repeated for every seed, in a fixed order, each run with a stable id.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -20,6 +20,8 @@ struct SweepConfig {
   std::string runner;  // a registered run kind (runner.h)
   // Grid keys (sorted, as JSON objects are) and their values, each list non-empty, no repeats.
   std::vector<std::pair<std::string, std::vector<nlohmann::json>>> grid;
+  // Partial grid points whose runs are left out (each {grid key: value}; see docs/sweeps.md).
+  std::vector<nlohmann::json> exclude;
   nlohmann::json fixed = nlohmann::json::object();  // parameters shared by every run
   std::vector<uint64_t> seeds;
   std::string out;              // output folder ("" -> "sweep_out/<name>")
@@ -50,6 +52,10 @@ nlohmann::json read_json_file(const std::string& path);
 // Every run in expansion order: grid keys in sorted order with the last one varying fastest,
 // seeds innermost (so the seeds of a configuration are adjacent).
 std::vector<SweepRun> expand(const SweepConfig& config);
+
+// The id of the run of `runner` with `params` (fixed ∪ grid point) and `seed`, as expand()
+// gives it: another sweep can name a stored run by its parameters.
+std::string run_id(const std::string& runner, const nlohmann::json& params, uint64_t seed);
 
 // 64-bit FNV-1a of text as 16 hex digits: stable across builds and machines (std::hash is not).
 std::string stable_hash(const std::string& text);
