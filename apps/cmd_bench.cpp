@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "batch_envs/registry.h"
+#include "bench/busy_load.h"
 #include "bench/throughput.h"
 #include "kernels/error.h"
 
@@ -18,17 +19,21 @@ struct BenchArgs {
   std::vector<int> threads{1, 2};
   double seconds = 0.5;
   int repetitions = 5;
+  int load = 0;
+  bool fixed_threads = false;
   bool json = false;
   std::string config;
 };
 
 void run_bench(BenchArgs args) {
   if (args.envs.empty()) args.envs = registered_envs();
+  // The competitors start before any thread of ours and stop when the bench returns.
+  const BusyLoad load(args.load);
   std::map<int, double> membw;
   for (int t : args.threads) membw[t] = measure_copy_bandwidth_gbs(t);
   if (!args.json)
-    std::printf("%-16s %9s %7s %14s %10s %10s %9s\n", "env", "num_envs", "threads", "steps/s",
-                "bytes/step", "membw GB/s", "bw frac");
+    std::printf("%-16s %9s %7s %14s %10s %10s %9s %8s\n", "env", "num_envs", "threads", "steps/s",
+                "bytes/step", "membw GB/s", "bw frac", "on >1 t");
   for (const auto& env : args.envs) {
     for (int64_t n : args.num_envs) {
       for (int t : args.threads) {
@@ -36,16 +41,18 @@ void run_bench(BenchArgs args) {
         options.env = env;
         options.num_envs = n;
         options.threads = t;
+        options.adaptive = !args.fixed_threads;
         options.seconds = args.seconds;
         options.repetitions = args.repetitions;
         if (!args.config.empty()) options.config = parse_json_option("--config", args.config);
-        const auto r = bench_env(options, membw[t]);
+        auto r = bench_env(options, membw[t]);
+        r.load = args.load;
         if (args.json) {
           std::cout << r.to_json().dump() << std::endl;
         } else {
-          std::printf("%-16s %9lld %7d %14.4g %10.1f %10.1f %9.3f\n", env.c_str(),
+          std::printf("%-16s %9lld %7d %14.4g %10.1f %10.1f %9.3f %8.2f\n", env.c_str(),
                       static_cast<long long>(n), t, r.steps_per_s, r.bytes_per_step, r.membw_gbs,
-                      r.bw_fraction);
+                      r.bw_fraction, r.several_share);
           std::fflush(stdout);
         }
       }
@@ -64,6 +71,11 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--seconds", args->seconds, "Seconds per repetition")->capture_default_str();
   cmd->add_option("--repetitions", args->repetitions, "Repetitions (the median is reported)")
       ->capture_default_str();
+  cmd->add_option("--load", args->load,
+                  "Busy competitor processes to run during the bench (started and stopped by it)")
+      ->capture_default_str();
+  cmd->add_flag("--fixed-threads", args->fixed_threads,
+                "Step on exactly --threads threads (default: one thread while that is faster)");
   cmd->add_flag("--json", args->json, "One JSON object per line instead of a table");
   cmd->add_option("--config", args->config,
                   "Env config overrides as a JSON object, e.g. '{\"obs\": \"pixels\"}'");

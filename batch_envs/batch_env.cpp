@@ -25,6 +25,7 @@ void BatchEnv::set_parallel(const ParallelConfig& config) {
   if (config.chunk < 0)
     throw InvalidArgument("chunk = " + std::to_string(config.chunk) + ", expected >= 0");
   parallel_ = config;
+  step_threads_.configure(config.threads, config.adaptive);
 }
 
 void BatchEnv::check_length(const char* what, std::size_t got) const {
@@ -115,9 +116,14 @@ void BatchEnv::step(std::span<const int32_t> actions) {
       for (int64_t i = begin; i < end; ++i) finished |= pending[i] == kFinished;
     return max_action < n && finished == 0;
   };
-  if (parallel_check_then_for(num_envs_, parallel_, check,
-                              [&](int64_t begin, int64_t end) { step_range(begin, end, a); }))
-    return;
+  bool stepped = false;
+  step_threads_.run([&](int threads) {
+    ParallelConfig config = parallel_;
+    config.threads = threads;
+    stepped = parallel_check_then_for(
+        num_envs_, config, check, [&](int64_t begin, int64_t end) { step_range(begin, end, a); });
+  });
+  if (stepped) return;
 
   // Rejected: find the first offending env for the message.
   for (int64_t i = 0; i < num_envs_; ++i) {

@@ -18,6 +18,7 @@
 
 #include "batch_envs/autoreset.h"
 #include "batch_envs/env_spec.h"
+#include "kernels/adaptive_threads.h"
 #include "kernels/aligned_buffer.h"
 #include "kernels/parallel_for.h"
 
@@ -65,9 +66,12 @@ class BatchEnv {
   int64_t num_envs() const { return num_envs_; }
   AutoresetMode autoreset_mode() const { return mode_; }
 
-  // Threads and chunk size of every later call. Results do not depend on them.
+  // Threads and chunk size of every later call. Results do not depend on them. With
+  // config.adaptive, step() runs on one thread while that measures faster than config.threads.
   void set_parallel(const ParallelConfig& config);
   const ParallelConfig& parallel() const { return parallel_; }
+  // Which thread counts step() has been using (kernels/adaptive_threads.h).
+  const AdaptiveThreads& step_threads() const { return step_threads_; }
 
   // Resets every env; env i gets seed + i (or seeds[i]) and starts its episode counter at 0.
   void reset(uint64_t seed);
@@ -141,6 +145,7 @@ class BatchEnv {
   int64_t num_envs_;
   AutoresetMode mode_;
   ParallelConfig parallel_;
+  AdaptiveThreads step_threads_;
   bool was_reset_ = false;
   EpisodeColumns columns_;
   AlignedBuffer<std::byte> final_obs_;  // (N x obs row) SameStep only

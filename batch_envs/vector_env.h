@@ -152,7 +152,9 @@ class VectorEnv final : public BatchEnv {
       // The env's own transition, then the runner's statistics and time limit. Env::step
       // touches row i only, so iterations are independent.
       uint8_t any_done = 0;
+#if !defined(__clang__)  // the sanitizer builds use clang, which has no ivdep
 #pragma GCC ivdep
+#endif
       for (int64_t i = b; i < e; ++i) {
         const int32_t length = c.episode_length[i] + 1;
         CounterRng rng(c.seed[i], c.episode[i], static_cast<uint32_t>(length));

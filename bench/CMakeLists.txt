@@ -1,5 +1,5 @@
 # The throughput harness (used by `shoal bench`) and the Google Benchmark micro-benchmarks.
-add_library(shoal_bench_harness throughput.cpp)
+add_library(shoal_bench_harness throughput.cpp busy_load.cpp)
 target_link_libraries(shoal_bench_harness PUBLIC shoal_envs PRIVATE shoal_options)
 add_library(shoal_nexting_bench nexting_bench.cpp)
 target_link_libraries(shoal_nexting_bench PUBLIC shoal_learners PRIVATE shoal_bench_harness shoal_options)

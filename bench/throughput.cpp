@@ -34,6 +34,9 @@ nlohmann::json BenchResult::to_json() const {
   return {{"env", env},
           {"num_envs", num_envs},
           {"threads", threads},
+          {"adaptive", adaptive},
+          {"load", load},
+          {"several_share", several_share},
           {"steps_per_s", steps_per_s},
           {"bytes_per_step", bytes_per_step},
           {"membw_gbs", membw_gbs},
@@ -67,17 +70,21 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   MakeOptions make;
   make.num_envs = options.num_envs;
   make.config = options.config;
-  make.parallel = {options.threads, 0};
+  make.parallel = {options.threads, 0, options.adaptive};
   auto env = make_env(options.env, make);
   env->reset(uint64_t{12345});
   const auto n = static_cast<uint32_t>(env->spec().num_actions);
   AlignedBuffer<int32_t> actions(options.num_envs);
   uint32_t tick = 0;
 
-  // One iteration = the policy writes a batch of actions, then the batch steps.
+  // One iteration = the policy writes a batch of actions, then the batch steps. The policy
+  // runs on as many threads as the env's steps do now (one while one is faster), as a policy
+  // that writes its actions in the env's own chunks would.
   auto iterate = [&] {
     ++tick;
-    parallel_for(options.num_envs, make.parallel,
+    ParallelConfig policy = make.parallel;
+    policy.threads = env->step_threads().preferred_threads();
+    parallel_for(options.num_envs, policy,
                  [&](int64_t b, int64_t e) { random_actions(actions.data(), b, e, tick, n); });
     env->step(actions.span());
   };
@@ -95,6 +102,8 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
     iters *= 2;
   }
   std::vector<double> rates;
+  const int64_t calls0 = env->step_threads().calls();
+  const int64_t several0 = env->step_threads().calls_on_several_threads();
   for (int r = 0; r < options.repetitions; ++r) {
     const auto t0 = Clock::now();
     for (int64_t k = 0; k < iters; ++k) iterate();
@@ -105,6 +114,10 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   result.env = options.env;
   result.num_envs = options.num_envs;
   result.threads = options.threads;
+  result.adaptive = options.adaptive;
+  result.several_share =
+      static_cast<double>(env->step_threads().calls_on_several_threads() - several0) /
+      static_cast<double>(std::max<int64_t>(1, env->step_threads().calls() - calls0));
   result.steps_per_s = median(rates);
   result.bytes_per_step = env->spec().bytes_per_step;
   result.membw_gbs = membw_gbs;

@@ -14,6 +14,7 @@ struct BenchOptions {
   std::string env;
   int64_t num_envs = 16384;
   int threads = 1;
+  bool adaptive = true;  // step() may drop to one thread when that is faster
   double seconds = 0.5;  // per repetition
   int repetitions = 5;   // the median is reported
   nlohmann::json config = nlohmann::json::object();
@@ -23,6 +24,9 @@ struct BenchResult {
   std::string env;
   int64_t num_envs = 0;
   int threads = 0;
+  bool adaptive = true;
+  int load = 0;               // competing busy processes during the run
+  double several_share = 0;   // share of the timed steps that ran on more than one thread
   double steps_per_s = 0;     // median over repetitions, env-steps (all envs) per second
   double bytes_per_step = 0;  // batch memory one env step touches (from the env spec)
   double membw_gbs = 0;       // copy bandwidth with the same threads, measured just before

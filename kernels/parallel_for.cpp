@@ -2,9 +2,22 @@
 
 #include <omp.h>
 
+#include <cstdlib>
+
 namespace shoal {
 
 int max_threads() { return omp_get_max_threads(); }
+
+namespace {
+// How long an idle OpenMP worker spins before it sleeps. libomp's default is 200 ms: a worker
+// keeps a core busy for that long after every parallel call, which takes half a core from
+// whatever else runs between the calls (a learner beside the envs, a one-thread step chosen by
+// kernels/adaptive_threads.h while another process holds the other core). One millisecond
+// still spans the gap between back-to-back batch steps, so those do not pay for a wake-up.
+// Set here, before the runtime reads it at its first parallel region; a value the user set in
+// the environment wins.
+const bool kBlocktimeSet = [] { return setenv("KMP_BLOCKTIME", "1", /*overwrite=*/0) == 0; }();
+}  // namespace
 
 namespace detail {
 

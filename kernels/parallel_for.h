@@ -27,9 +27,13 @@ namespace shoal {
 // How a range is split. `threads` <= 1 runs serially on the caller. `chunk` is the number of
 // items per task; 0 means one equal chunk per thread. Chunks are assigned statically, so a
 // given (n, threads, chunk) always maps the same items to the same thread.
+// `adaptive`: a repeated call (BatchEnv::step) may run on one thread while that measures
+// faster, as when another process holds a core (kernels/adaptive_threads.h); parallel_for
+// itself always uses `threads`.
 struct ParallelConfig {
   int threads = 1;
   std::int64_t chunk = 0;
+  bool adaptive = true;
 };
 
 // Number of hardware threads OpenMP would use by default.

@@ -139,11 +139,14 @@ class PyBatchEnv {
     }
     {
       // Every output holds one row per env. The rows are copied in the chunks the step used, on
-      // the same threads (the same static plan), so each thread copies what its own core just
-      // wrote instead of pulling the other core's rows across; one thread copies serially.
+      // the same threads (the same plan, and as many threads as the step ran on), so each
+      // thread copies what its own core just wrote instead of pulling the other core's rows
+      // across; after a one-thread step one thread copies serially.
       py::gil_scoped_release release;
       const int64_t n = env_->num_envs();
-      parallel_for(n, env_->parallel(), [&](int64_t begin, int64_t end) {
+      ParallelConfig copy_plan = env_->parallel();
+      copy_plan.threads = env_->step_threads().last_threads();
+      parallel_for(n, copy_plan, [&](int64_t begin, int64_t end) {
         for (const auto& [dst, src] : copies) {
           const auto rows = static_cast<std::size_t>(n);
           if (src.size() % rows != 0) {  // not one row per env: the first chunk copies it whole

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, then builds and runs ctest under the release
-# preset and under AddressSanitizer + UBSan (the asan preset), with SHOAL_TSAN=1 the threaded
-# tests under ThreadSanitizer (the tsan preset builds only those), then the perf gate
-# (docs/perf_gate.md) and a short fuzz run (docs/fuzzing.md). Each stage prints its wall time.
+# preset, under AddressSanitizer + UBSan (the asan preset) and, for the threaded tests, under
+# ThreadSanitizer (the tsan preset builds only those; SHOAL_TSAN=0 skips it), then the perf
+# gate (docs/perf_gate.md) and a short fuzz run (docs/fuzzing.md). Each stage prints its wall
+# time; docs/sanitizers.md has what each costs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -31,9 +32,7 @@ for preset in release asan; do
   stage_done "${preset}"
 done
 
-# The tsan stage costs about 10 minutes of cold build on two cores, which the CI budget (45
-# minutes for this script) does not have yet: SHOAL_TSAN=1 runs it (docs/sanitizers.md).
-if [ "${SHOAL_TSAN:-0}" = 1 ]; then
+if [ "${SHOAL_TSAN:-1}" != 0 ]; then
   echo "=== tsan ==="
   cmake --preset tsan > /dev/null
   cmake --build --preset tsan -j "${jobs}"

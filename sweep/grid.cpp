@@ -95,7 +95,10 @@ std::vector<json> parse_exclude(const json& e, const SweepConfig& c, const std::
     const std::string at = "exclude[" + std::to_string(i) + "]";
     if (!e[i].is_object() || e[i].empty())
       fail(where, "'" + at + "' = " + e[i].dump() + " must be a non-empty {grid key: value}");
-    for (const auto& [k, v] : e[i].items()) {
+    for (const auto& item : e[i].items()) {
+      // Named copies: clang before 16 cannot capture a structured binding in a lambda.
+      const std::string& k = item.key();
+      const json& v = item.value();
       const auto key =
           std::find_if(c.grid.begin(), c.grid.end(), [&](const auto& g) { return g.first == k; });
       if (key == c.grid.end()) fail(where, "'" + at + "." + k + "' is not a grid key");

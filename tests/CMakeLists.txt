@@ -30,6 +30,7 @@ if(SHOAL_TSAN_TESTS_ONLY)
 endif()
 add_executable(shoal_tests
   kernels/aligned_buffer_test.cpp
+  kernels/adaptive_threads_test.cpp
   kernels/parallel_for_test.cpp
   kernels/rng_test.cpp
   kernels/sincos_test.cpp
@@ -106,7 +107,7 @@ gtest_discover_tests(shoal_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME find_package_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer_test
-    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(find_package_consumer PROPERTIES TIMEOUT 300)
 
 # The README's C++ example, extracted verbatim and compiled against the library, then run.

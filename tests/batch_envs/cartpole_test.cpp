@@ -69,7 +69,7 @@ TEST(CartPole, DynamicsMatchGymnasiumEquationsOnRandomStates) {
 TEST(CartPole, ResetDrawsSmallStatesAndEpisodesEnd) {
   MakeOptions options;
   options.num_envs = 2000;
-  options.parallel = {2, 0};
+  options.parallel = {2, 0, false};
   auto env = make_env("CartPole-v1", options);
   env->reset(uint64_t{11});
   const auto obs = env->observation<float>();
@@ -142,7 +142,7 @@ TEST(CartPole, TwoThreadsGiveTheSameRun) {
   auto run = [](int threads) {
     MakeOptions options;
     options.num_envs = 3000;
-    options.parallel = {threads, 0};
+    options.parallel = {threads, 0, false};
     auto env = make_env("CartPole-v1", options);
     env->reset(uint64_t{5});
     std::vector<int32_t> actions(3000);

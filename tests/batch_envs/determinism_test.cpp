@@ -52,25 +52,26 @@ Trace run(int64_t n, uint64_t seed, ParallelConfig parallel, AutoresetMode mode,
 
 TEST(Determinism, ThreadsAndChunksDoNotChangeResults) {
   for (auto mode : {AutoresetMode::NextStep, AutoresetMode::SameStep}) {
-    const auto base = run(5000, 7, {1, 0}, mode);
-    for (ParallelConfig p : {ParallelConfig{2, 0}, ParallelConfig{2, 1}, ParallelConfig{2, 333},
-                             ParallelConfig{1, 64}, ParallelConfig{3, 1000}})
+    const auto base = run(5000, 7, {1, 0, false}, mode);
+    for (ParallelConfig p :
+         {ParallelConfig{2, 0, false}, ParallelConfig{2, 1, false}, ParallelConfig{2, 333, false},
+          ParallelConfig{1, 64, false}, ParallelConfig{3, 1000, false}, ParallelConfig{2, 0, true}})
       EXPECT_TRUE(run(5000, 7, p, mode).bytes == base.bytes)
           << autoreset_name(mode) << " threads " << p.threads << " chunk " << p.chunk;
   }
 }
 
 TEST(Determinism, SameSeedSameRunDifferentSeedDifferentRun) {
-  const auto a = run(256, 1, {2, 0}, AutoresetMode::NextStep);
-  EXPECT_TRUE(run(256, 1, {2, 0}, AutoresetMode::NextStep).bytes == a.bytes);
-  EXPECT_FALSE(run(256, 2, {2, 0}, AutoresetMode::NextStep).bytes == a.bytes);
+  const auto a = run(256, 1, {2, 0, false}, AutoresetMode::NextStep);
+  EXPECT_TRUE(run(256, 1, {2, 0, false}, AutoresetMode::NextStep).bytes == a.bytes);
+  EXPECT_FALSE(run(256, 2, {2, 0, false}, AutoresetMode::NextStep).bytes == a.bytes);
 }
 
 // Envs 0..N-1 with seed s behave exactly like two batches with seeds s and s + N/2.
 TEST(Determinism, BatchSplitReproducesTheSameRuns) {
   constexpr int64_t kN = 1000;
   constexpr int kSteps = 300;
-  auto whole = make_fish(kN, AutoresetMode::NextStep, {{"max_episode_steps", 50}}, {2, 0});
+  auto whole = make_fish(kN, AutoresetMode::NextStep, {{"max_episode_steps", 50}}, {2, 0, false});
   auto first = make_fish(kN / 2, AutoresetMode::NextStep, {{"max_episode_steps", 50}});
   auto second = make_fish(kN / 2, AutoresetMode::NextStep, {{"max_episode_steps", 50}});
   const MazeMap map = load_maze_map(find_map_file("fish_maze.txt"));

@@ -63,13 +63,13 @@ void compare_with_reference(AutoresetMode mode, ParallelConfig parallel) {
 }
 
 TEST(FishMaze, MatchesReferenceNextStep) {
-  compare_with_reference(AutoresetMode::NextStep, {1, 0});
+  compare_with_reference(AutoresetMode::NextStep, {1, 0, false});
 }
 TEST(FishMaze, MatchesReferenceSameStep) {
-  compare_with_reference(AutoresetMode::SameStep, {2, 0});
+  compare_with_reference(AutoresetMode::SameStep, {2, 0, false});
 }
 TEST(FishMaze, MatchesReferenceDisabled) {
-  compare_with_reference(AutoresetMode::Disabled, {2, 300});
+  compare_with_reference(AutoresetMode::Disabled, {2, 300, false});
 }
 
 // Spec facts derived from the map.

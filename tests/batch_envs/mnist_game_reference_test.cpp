@@ -165,9 +165,9 @@ uint64_t trace(const std::string& dir, int64_t n, uint64_t seed, ParallelConfig 
 TEST(MnistGameDeterminism, ThreadsAndChunksDoNotChangeResults) {
   const std::string dir = write_fixture_dir();
   for (auto mode : {AutoresetMode::NextStep, AutoresetMode::SameStep}) {
-    const auto base = trace(dir, 600, 11, {1, 0}, mode);
-    for (ParallelConfig p : {ParallelConfig{2, 0}, ParallelConfig{2, 1}, ParallelConfig{2, 333},
-                             ParallelConfig{1, 64}})
+    const auto base = trace(dir, 600, 11, {1, 0, false}, mode);
+    for (ParallelConfig p : {ParallelConfig{2, 0, false}, ParallelConfig{2, 1, false},
+                             ParallelConfig{2, 333, false}, ParallelConfig{1, 64, false}})
       EXPECT_EQ(trace(dir, 600, 11, p, mode), base)
           << autoreset_name(mode) << " threads " << p.threads << " chunk " << p.chunk;
   }
@@ -177,7 +177,8 @@ TEST(MnistGameDeterminism, BatchSplitReproducesTheSameRuns) {
   const std::string dir = write_fixture_dir();
   constexpr int64_t kN = 600;
   // Same actions for the same global env index; pixels, flags and lengths compared per row.
-  auto a = make_mnist(kN, {{"data_dir", dir}, {"ops", "complex"}}, AutoresetMode::NextStep, {2, 0});
+  auto a = make_mnist(kN, {{"data_dir", dir}, {"ops", "complex"}}, AutoresetMode::NextStep,
+                      {2, 0, false});
   auto b = make_mnist(kN / 2, {{"data_dir", dir}, {"ops", "complex"}});
   auto c = make_mnist(kN / 2, {{"data_dir", dir}, {"ops", "complex"}});
   a->reset(uint64_t{40});

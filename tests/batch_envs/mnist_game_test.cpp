@@ -49,7 +49,7 @@ TEST(MnistGameOps, MalformedListsAreConfigErrorsQuotingTheText) {
       {"simple", "\"simple\" is not +k"},
   };
   for (const auto& [text, expected] : cases) {
-    const auto msg = error_message<ConfigError>([&] { parse_mnist_ops(text); });
+    const auto msg = error_message<ConfigError>([&t = text] { parse_mnist_ops(t); });
     EXPECT_NE(msg.find(expected), std::string::npos) << text << " -> " << msg;
     EXPECT_NE(msg.find(std::string("'ops' = \"") + text + "\""), std::string::npos) << msg;
   }

@@ -35,7 +35,7 @@ struct EndCounts {
 // column and output of every env at every step; counts how the episodes ended.
 void expect_matches_reference(const nlohmann::json& config, int64_t n, int steps,
                               int32_t (*policy)(int64_t, int), EndCounts& ends) {
-  auto env = make_kong(n, config, {2, 0});
+  auto env = make_kong(n, config, {2, 0, false});
   const auto& spec = env->spec();
   KongRefConfig rc;
   for (const auto& name : spec.config["maps"])
@@ -191,9 +191,9 @@ TEST(MonsterKong, OneAndTwoThreadsAndAnyChunkGiveIdenticalResults) {
     const nlohmann::json config = {
         {"maps", shipped_kong_maps()}, {"obs", obs}, {"rpp", true}, {"spr", true}, {"fm", true},
         {"max_episode_steps", 50}};
-    const auto base = run_bytes(config, {1, 0}, 256, 60);
-    EXPECT_TRUE(run_bytes(config, {2, 0}, 256, 60) == base) << obs;
-    EXPECT_TRUE(run_bytes(config, {2, 37}, 256, 60) == base) << obs;
+    const auto base = run_bytes(config, {1, 0, false}, 256, 60);
+    EXPECT_TRUE(run_bytes(config, {2, 0, false}, 256, 60) == base) << obs;
+    EXPECT_TRUE(run_bytes(config, {2, 37, false}, 256, 60) == base) << obs;
   }
 }
 

@@ -57,7 +57,7 @@ FishSchool::Options options(int threads) {
   o.num_fish = 64;
   o.seed = 5;
   o.trials = 2;
-  o.parallel = {threads, 0};
+  o.parallel = {threads, 0, false};
   return o;
 }
 
