@@ -17,7 +17,8 @@
 // (the other has to be 5 % faster to take over). The gap to the next probe, in calls of the
 // preferred count, starts at kFirstGap seconds and doubles up to kMaxGap while probes keep the
 // choice; a switch starts it again. A steady load so costs at most kProbeSeconds of the slower
-// count per kMaxGap, about 0.2 %.
+// count per kMaxGap, about 0.4 % of the time. (2 ms probes 10 ms apart, tried first, were
+// fooled by lucky windows: under load they kept switching to two threads.)
 // Results never depend on the choice: every parallel call in shoal is bit-identical for any
 // thread count (kernels/parallel_for.h).
 
@@ -31,9 +32,9 @@ namespace shoal {
 template <class Clock>
 class BasicAdaptiveThreads {
  public:
-  static constexpr double kProbeSeconds = 2e-3;
+  static constexpr double kProbeSeconds = 8e-3;
   static constexpr int kMinProbeCalls = 2;
-  static constexpr double kFirstGap = 10e-3, kMaxGap = 1.0;
+  static constexpr double kFirstGap = 40e-3, kMaxGap = 2.0;
 
   // threads: the most threads a call may use. adaptive false: always exactly that many.
   void configure(int threads, bool adaptive) {

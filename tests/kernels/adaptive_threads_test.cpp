@@ -34,14 +34,14 @@ int64_t calls_on_one(Governor& g, int64_t calls, int one_us, int many_us) {
 TEST(AdaptiveThreads, KeepsAllThreadsWhenTheyAreFaster) {
   Governor g;
   g.configure(2, true);
-  const int64_t on_one = calls_on_one(g, 20000, 100, 55);
+  const int64_t on_one = calls_on_one(g, 100000, 100, 55);
   EXPECT_EQ(g.preferred_threads(), 2);
   // Only the probes ran on one thread: kProbeSeconds each, their gaps doubling from
   // kFirstGap, so well under 2 % of the calls.
   EXPECT_GT(on_one, 0);
-  EXPECT_LT(on_one, 20000 / 50);
-  EXPECT_EQ(g.calls(), 20000);
-  EXPECT_EQ(g.calls_on_several_threads(), 20000 - on_one);
+  EXPECT_LT(on_one, 100000 / 50);
+  EXPECT_EQ(g.calls(), 100000);
+  EXPECT_EQ(g.calls_on_several_threads(), 100000 - on_one);
 }
 
 TEST(AdaptiveThreads, DropsToOneThreadWhenThatIsFasterAndComesBack) {
@@ -49,13 +49,13 @@ TEST(AdaptiveThreads, DropsToOneThreadWhenThatIsFasterAndComesBack) {
   g.configure(2, true);
   // Loaded: two threads take longer than one. The first probe (from the second call on)
   // switches, and from then on only probes run on two.
-  const int64_t on_one = calls_on_one(g, 20000, 100, 160);
+  const int64_t on_one = calls_on_one(g, 100000, 100, 160);
   EXPECT_EQ(g.preferred_threads(), 1);
-  EXPECT_GT(on_one, 20000 - 20000 / 50);
+  EXPECT_GT(on_one, 100000 - 100000 / 50);
   // The load goes away: the next probe, at most kMaxGap of one-thread calls away, finds two
   // threads faster again.
   const auto gap_calls = static_cast<int64_t>(Governor::kMaxGap / 100e-6);
-  calls_on_one(g, gap_calls + 100, 100, 55);
+  calls_on_one(g, gap_calls + 1000, 100, 55);
   EXPECT_EQ(g.preferred_threads(), 2);
 }
 

@@ -38,5 +38,23 @@ TEST(ParallelFor, ChunksHaveRequestedSize) {
   for (int c = 0; c < 10; ++c) EXPECT_EQ(starts[c].load(), c * 10);
 }
 
+// The validated form: the body runs on every chunk when every check passes and on none when
+// one fails, whichever thread checked which chunk (under the tsan preset too).
+TEST(ParallelFor, CheckThenForRunsTheBodyOnlyWhenEveryCheckPasses) {
+  for (int threads : {1, 2, 3}) {
+    for (int64_t bad : {int64_t{-1}, int64_t{0}, int64_t{517}, int64_t{999}}) {
+      std::vector<std::atomic<int>> hits(1000);
+      const bool ran = parallel_check_then_for(
+          1000, {threads, 37}, [&](int64_t b, int64_t e) { return !(bad >= b && bad < e); },
+          [&](int64_t b, int64_t e) {
+            for (int64_t i = b; i < e; ++i) ++hits[i];
+          });
+      EXPECT_EQ(ran, bad < 0) << "threads " << threads << " bad " << bad;
+      for (int64_t i = 0; i < 1000; ++i)
+        ASSERT_EQ(hits[i].load(), bad < 0 ? 1 : 0) << "threads " << threads << " i " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace shoal
