@@ -2,7 +2,11 @@
 # The package is assembled in <build>/python/shoal: the pure-Python files are copied there and
 # the extension _shoal is built into it, so PYTHONPATH=<build>/python imports it.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
-find_package(Python3 COMPONENTS Interpreter Development.Module)
+set(SHOAL_PYTHON_COMPONENTS Interpreter Development.Module)
+if(SHOAL_TSAN_TESTS_ONLY)
+  list(APPEND SHOAL_PYTHON_COMPONENTS Development.Embed)  # for tsan_interpreter.cpp
+endif()
+find_package(Python3 COMPONENTS ${SHOAL_PYTHON_COMPONENTS})
 find_package(pybind11 CONFIG)
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)
   message(WARNING "shoal: Python module not built (need python3-dev and python3-pybind11)")
@@ -22,6 +26,15 @@ add_custom_target(shoal_python_files ALL
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${SHOAL_PY_SOURCES} ${CMAKE_BINARY_DIR}/python/shoal
   DEPENDS ${SHOAL_PY_SOURCES})
 add_dependencies(_shoal shoal_python_files)
+
+# Under the tsan preset the module is imported by an interpreter that carries the TSan runtime
+# (tsan_interpreter.cpp); tests/CMakeLists.txt runs the async envs' tests in it.
+if(SHOAL_TSAN_TESTS_ONLY)
+  add_executable(shoal_tsan_python tsan_interpreter.cpp)
+  target_link_libraries(shoal_tsan_python PRIVATE Python3::Python)
+  add_dependencies(shoal_tsan_python _shoal)
+  return()
+endif()
 
 # The pytest suite, run by ctest against this build's package.
 if(SHOAL_BUILD_TESTS)

@@ -3,7 +3,8 @@ include(GoogleTest)
 
 # The tsan preset (SHOAL_TSAN_TESTS_ONLY) builds the threaded tests only: parallel_for, Adam's
 # shared step from two threads, the A3C Hogwild workers (2, and the reference schedule's 16), and
-# the MPI sweep, whose rank 0 hands records to a writer thread (in the `shoal` binary it spawns).
+# the MPI sweep, whose rank 0 hands records to a writer thread (in the `shoal` binary it spawns),
+# and the async Python envs.
 if(SHOAL_TSAN_TESTS_ONLY)
   add_executable(shoal_tsan_tests kernels/parallel_for_test.cpp learners/nn/optimizers_test.cpp
     learners/a3c/a3c_trainer_test.cpp learners/a3c/a3c_schedule_test.cpp sweep/kill_test.cpp)
@@ -26,6 +27,18 @@ if(SHOAL_TSAN_TESTS_ONLY)
   gtest_discover_tests(shoal_tsan_tests DISCOVERY_TIMEOUT 60 TEST_FILTER
     "ParallelFor.*:Adam.ConcurrentSharedStepsAreRaceFree:A3cTrainer.TwoWorkersShareParametersAsynchronously:A3cSchedule.ReferenceScheduleRunsSixteenWorkers:SweepMpi.*"
     PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_TOOL_LIBRARIES=${SHOAL_ARCHER}")
+  # The async Python envs: a ThreadPoolExecutor thread steps the engine with the GIL released
+  # while the caller steps its own batch (python/tsan_interpreter.cpp imports the sanitized
+  # module). Only the tests that start threads: the rest of the Python suite is 60 s here.
+  if(TARGET shoal_tsan_python)
+    add_test(NAME python_async_tsan COMMAND shoal_tsan_python -m pytest -q -p no:cacheprovider
+      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_async.py ${CMAKE_CURRENT_SOURCE_DIR}/python/test_lifetime.py
+      -k async)
+    set_tests_properties(python_async_tsan PROPERTIES TIMEOUT 300 ENVIRONMENT
+      "OMP_TOOL_LIBRARIES=${SHOAL_ARCHER};PYTHONPATH=${SHOAL_PYTHON_DIR};SHOAL_MAPS_DIR=${PROJECT_SOURCE_DIR}/maps")
+  else()
+    message(WARNING "shoal: the async Python envs are not run under TSan (no Python module)")
+  endif()
   return()
 endif()
 add_executable(shoal_tests

@@ -206,30 +206,3 @@ def test_rollout_matches_cpp(env_id):
         assert np.array_equal(rew, ref["reward"][t])
         assert np.array_equal(term, ref["terminated"][t])
         assert np.array_equal(trunc, ref["truncated"][t])
-
-
-def test_async_matches_sync():
-    sync = shoal.make_vec("FishMaze-v0", 64, max_episode_steps=20, copy=True)
-    sync_obs = [sync.reset(seed=5)[0]]
-    actions = [np.random.default_rng(t).integers(0, 4, 64) for t in range(30)]
-    for a in actions:
-        sync_obs.append(sync.step(a)[0])
-    envs = shoal.make_async("FishMaze-v0", 64, 16, seed=5, max_episode_steps=20)
-    envs.async_reset()
-    got = {}
-    for _ in range(4):
-        obs, _, _, _, info = envs.recv()
-        got.setdefault(0, {})[info["env_id"][0]] = obs
-    for t, a in enumerate(actions):
-        for g in range(4):
-            ids = np.arange(16 * g, 16 * g + 16)
-            envs.send(a[ids], ids)
-        for _ in range(4):
-            obs, _, _, _, info = envs.recv()
-            got.setdefault(t + 1, {})[info["env_id"][0]] = obs
-    envs.close()
-    for t in range(31):
-        joined = np.concatenate([got[t][16 * g] for g in range(4)])
-        assert np.array_equal(joined, sync_obs[t]), t
-    with pytest.raises(ValueError, match="one group"):
-        shoal.make_async("FishMaze-v0", 8, 4).send(np.zeros(4), np.array([1, 2, 3, 4]))
