@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "batch_envs/registry.h"
@@ -40,7 +41,8 @@ nlohmann::json BenchResult::to_json() const {
           {"steps_per_s", steps_per_s},
           {"bytes_per_step", bytes_per_step},
           {"membw_gbs", membw_gbs},
-          {"bw_fraction", bw_fraction}};
+          {"bw_fraction", bw_fraction},
+          {"engine_bytes_per_env", engine_bytes_per_env}};
 }
 
 double measure_copy_bandwidth_gbs(int threads, std::size_t bytes, int repetitions) {
@@ -71,7 +73,16 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   make.num_envs = options.num_envs;
   make.config = options.config;
   make.parallel = {options.threads, 0, options.adaptive};
-  auto env = make_env(options.env, make);
+  std::size_t engine_bytes = 0;
+  aligned_bytes_counter = &engine_bytes;
+  std::unique_ptr<BatchEnv> env;
+  try {
+    env = make_env(options.env, make);
+  } catch (...) {
+    aligned_bytes_counter = nullptr;
+    throw;
+  }
+  aligned_bytes_counter = nullptr;
   env->reset(uint64_t{12345});
   const auto n = static_cast<uint32_t>(env->spec().num_actions);
   AlignedBuffer<int32_t> actions(options.num_envs);
@@ -122,6 +133,8 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   result.bytes_per_step = env->spec().bytes_per_step;
   result.membw_gbs = membw_gbs;
   result.bw_fraction = result.steps_per_s * result.bytes_per_step / (membw_gbs * 1e9);
+  result.engine_bytes_per_env =
+      static_cast<double>(engine_bytes) / static_cast<double>(options.num_envs);
   return result;
 }
 

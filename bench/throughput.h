@@ -31,6 +31,9 @@ struct BenchResult {
   double bytes_per_step = 0;  // batch memory one env step touches (from the env spec)
   double membw_gbs = 0;       // copy bandwidth with the same threads, measured just before
   double bw_fraction = 0;     // steps_per_s * bytes_per_step / membw
+  // The engine's column storage for the whole batch (every AlignedBuffer the env allocated:
+  // state, observations, outputs), counted as it was made.
+  double engine_bytes_per_env = 0;
 
   nlohmann::json to_json() const;
 };

@@ -49,17 +49,32 @@ std::string num(double x) {
   return s.str();
 }
 
+// 10^e as a short label: 1, 10, 100, 1k, 10k, 100k, 1M, ..., 1G, then 1e12 and on.
+std::string power_of_ten_text(double e) {
+  const int k = static_cast<int>(std::lround(e));
+  if (k < 0 || k >= 12) return "1e" + std::to_string(k);
+  static const char* kSuffix[] = {"", "k", "M", "G"};
+  std::string digits = "1";
+  for (int i = 0; i < k % 3; ++i) digits += "0";
+  return digits + kSuffix[k / 3];
+}
+
 // The data ranges and the plot area inside the margins, with the data -> pixel maps.
+// On a log axis x0, x1 and the map work in log10(x).
 struct Frame {
   double x0 = INFINITY, x1 = -INFINITY, y0 = 0.0, y1 = -INFINITY, ystep = 1;
   double left = 70, right = 220, top = 40, bottom = 60, w = 0, h = 0;
-  double px(double x) const { return left + (x - x0) / (x1 - x0) * w; }
+  bool log_x = false;
+  double total_width = 0;  // the picture: plot area, margins and legend
+  double axis_x(double x) const { return log_x ? std::log10(x) : x; }
+  double px(double x) const { return left + (axis_x(x) - x0) / (x1 - x0) * w; }
   double py(double y) const { return top + (1.0 - (y - y0) / (y1 - y0)) * h; }
 };
 
 // Data ranges over every point and error bar; y always includes 0 and is rounded out to ticks.
 Frame plot_frame(const LinePlot& plot) {
   Frame f;
+  f.log_x = plot.log_x;
   for (const auto& s : plot.series) {
     if (s.x.size() != s.y.size() || (!s.error.empty() && s.error.size() != s.y.size()))
       throw InvalidArgument("render_svg: series \"" + s.name + "\" has " +
@@ -67,8 +82,11 @@ Frame plot_frame(const LinePlot& plot) {
                             " y and " + std::to_string(s.error.size()) + " error values");
     for (std::size_t i = 0; i < s.x.size(); ++i) {
       const double e = s.error.empty() ? 0.0 : s.error[i];
-      f.x0 = std::min(f.x0, s.x[i]);
-      f.x1 = std::max(f.x1, s.x[i]);
+      if (plot.log_x && !(s.x[i] > 0))
+        throw InvalidArgument("render_svg: series \"" + s.name + "\" has x = " + num(s.x[i]) +
+                              " on a log x axis of \"" + plot.title + "\" (x must be > 0)");
+      f.x0 = std::min(f.x0, f.axis_x(s.x[i]));
+      f.x1 = std::max(f.x1, f.axis_x(s.x[i]));
       f.y0 = std::min(f.y0, s.y[i] - e);
       f.y1 = std::max(f.y1, s.y[i] + e);
     }
@@ -76,22 +94,33 @@ Frame plot_frame(const LinePlot& plot) {
   if (!(f.x1 >= f.x0))
     throw InvalidArgument("render_svg: no points to draw in \"" + plot.title + "\"");
   if (f.x1 == f.x0) f.x1 = f.x0 + 1;
+  // A log axis spans whole decades, so that both ends carry a tick.
+  if (f.log_x) {
+    f.x0 = std::floor(f.x0 + 1e-9);
+    f.x1 = std::max(std::ceil(f.x1 - 1e-9), f.x0 + 1);
+  }
   if (f.y1 <= f.y0) f.y1 = f.y0 + 1;
   f.ystep = tick_step(f.y1 - f.y0, 6);
   f.y1 = std::ceil(f.y1 / f.ystep) * f.ystep;
   f.y0 = std::floor(f.y0 / f.ystep) * f.ystep;
   f.w = plot.width - f.left - f.right;
   f.h = plot.height - f.top - f.bottom;
+  // The legend sits right of the plot: widen the picture (not the plot) for long series names,
+  // at about 7 pixels per character of the 12-pixel font.
+  std::size_t longest = 0;
+  for (const auto& s : plot.series) longest = std::max(longest, s.name.size());
+  f.right = std::max(f.right, 60.0 + 7.0 * static_cast<double>(longest));
+  f.total_width = f.left + f.w + f.right;
   return f;
 }
 
 // The title, axes, ticks, grid and axis labels.
 void draw_axes(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
   const double left = f.left, top = f.top, w = f.w, h = f.h;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << plot.width << "\" height=\""
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << f.total_width << "\" height=\""
     << plot.height << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << plot.width / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">"
+    << "<text x=\"" << f.total_width / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">"
     << xml(plot.title) << "</text>\n";
   o << "<g stroke=\"#444\">\n<line x1=\"" << left << "\" y1=\"" << top + h << "\" x2=\"" << left + w
     << "\" y2=\"" << top + h << "\"/>\n<line x1=\"" << left << "\" y1=\"" << top << "\" x2=\""
@@ -100,11 +129,20 @@ void draw_axes(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
     o << "<line x1=\"" << left << "\" y1=\"" << num(f.py(y)) << "\" x2=\"" << left + w << "\" y2=\""
       << num(f.py(y)) << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\""
       << num(f.py(y) + 4) << "\" text-anchor=\"end\">" << num(y) << "</text>\n";
-  const double span = f.x1 - f.x0;
-  const double xstep = tick_step(span, 6) < 1 && span <= 10 ? 1.0 : tick_step(span, 6);
-  for (double x = std::ceil(f.x0 / xstep) * xstep; x <= f.x1 + xstep * 1e-9; x += xstep)
-    o << "<text x=\"" << num(f.px(x)) << "\" y=\"" << top + h + 18 << "\" text-anchor=\"middle\">"
-      << num(x) << "</text>\n";
+  const auto x_tick = [&](double at, const std::string& label) {
+    o << "<text x=\"" << num(at) << "\" y=\"" << top + h + 18 << "\" text-anchor=\"middle\">"
+      << label << "</text>\n";
+  };
+  if (f.log_x) {
+    // A tick at every power of ten in range (x0, x1 are log10 here).
+    for (double e = std::ceil(f.x0 - 1e-9); e <= f.x1 + 1e-9; e += 1)
+      x_tick(f.left + (e - f.x0) / (f.x1 - f.x0) * w, power_of_ten_text(e));
+  } else {
+    const double span = f.x1 - f.x0;
+    const double xstep = tick_step(span, 6) < 1 && span <= 10 ? 1.0 : tick_step(span, 6);
+    for (double x = std::ceil(f.x0 / xstep) * xstep; x <= f.x1 + xstep * 1e-9; x += xstep)
+      x_tick(f.px(x), num(x));
+  }
   o << "<text x=\"" << left + w / 2 << "\" y=\"" << plot.height - 18 << "\" text-anchor=\"middle\">"
     << xml(plot.x_label) << "</text>\n"
     << "<text transform=\"translate(18," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"

@@ -19,10 +19,13 @@ struct LinePlot {
   std::string title, x_label, y_label;
   std::vector<PlotSeries> series;
   int width = 720, height = 480;
+  // A logarithmic x axis (base 10, ticks at powers of ten), e.g. for batch sizes from 1k to 4M.
+  // Every x must then be positive.
+  bool log_x = false;
 };
 
 // The plot as an SVG document. Throws InvalidArgument when a series' x, y (and error) lengths
-// differ or nothing is to be drawn.
+// differ, nothing is to be drawn, or an x is not positive on a log axis.
 std::string render_svg(const LinePlot& plot);
 
 // Writes render_svg(plot) to path; FileError naming the path when it cannot be written.

@@ -148,6 +148,7 @@ LinePlot build_plot(const SweepConfig& config, const PlotSpec& spec,
   plot.title = config.name + ": " + spec.y + " (mean, 95% CI)";
   plot.x_label = spec.x;
   plot.y_label = spec.y;
+  plot.log_x = spec.log_x;
   std::map<std::string, std::size_t> series_of;  // other grid values -> series
   bool found = false;
   for (const auto& a : aggregates) {

@@ -61,15 +61,19 @@ std::vector<uint64_t> parse_seeds(const json& s, const std::string& where) {
 }
 
 std::vector<PlotSpec> parse_plots(const json& p, const SweepConfig& c, const std::string& where) {
-  if (!p.is_array()) fail(where, "'plots' must be a list of {\"x\": grid key, \"y\": metric}");
+  const std::string form = "{\"x\": grid key, \"y\": metric} (and optionally \"log_x\": true)";
+  if (!p.is_array()) fail(where, "'plots' must be a list of " + form);
   std::vector<PlotSpec> plots;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::string at = "plots[" + std::to_string(i) + "]";
     const json& e = p[i];
+    const bool has_log = e.is_object() && e.contains("log_x");
     if (!e.is_object() || !e.contains("x") || !e.contains("y") || !e["x"].is_string() ||
-        !e["y"].is_string() || e.size() != 2)
-      fail(where, "'" + at + "' = " + e.dump() + " must be {\"x\": grid key, \"y\": metric}");
-    PlotSpec s{e["x"].get<std::string>(), e["y"].get<std::string>()};
+        !e["y"].is_string() || (has_log && !e["log_x"].is_boolean()) ||
+        e.size() != (has_log ? 3u : 2u))
+      fail(where, "'" + at + "' = " + e.dump() + " must be " + form);
+    PlotSpec s{e["x"].get<std::string>(), e["y"].get<std::string>(),
+               has_log && e["log_x"].get<bool>()};
     bool numeric = false, found = false;
     for (const auto& [key, values] : c.grid)
       if (key == s.x) {
@@ -79,6 +83,12 @@ std::vector<PlotSpec> parse_plots(const json& p, const SweepConfig& c, const std
       }
     if (!found) fail(where, "'" + at + ".x' = \"" + s.x + "\" is not a grid key");
     if (!numeric) fail(where, "'" + at + ".x' = \"" + s.x + "\": its grid values must be numbers");
+    if (s.log_x)
+      for (const auto& [key, values] : c.grid)
+        for (const auto& v : values)
+          if (key == s.x && !(v.get<double>() > 0))
+            fail(where,
+                 "'" + at + "': log_x needs positive values of '" + s.x + "', got " + v.dump());
     plots.push_back(s);
   }
   return plots;

@@ -10,9 +10,11 @@
 
 namespace shoal::sweep {
 
-// One plot of the aggregate: metric `y` (mean, 95% CI bars) against grid parameter `x`.
+// One plot of the aggregate: metric `y` (mean, 95% CI bars) against grid parameter `x`, on a
+// log x axis with "log_x": true (then every x value must be positive).
 struct PlotSpec {
   std::string x, y;
+  bool log_x = false;
 };
 
 struct SweepConfig {

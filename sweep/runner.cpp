@@ -5,6 +5,7 @@
 
 #include "kernels/error.h"
 #include "sweep/a3c_runner.h"
+#include "sweep/bench_runner.h"
 #include "sweep/nexting_runner.h"
 #include "sweep/rollout_runner.h"
 #include "sweep/worldmodel_runner.h"
@@ -22,6 +23,7 @@ struct Registry {
       {"worldmodel", worldmodel_runner()},
       {"a3c_pretrain", a3c_pretrain_runner()},
       {"a3c_finetune", a3c_finetune_runner()},
+      {"bench", bench_runner()},
   };
 };
 

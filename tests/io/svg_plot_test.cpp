@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <vector>
+
 #include "kernels/error.h"
 
 namespace shoal {
@@ -31,6 +34,39 @@ TEST(SvgPlot, MismatchedSeriesIsAnError) {
   p.series.push_back({"bad", {1, 2}, {1}, {}, "#000", false});
   EXPECT_THROW(render_svg(p), InvalidArgument);
   EXPECT_THROW(render_svg(LinePlot{}), InvalidArgument);
+}
+
+// The cx of every point, in order.
+std::vector<double> circle_xs(const std::string& svg) {
+  std::vector<double> xs;
+  for (std::size_t at = 0; (at = svg.find("<circle cx=\"", at)) != std::string::npos; ++at)
+    xs.push_back(std::stod(svg.substr(at + 12)));
+  return xs;
+}
+
+TEST(SvgPlot, LogXPlacesPowersOfTenEvenlyAndLabelsThem) {
+  LinePlot p;
+  p.log_x = true;
+  p.series.push_back({"s", {1e3, 1e4, 1e6}, {1, 2, 3}, {}, "#000", false});
+  const std::string svg = render_svg(p);
+  const auto xs = circle_xs(svg);
+  ASSERT_EQ(xs.size(), 3u);
+  // 1e4 is a third of the way from 1e3 to 1e6 on a log axis (on a linear one, 0.9 %).
+  EXPECT_NEAR((xs[1] - xs[0]) / (xs[2] - xs[0]), 1.0 / 3.0, 1e-3);
+  for (const char* label : {">1k<", ">10k<", ">100k<", ">1M<"})
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
+  p.series[0].x[1] = 0;
+  EXPECT_THROW(render_svg(p), InvalidArgument);
+}
+
+TEST(SvgPlot, LongSeriesNamesWidenThePictureNotCutTheLegend) {
+  LinePlot p;
+  p.series.push_back({"short", {1, 2}, {1, 2}, {}, "#000", false});
+  EXPECT_EQ(render_svg(p).find("width=\"720\""), std::string(render_svg(p)).find("width="));
+  p.series[0].name = std::string(100, 'x');
+  const std::string svg = render_svg(p);
+  const double width = std::stod(svg.substr(svg.find("width=\"") + 7));
+  EXPECT_GE(width, 70 + (720 - 70 - 220) + 60 + 7 * 100);
 }
 
 }  // namespace

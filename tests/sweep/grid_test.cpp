@@ -117,6 +117,18 @@ TEST(SweepGrid, BadConfigsNameTheKey) {
       message(with("plots", json::array({{{"x", "b"}, {"y", "y"}}, {{"x", "q"}, {"y", "y"}}})))
           .find("'plots[1].x' = \"q\" is not a grid key"),
       std::string::npos);
+  EXPECT_NE(message(with("plots", json::parse(R"([{"x": "b", "y": "y", "log_x": 1}])")))
+                .find("'plots[0]' = {\"log_x\":1,\"x\":\"b\",\"y\":\"y\"} must be"),
+            std::string::npos);
+  {
+    json c = base_config();
+    c["grid"]["a"] = {-1.0, 2.0};
+    c["plots"] = json::parse(R"([{"x": "a", "y": "y", "log_x": true}])");
+    EXPECT_NE(message(c).find("'plots[0]': log_x needs positive values of 'a', got -1.0"),
+              std::string::npos);
+    c["grid"]["a"] = {0.5, 2.0};
+    EXPECT_TRUE(parse_sweep_config(c, "t.json").plots.at(0).log_x);
+  }
   // Run parameters are checked against the runner's defaults before anything runs.
   EXPECT_NE(message(with("fixed", json{{"c", 1}})).find("unknown config key 'c'"),
             std::string::npos);
