@@ -13,8 +13,12 @@
 // How: most calls run on the preferred count without being timed. Now and then a probe times
 // calls on the preferred count and then on the other, each side for at least kProbeSeconds
 // (long enough to span the scheduler's time slices, so that a worker that is sometimes
-// descheduled is judged by its average), and the faster per call becomes the preferred count
-// (the other has to be 5 % faster to take over). The gap to the next probe, in calls of the
+// descheduled is judged by its average). Several threads have to earn the core they take: they
+// stay preferred while at least kKeepMany (5 %) faster per call than one, and come back from one
+// only when at least kRegainMany (10 %) faster. Near-ties thus go to one thread, which also
+// spares the caller's own parallel loops (a policy writing its actions in the step's chunks) a
+// fork and join that buy nothing, and the gap between the two margins keeps the choice from
+// flapping. The gap to the next probe, in calls of the
 // preferred count, starts at kFirstGap seconds and doubles up to kMaxGap while probes keep the
 // choice; a switch starts it again. A steady load so costs at most kProbeSeconds of the slower
 // count per kMaxGap, about 0.4 % of the time. (2 ms probes 10 ms apart, tried first, were
@@ -35,6 +39,8 @@ class BasicAdaptiveThreads {
   static constexpr double kProbeSeconds = 8e-3;
   static constexpr int kMinProbeCalls = 2;
   static constexpr double kFirstGap = 40e-3, kMaxGap = 2.0;
+  // Per-call time of several threads over one thread's: to stay on several, and to return to them.
+  static constexpr double kKeepMany = 0.95, kRegainMany = 0.90;
 
   // threads: the most threads a call may use. adaptive false: always exactly that many.
   void configure(int threads, bool adaptive) {
@@ -95,7 +101,10 @@ class BasicAdaptiveThreads {
   void finish_probe() {
     const double keep = preferred_side_.per_call(), other = other_side_.per_call();
     double per_call = keep;
-    if (other < 0.95 * keep) {
+    const bool on_many = preferred_ > 1;
+    const double many = on_many ? keep : other, one = on_many ? other : keep;
+    const bool switch_count = on_many ? !(many < kKeepMany * one) : many < kRegainMany * one;
+    if (switch_count) {
       preferred_ = other_count();
       gap_ = kFirstGap;
       per_call = other;

@@ -59,15 +59,33 @@ TEST(AdaptiveThreads, DropsToOneThreadWhenThatIsFasterAndComesBack) {
   EXPECT_EQ(g.preferred_threads(), 2);
 }
 
-TEST(AdaptiveThreads, NearlyEqualTimesDoNotSwitch) {
+TEST(AdaptiveThreads, NearTiesGoToOneThread) {
+  // Two threads 2 % faster, or 2 % slower: not worth a second core.
+  for (int many_us : {98, 102}) {
+    Governor g;
+    g.configure(2, true);
+    calls_on_one(g, 5000, 100, many_us);
+    EXPECT_EQ(g.preferred_threads(), 1) << many_us;
+  }
+  // 7 % faster: two threads stay preferred from the start...
   Governor g;
   g.configure(2, true);
-  calls_on_one(g, 5000, 100, 98);
+  calls_on_one(g, 100000, 100, 93);
   EXPECT_EQ(g.preferred_threads(), 2);
-  Governor h;
-  h.configure(2, true);
-  calls_on_one(h, 5000, 98, 100);  // one thread is 2 % faster: under the 5 % margin
-  EXPECT_EQ(h.preferred_threads(), 2);
+}
+
+TEST(AdaptiveThreads, ReturningToSeveralThreadsNeedsTheWiderMargin) {
+  Governor g;
+  g.configure(2, true);
+  calls_on_one(g, 5000, 100, 160);
+  ASSERT_EQ(g.preferred_threads(), 1);
+  // ...but 7 % does not bring them back from one (10 % needed), so the choice does not flap
+  // between the two margins; 12 % does, at the next probe.
+  const auto gap_calls = static_cast<int64_t>(Governor::kMaxGap / 100e-6);
+  calls_on_one(g, 3 * gap_calls, 100, 93);
+  EXPECT_EQ(g.preferred_threads(), 1);
+  calls_on_one(g, gap_calls + 1000, 100, 88);
+  EXPECT_EQ(g.preferred_threads(), 2);
 }
 
 TEST(AdaptiveThreads, FixedOrSingleThreadCountsNeverChange) {
