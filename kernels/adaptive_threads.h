@@ -19,9 +19,10 @@
 // spares the caller's own parallel loops (a policy writing its actions in the step's chunks) a
 // fork and join that buy nothing, and the gap between the two margins keeps the choice from
 // flapping. The gap to the next probe, in calls of the preferred count, starts at kFirstGap
-// seconds and doubles up to kMaxGap while probes keep the choice; a switch starts it again. A steady load so costs at most kProbeSeconds of the slower
-// count per kMaxGap, about 0.4 % of the time. (2 ms probes 10 ms apart, tried first, were
-// fooled by lucky windows: under load they kept switching to two threads.)
+// seconds and doubles up to kMaxGap while probes keep the choice; a switch starts it again. A
+// steady load so costs at most kProbeSeconds of the slower count per kMaxGap, about 0.4 % of the
+// time. (2 ms probes 10 ms apart, tried first, were fooled by lucky windows: under load they
+// kept switching to two threads.)
 // Results never depend on the choice: every parallel call in shoal is bit-identical for any
 // thread count (kernels/parallel_for.h).
 
