@@ -36,14 +36,10 @@ Registry& registry() {
 // The bytes of column storage a batch of n envs allocates, as its AlignedBuffers count them.
 std::size_t batch_bytes(const EnvFactory& factory, const MakeOptions& options, int64_t n) {
   std::size_t bytes = 0;
-  aligned_bytes_counter = &bytes;
-  try {
+  {
+    const CountAlignedBytes count(bytes);
     factory(options.config, n, options.autoreset);
-  } catch (...) {
-    aligned_bytes_counter = nullptr;
-    throw;
   }
-  aligned_bytes_counter = nullptr;
   return bytes;
 }
 

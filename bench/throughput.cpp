@@ -74,15 +74,11 @@ BenchResult bench_env(const BenchOptions& options, double membw_gbs) {
   make.config = options.config;
   make.parallel = {options.threads, 0, options.adaptive};
   std::size_t engine_bytes = 0;
-  aligned_bytes_counter = &engine_bytes;
   std::unique_ptr<BatchEnv> env;
-  try {
+  {
+    const CountAlignedBytes count(engine_bytes);
     env = make_env(options.env, make);
-  } catch (...) {
-    aligned_bytes_counter = nullptr;
-    throw;
   }
-  aligned_bytes_counter = nullptr;
   env->reset(uint64_t{12345});
   const auto n = static_cast<uint32_t>(env->spec().num_actions);
   AlignedBuffer<int32_t> actions(options.num_envs);

@@ -15,8 +15,23 @@ namespace shoal {
 inline constexpr std::size_t kAlignment = 64;
 
 // While set, every AlignedBuffer made on this thread adds its bytes here: how the registry
-// measures what a batch needs when it cannot be allocated.
+// measures what a batch needs when it cannot be allocated, and `shoal bench` a batch's memory.
 inline thread_local std::size_t* aligned_bytes_counter = nullptr;
+
+// Counts into `bytes` the AlignedBuffers this thread makes during the guard's lifetime (the
+// previous counter, if any, is restored after, also when an exception leaves the scope).
+class CountAlignedBytes {
+ public:
+  explicit CountAlignedBytes(std::size_t& bytes) : previous_(aligned_bytes_counter) {
+    aligned_bytes_counter = &bytes;
+  }
+  ~CountAlignedBytes() { aligned_bytes_counter = previous_; }
+  CountAlignedBytes(const CountAlignedBytes&) = delete;
+  CountAlignedBytes& operator=(const CountAlignedBytes&) = delete;
+
+ private:
+  std::size_t* previous_;
+};
 
 // A fixed-size array of trivially copyable T on a cache-line boundary. Move-only; sized once at
 // construction so that no step ever allocates. Padding up to a whole cache line is zeroed so that

@@ -1,7 +1,5 @@
 #include "sweep/bench_runner.h"
 
-#include <cmath>
-
 #include "batch_envs/config.h"
 #include "bench/throughput.h"
 #include "kernels/error.h"
@@ -11,8 +9,15 @@ namespace {
 
 constexpr const char* kKind = "bench";
 
-BenchOptions bench_options(const nlohmann::json& p) {
-  BenchOptions o;
+// A run's parameters, checked: the bench's options and the bandwidth buffer's size.
+struct BenchParams {
+  BenchOptions options;
+  std::size_t membw_bytes = 0;
+};
+
+BenchParams bench_params(const nlohmann::json& p) {
+  BenchParams b;
+  BenchOptions& o = b.options;
   o.env = config_string(kKind, p, "env");
   o.config = p.at("config");
   if (!o.config.is_object())
@@ -23,15 +28,14 @@ BenchOptions bench_options(const nlohmann::json& p) {
   o.adaptive = p.at("adaptive").get<bool>();
   o.seconds = config_positive(kKind, p, "seconds");
   o.repetitions = static_cast<int>(config_int(kKind, p, "repetitions", 1, 1000));
-  return o;
+  b.membw_bytes = static_cast<std::size_t>(config_int(kKind, p, "membw_mib", 1, 1 << 16)) << 20;
+  return b;
 }
 
 RunOutput run_bench(const nlohmann::json& p, uint64_t /*seed*/, const RunContext& /*ctx*/) {
-  const BenchOptions options = bench_options(p);
-  const auto membw_bytes = static_cast<std::size_t>(config_int(kKind, p, "membw_mib", 1, 1 << 16))
-                           << 20;
+  const BenchParams b = bench_params(p);
   const BenchResult r =
-      bench_env(options, measure_copy_bandwidth_gbs(options.threads, membw_bytes));
+      bench_env(b.options, measure_copy_bandwidth_gbs(b.options.threads, b.membw_bytes));
   RunOutput out;
   out.deterministic = false;
   out.metrics = {
@@ -51,10 +55,7 @@ RunnerKind bench_runner() {
                 {"adaptive", false},    {"seconds", 0.5},
                 {"repetitions", 5},     {"membw_mib", 256}};
   k.run = run_bench;
-  k.validate = [](const nlohmann::json& p) {
-    bench_options(p);
-    config_int(kKind, p, "membw_mib", 1, 1 << 16);
-  };
+  k.validate = [](const nlohmann::json& p) { bench_params(p); };
   k.deterministic = false;
   return k;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <stdexcept>
 
 namespace shoal {
 namespace {
@@ -27,4 +28,26 @@ TEST(AlignedBuffer, MovesOwnership) {
 }
 
 }  // namespace
+TEST(AlignedBuffer, CountAlignedBytesNestsAndRestoresOnThrow) {
+  std::size_t outer = 0, inner = 0;
+  {
+    const CountAlignedBytes count_outer(outer);
+    AlignedBuffer<float> a(16);  // one cache line
+    {
+      const CountAlignedBytes count_inner(inner);
+      AlignedBuffer<uint8_t> b(65);  // two
+    }
+    AlignedBuffer<uint8_t> c(1);  // the outer counter again
+    try {
+      const CountAlignedBytes count_inner(inner);
+      throw std::runtime_error("leaves the scope");
+    } catch (const std::runtime_error&) {
+    }
+    AlignedBuffer<uint8_t> d(1);
+  }
+  EXPECT_EQ(outer, 3 * kAlignment);
+  EXPECT_EQ(inner, 2 * kAlignment);
+  EXPECT_EQ(aligned_bytes_counter, nullptr);
+}
+
 }  // namespace shoal
