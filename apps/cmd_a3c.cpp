@@ -32,7 +32,8 @@ nlohmann::json config_of(const Common& c) {
 void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("--preset", c.preset,
                   "Presets, ','-joined: conv (pixels), mlp (grid) or symbolic (network and obs); "
-                  "reference (16 workers x 1 env, the reference A3C-ICM) or fast (schedule). "
+                  "schedule reference (16 workers x 1 env, the reference A3C-ICM), fast or sync "
+                  "(fast on one worker, deterministic). "
                   "E.g. symbolic,reference; see docs/a3c.md")
       ->capture_default_str();
   cmd->add_option("--config", c.config, "A3C config overrides as JSON (or @file); see docs/a3c.md");

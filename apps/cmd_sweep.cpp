@@ -1,5 +1,5 @@
-// `shoal sweep CONFIG.json [--out DIR] [--dry-run]`: a grid of runs (sweep/), resumable, and
-// across MPI ranks under mpirun when shoal is built with SHOAL_WITH_MPI.
+// `shoal sweep CONFIG.json [--out DIR] [--dry-run] [--only KEY=VALUE ...]`: a grid of runs
+// (sweep/), resumable, and across MPI ranks under mpirun when shoal is built with SHOAL_WITH_MPI.
 #include <cstdio>
 #include <memory>
 
@@ -47,6 +47,10 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_flag("--dry-run", args->options.dry_run, "List the runs and whether each is stored");
   cmd->add_option("--threads", args->options.threads,
                   "Engine threads per run (overrides \"num_threads\"; default: cores / ranks)");
+  cmd->add_option("--only", args->options.only,
+                  "Run only the runs with KEY=VALUE (repeatable; same key: either value): a run "
+                  "parameter, a dotted path such as expert.arm, or seed=A-B")
+      ->allow_extra_args(false);
   cmd->add_flag("--quiet", args->quiet, "No progress line");
   cmd->callback([args] { run_sweep_command(*args); });
 }

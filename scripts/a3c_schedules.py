@@ -14,7 +14,7 @@ import re
 import statistics
 import sys
 
-COLOURS = {"reference": "#1f77b4", "fast": "#d62728"}
+COLOURS = {"reference": "#1f77b4", "fast": "#d62728", "sync": "#2ca02c"}
 
 
 def load_run(path):

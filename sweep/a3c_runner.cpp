@@ -1,6 +1,7 @@
 #include "sweep/a3c_runner.h"
 
 #include <array>
+#include <cstdio>
 #include <filesystem>
 
 #include "batch_envs/config.h"
@@ -131,6 +132,9 @@ void describe_run(const a3c::RunResult& r, std::int64_t cap, const json& config,
   m["episodes"] = r.episodes;
   m["updates"] = r.updates;
   m["final_success"] = r.final_success;
+  // The trained parameters' bits: a deterministic run redone elsewhere must give the same hash.
+  m["params_hash"] = stable_hash(
+      std::string(reinterpret_cast<const char*>(r.params.data()), r.params.size() * sizeof(float)));
   m["curve"] = {{"steps", r.curve_steps}, {"success", r.curve_success}};
   m["config"] = config;
   out.timing["train_seconds"] = r.seconds;
@@ -203,7 +207,33 @@ std::pair<json, std::uint64_t> expert_run(const json& p, std::uint64_t seed) {
   return {params, e.value("seed", seed)};
 }
 
-Expert find_expert(const json& p, std::uint64_t seed) {
+// Expert checkpoints stay on the machine that trained them (docs/results/**/artifacts/ is not
+// committed). A deterministic expert (one worker) is trained again from its record's parameters
+// and seed into its own artifact folder, and its parameters' hash must be the record's: another
+// build or CPU that rounds differently is an error, not a silently different expert.
+void redo_expert(const Expert& x, const json& params, const std::string& record,
+                 const RunContext& ctx) {
+  const json& m = x.record.at("metrics");
+  if (!x.record.value("deterministic", false) || !m.contains("params_hash"))
+    throw FileError("expert checkpoint not found: " + x.checkpoint + " (record " + record +
+                    " exists but its run was not deterministic, so it cannot be redone; copy the "
+                    "pre-training sweep's artifacts/ folder with its runs/, or delete the record "
+                    "to train a new expert)");
+  std::fprintf(stderr, "[a3c] expert checkpoint %s absent: training run %s again\n",
+               x.checkpoint.c_str(), x.id.c_str());
+  RunContext c = ctx;
+  c.out_dir = x.store;
+  c.run_id = x.id;
+  const RunOutput again =
+      run_pretrain(merge_config(kPretrain, a3c_pretrain_runner().defaults, params), x.seed, c);
+  if (again.metrics.at("params_hash") != m.at("params_hash"))
+    throw FileError("expert " + x.id + " trained again gives parameters " +
+                    again.metrics.at("params_hash").dump() + ", its record " + record + " says " +
+                    m.at("params_hash").dump() +
+                    " (another build or CPU?); copy the original artifacts/ folder instead");
+}
+
+Expert find_expert(const json& p, std::uint64_t seed, const RunContext& ctx) {
   const json& e = p.at("expert");
   Expert x;
   x.store = e.at("store").get<std::string>();
@@ -217,9 +247,7 @@ Expert find_expert(const json& p, std::uint64_t seed) {
                     ") does not exist; run its pre-training sweep into " + x.store + " first");
   x.record = read_json_file(record);
   x.checkpoint = (fs::path(x.store) / "artifacts" / x.id / "final.ckpt").string();
-  if (!fs::exists(x.checkpoint))
-    throw FileError("expert checkpoint not found: " + x.checkpoint + " (record " + record +
-                    " exists; copy the pre-training sweep's artifacts/ folder with its runs/)");
+  if (!fs::exists(x.checkpoint)) redo_expert(x, params, record, ctx);
   x.arm = e.value("arm", x.record.at("metrics").value("arm", std::string("expert")));
   return x;
 }
@@ -233,7 +261,7 @@ void validate_finetune(const json& p) {
 RunOutput run_finetune(const json& p, std::uint64_t seed, const RunContext& ctx) {
   validate_finetune(p);
   const bool baseline = p.at("expert").empty();
-  const Expert expert = baseline ? Expert{} : find_expert(p, seed);
+  const Expert expert = baseline ? Expert{} : find_expert(p, seed, ctx);
   const json config = finetune_config(p, (mix_seed(seed) ^ kFinetuneSalt) & kSeedMask);
   const RunFiles f = run_files(ctx);
   a3c::RunSpec spec = run_spec(kFinetune, p, config, f);

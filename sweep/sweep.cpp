@@ -11,6 +11,7 @@
 #include "kernels/parallel_for.h"
 #include "sweep/aggregate.h"
 #include "sweep/progress.h"
+#include "sweep/select.h"
 #include "sweep/store.h"
 
 namespace shoal::sweep {
@@ -75,7 +76,8 @@ std::vector<std::string> finish_sweep(const SweepConfig& config, const std::vect
 
 void print_dry_run(const SweepConfig& config, const SweepOptions& options) {
   const std::string out = options.out.empty() ? output_dir(config) : options.out;
-  const auto runs = expand(config);
+  const auto all = expand(config);
+  const auto runs = select_runs(all, options.only);
   // Only read what is stored: a dry run creates nothing.
   std::map<std::string, bool> stored;
   const auto runs_dir = std::filesystem::path(out) / "runs";
@@ -87,16 +89,18 @@ void print_dry_run(const SweepConfig& config, const SweepOptions& options) {
     std::printf("%6lld %-16s %-7s %6llu  %s\n", static_cast<long long>(r.index), r.id.c_str(),
                 stored.count(r.id) ? "yes" : "no", static_cast<unsigned long long>(r.seed),
                 r.params.dump().c_str());
-  std::printf("sweep %s: %zu runs (%zu configurations x %zu seeds), runner %s, out %s\n",
-              config.name.c_str(), runs.size(), runs.size() / config.seeds.size(),
-              config.seeds.size(), config.runner.c_str(), out.c_str());
+  std::printf("sweep %s: %zu runs (%zu configurations x %zu seeds)", config.name.c_str(),
+              all.size(), all.size() / config.seeds.size(), config.seeds.size());
+  if (runs.size() != all.size()) std::printf(", %zu selected by --only", runs.size());
+  std::printf(", runner %s, out %s\n", config.runner.c_str(), out.c_str());
 }
 
 SweepReport run_sweep(const SweepConfig& config, const SweepOptions& options) {
   SweepReport report;
   report.out_dir = options.out.empty() ? output_dir(config) : options.out;
   const auto runs = expand(config);
-  report.total = static_cast<int64_t>(runs.size());
+  const auto selected = select_runs(runs, options.only);
+  report.total = static_cast<int64_t>(selected.size());
   if (options.dry_run) {
     print_dry_run(config, options);
     return report;
@@ -104,7 +108,7 @@ SweepReport run_sweep(const SweepConfig& config, const SweepOptions& options) {
   ResultStore store(report.out_dir);
   const auto records = store.load();
   std::vector<const SweepRun*> pending;
-  for (const auto& r : runs)
+  for (const auto& r : selected)
     if (!records.count(r.id)) pending.push_back(&r);
   report.skipped = report.total - static_cast<int64_t>(pending.size());
 

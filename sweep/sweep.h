@@ -17,6 +17,9 @@ struct SweepOptions {
   bool dry_run = false;  // list the runs and whether each is stored; execute nothing
   int threads = 0;       // overrides the config's "num_threads"; 0: keep it
   bool progress = true;  // progress line on stderr
+  // KEY=VALUE filters (sweep/select.h): run only the matching runs; the aggregate and the
+  // reports still cover every stored run of the config.
+  std::vector<std::string> only;
 };
 
 struct SweepReport {

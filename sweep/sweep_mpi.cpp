@@ -16,6 +16,7 @@
 
 #include "kernels/error.h"
 #include "sweep/progress.h"
+#include "sweep/select.h"
 #include "sweep/store.h"
 #include "sweep/sweep.h"
 
@@ -198,7 +199,8 @@ std::string prepare_root(const std::string& config_path, const SweepOptions& opt
   try {
     config = load_sweep_config(config_path);
     runs = expand(config);
-    report.total = static_cast<int64_t>(runs.size());
+    const auto selected = select_runs(runs, options.only);
+    report.total = static_cast<int64_t>(selected.size());
     report.out_dir = options.out.empty() ? output_dir(config) : options.out;
     if (options.dry_run) {
       print_dry_run(config, options);
@@ -206,7 +208,7 @@ std::string prepare_root(const std::string& config_path, const SweepOptions& opt
     }
     store = std::make_unique<ResultStore>(report.out_dir);
     const auto records = store->load();
-    for (const auto& r : runs)
+    for (const auto& r : selected)
       if (!records.count(r.id)) queue.push_back(r.index);
     report.skipped = report.total - static_cast<int64_t>(queue.size());
     return config.source.dump();

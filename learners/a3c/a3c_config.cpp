@@ -171,6 +171,14 @@ nlohmann::json schedule_preset(const std::string& name) {
             {"loss_scale", 20},
             {"cut_at_episode_end", false},
             {"env", {{"action_repeat", 4}, {"max_episode_steps", 500}}}};
+  // "sync" is "fast" on one worker: the same 8 envs per update and updates per agent step, no
+  // Hogwild staleness, and a run that is a pure function of its seed (the seed-scale sweeps run
+  // two of them side by side, one per core; docs/a3c.md).
+  if (name == "sync") {
+    nlohmann::json j = schedule_preset("fast");
+    j["workers"] = 1;
+    return j;
+  }
   return nullptr;
 }
 
@@ -223,7 +231,7 @@ nlohmann::json a3c_preset(const std::string& names, const nlohmann::json& overri
     if (s.is_null())
       throw ConfigError("a3c: preset '" + n +
                         "' must be one of \"conv\", \"mlp\", \"symbolic\" (network) or "
-                        "\"reference\", \"fast\" (schedule)");
+                        "\"reference\", \"fast\", \"sync\" (schedule)");
     j.merge_patch(s);
   }
   j.merge_patch(rest);

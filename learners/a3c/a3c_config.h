@@ -71,8 +71,9 @@ namespace shoal::a3c {
 // conv network on 42x42x4 pixels), "mlp" (grid observations), "symbolic" (the Markov symbolic
 // observation), each with the curriculum paper's 500-action episode cap. Schedule: "reference"
 // (the reference A3C-ICM's: 16 workers x 1 env, rollout 20 cut at episode ends, lr 1e-4, loss x
-// 20, separate clipping) and "fast" (2 workers x 8 envs, lr 4e-4), which "mlp" and "symbolic"
-// get when no schedule is named; "conv" alone keeps its 32 envs per worker.
+// 20, separate clipping), "fast" (2 workers x 8 envs, lr 4e-4), which "mlp" and "symbolic"
+// get when no schedule is named, and "sync" (fast on one worker: deterministic); "conv" alone
+// keeps its 32 envs per worker.
 // `names` is one name or several joined by ',' ("symbolic,reference"); network presets are
 // applied before schedule presets whatever the order. `overrides` is merged on top (RFC 7386
 // merge patch, so "env" keys merge one by one); its own "preset" key (a name, a ','-joined list

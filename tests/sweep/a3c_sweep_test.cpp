@@ -14,6 +14,7 @@
 #include "kernels/error.h"
 #include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
+#include "sweep/store.h"
 #include "sweep/sweep.h"
 #include "sweep_test_util.h"
 
@@ -118,6 +119,51 @@ TEST(SweepA3c, MissingExpertIsAFailedRunNamingTheRecord) {
   const std::string msg = record["error"];
   EXPECT_NE(msg.find("expert not found"), std::string::npos) << msg;
   EXPECT_NE(msg.find((dir / "pretrain" / "runs").string()), std::string::npos) << msg;
+}
+
+// Expert checkpoints are not committed: on a machine with the records only, a deterministic
+// expert is trained again and must give the recorded parameters; a record whose hash disagrees,
+// or whose run was not deterministic, is an error naming it.
+TEST(SweepA3c, AbsentExpertCheckpointIsTrainedAgainToTheRecordedBits) {
+  const auto dir = testing::scratch_dir();
+  const json pre_cfg = committed("a3c_miniature_pretrain.json", dir);
+  json one_seed = pre_cfg;
+  one_seed["seeds"] = {{"count", 1}, {"start", 1}};
+  ASSERT_EQ(run(one_seed).executed, 1);
+  const SweepConfig fine = parse_sweep_config(committed("a3c_miniature_finetune.json", dir), "t");
+  const auto runs = expand(fine);
+  const SweepRun& expert_run = runs[3];  // the first expert run, seed 1
+  ASSERT_EQ(expert_run.seed, 1u);
+  const std::string id = a3c_expert_run_id(expert_run.params, 1);
+  const fs::path ckpt = dir / "pretrain" / "artifacts" / id / "final.ckpt";
+  const fs::path rec = dir / "pretrain" / "runs" / (id + ".json");
+  const std::string original = testing::read_file(ckpt);
+  const RunContext ctx{1, (dir / "finetune").string(), ""};
+  const json with_original = execute_run(fine, expert_run, ctx, 0);
+  ASSERT_FALSE(with_original.contains("error")) << with_original.dump();
+
+  fs::remove_all(dir / "pretrain" / "artifacts");
+  const json redone = execute_run(fine, expert_run, ctx, 0);
+  ASSERT_FALSE(redone.contains("error")) << redone.dump();
+  EXPECT_EQ(testing::read_file(ckpt), original);
+  EXPECT_EQ(redone.at("metrics"), with_original.at("metrics"));
+
+  const json good = read_json_file(rec.string());
+  const auto fails_with = [&](const json& record, const std::string& want) {
+    fs::remove_all(dir / "pretrain" / "artifacts");
+    write_file_atomically(rec.string(), record.dump());
+    const json r = execute_run(fine, expert_run, ctx, 0);
+    ASSERT_TRUE(r.contains("error")) << want;
+    const std::string msg = r.at("error");
+    EXPECT_NE(msg.find(want), std::string::npos) << msg;
+    EXPECT_NE(msg.find(rec.string()), std::string::npos) << msg;
+  };
+  json bad_hash = good;
+  bad_hash["metrics"]["params_hash"] = "0123456789abcdef";
+  fails_with(bad_hash, "trained again gives parameters");
+  json not_deterministic = good;
+  not_deterministic["deterministic"] = false;
+  fails_with(not_deterministic, "was not deterministic, so it cannot be redone");
 }
 
 TEST(SweepA3c, BadParametersAreNamedBeforeAnythingRuns) {

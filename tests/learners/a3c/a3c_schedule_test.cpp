@@ -66,6 +66,12 @@ TEST(A3cPresets, ReferenceScheduleOnTheSymbolicNetwork) {
     EXPECT_EQ(alone.envs_per_worker, 8);
     EXPECT_DOUBLE_EQ(alone.lr, 4e-4);
   }
+  // "sync" is "fast" on one worker, the rest equal.
+  nlohmann::json sync = to_json(parse_a3c_config(a3c_preset("symbolic,sync", {})));
+  const nlohmann::json fast = to_json(parse_a3c_config(a3c_preset("symbolic,fast", {})));
+  EXPECT_EQ(sync.at("workers"), 1);
+  sync["workers"] = fast.at("workers");
+  EXPECT_EQ(sync, fast);
   const A3cConfig conv = parse_a3c_config(a3c_preset("conv", {}));
   EXPECT_EQ(conv.envs_per_worker, 32);
   EXPECT_DOUBLE_EQ(conv.loss_scale, 1);
