@@ -40,6 +40,9 @@ add_library(shoal_nn
   nn/grad_check.cpp
   nn/gemm_peak.cpp)
 add_library(shoal::nn ALIAS shoal_nn)
+# The optimizers' element loops vectorize only when sqrt need not set errno (their arguments are
+# never negative; the result is the same IEEE square root).
+set_source_files_properties(nn/optimizers.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 set_target_properties(shoal_nn PROPERTIES EXPORT_NAME nn)
 target_compile_definitions(shoal_nn PUBLIC EIGEN_DONT_PARALLELIZE)
 # GCC 12 reports false positives inside Eigen's AVX-512 GEMM kernels and std::string concatenation

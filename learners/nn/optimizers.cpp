@@ -1,5 +1,6 @@
 #include "learners/nn/optimizers.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -68,11 +69,25 @@ void Adam::step_shared(float* shared_params, std::span<const float> grads) {
   check_size(static_cast<std::int64_t>(m_.size()), grads.size(), "Adam grads");
   const float lr_t = step_size();
   const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
-  for (std::size_t i = 0; i < grads.size(); ++i) {
-    m_[i] = b1 * m_[i] + (1.0f - b1) * grads[i];
-    v_[i] = b2 * v_[i] + (1.0f - b2) * grads[i] * grads[i];
-    const float p = load_relaxed(shared_params + i);
-    store_relaxed(shared_params + i, p - lr_t * m_[i] / (std::sqrt(v_[i]) + eps));
+  // The moments and the step of a block first, in a loop of plain floats that the compiler
+  // vectorizes (sqrt and division are exact in SIMD too, and contraction is off: the same bits as
+  // one element at a time); then the atomic read-modify-write of the shared parameters, which
+  // cannot be vectorized, is a load, a subtraction and a store per element.
+  constexpr std::size_t kBlock = 256;
+  alignas(64) float step[kBlock];
+  const std::size_t n = grads.size();
+  for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
+    const std::size_t len = std::min(kBlock, n - i0);
+    float* m = m_.data() + i0;
+    float* v = v_.data() + i0;
+    const float* g = grads.data() + i0;
+    for (std::size_t k = 0; k < len; ++k) {
+      m[k] = b1 * m[k] + (1.0f - b1) * g[k];
+      v[k] = b2 * v[k] + (1.0f - b2) * g[k] * g[k];
+      step[k] = lr_t * m[k] / (std::sqrt(v[k]) + eps);
+    }
+    float* p = shared_params + i0;
+    for (std::size_t k = 0; k < len; ++k) store_relaxed(p + k, load_relaxed(p + k) - step[k]);
   }
 }
 
