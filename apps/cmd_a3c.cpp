@@ -1,4 +1,4 @@
-// `shoal a3c train|curriculum|bench`: A3C + ICM on Monster Kong (learners/a3c, docs/a3c.md).
+// `shoal a3c train|eval|curriculum|bench`: A3C + ICM on Monster Kong (learners/a3c, docs/a3c.md).
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -9,7 +9,9 @@
 #include "kernels/error.h"
 #include "learners/a3c/bench.h"
 #include "learners/a3c/evaluate.h"
+#include "learners/a3c/experiment.h"
 #include "learners/a3c/trainer.h"
+#include "learners/nn/checkpoint.h"
 #include "sweep/grid.h"
 #include "sweep/sweep.h"
 
@@ -162,10 +164,44 @@ void run_bench(const BenchArgs& a) {
   }
 }
 
+struct EvalArgs {
+  std::string checkpoint;
+  std::string config;  // JSON merged into the checkpoint's config (or @file)
+  std::int64_t episodes = 200;
+  std::uint64_t seed = 3'000'000'000ull;  // the sweeps' evaluation seeds start here
+};
+
+// A trained checkpoint (either format) under the evaluation protocol, or another one: the config
+// is the checkpoint's own with --config merged in (e.g. {"eval_max_episode_steps": 2000} or
+// {"env": {"maps": ["monster_kong/target.csv"]}}).
+void run_eval(const EvalArgs& a) {
+  const nn::Checkpoint ck = nn::load_checkpoint(a.checkpoint);
+  if (!ck.meta.contains("config") || !ck.meta["config"].is_object())
+    throw FileError(a.checkpoint + ": not an A3C checkpoint (its meta has no 'config')");
+  nlohmann::json config = ck.meta["config"];
+  if (!a.config.empty())
+    config.merge_patch(parse_json_option(
+        "--config", a.config[0] == '@' ? read_text_file(a.config.substr(1)) : a.config));
+  const a3c::A3cConfig cfg = a3c::parse_a3c_config(config);
+  if (a.episodes < 1)
+    throw ConfigError("a3c eval: --episodes = " + std::to_string(a.episodes) + " must be >= 1");
+  const auto params = a3c::load_params(a.checkpoint, cfg);
+  const auto r = a3c::evaluate_policy(cfg, params, a.episodes, a.seed);
+  const nlohmann::json env = a3c::eval_env_config(cfg);
+  std::printf(
+      "%lld of %lld episodes won (%.3f), mean length %.1f actions; action_repeat %s, "
+      "max_episode_steps %s, maps %s\n",
+      static_cast<long long>(r.successes), static_cast<long long>(r.episodes), r.success_rate(),
+      r.mean_length, env.value("action_repeat", nlohmann::json()).dump().c_str(),
+      env.value("max_episode_steps", nlohmann::json()).dump().c_str(),
+      env.value("maps", nlohmann::json()).dump().c_str());
+}
+
 }  // namespace
 
 void add_a3c_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("a3c", "A3C + ICM on Monster Kong: train, curriculum, bench");
+  auto* cmd =
+      app.add_subcommand("a3c", "A3C + ICM on Monster Kong: train, eval, curriculum, bench");
   cmd->require_subcommand(1);
 
   auto train = std::make_shared<TrainArgs>();
@@ -181,6 +217,17 @@ void add_a3c_command(CLI::App& app) {
   t->add_option("--heatmap", train->heatmap, "Write the action-probability heat map PNG");
   t->add_flag("--quiet", train->quiet, "No progress line");
   t->callback([train] { run_train(*train); });
+
+  auto ev = std::make_shared<EvalArgs>();
+  auto* e = cmd->add_subcommand("eval", "Success rate of a checkpoint's sampled policy");
+  e->add_option("checkpoint", ev->checkpoint, "Checkpoint (a sweep's final.ckpt or train's)")
+      ->required();
+  e->add_option("--config", ev->config,
+                "JSON merged into the checkpoint's config (or @file), e.g. "
+                "{\"eval_max_episode_steps\": 2000}");
+  e->add_option("--episodes", ev->episodes, "Episodes (one per env)")->capture_default_str();
+  e->add_option("--seed", ev->seed, "Seed of the first episode")->capture_default_str();
+  e->callback([ev] { run_eval(*ev); });
 
   auto cur = std::make_shared<CurriculumArgs>();
   auto* c = cmd->add_subcommand(

@@ -242,6 +242,48 @@ int wait_exit_code(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Output and exit status of a shell command line.
+std::pair<std::string, int> capture(const std::string& command) {
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (const std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = ::pclose(pipe);
+  return {out, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+}
+
+// `shoal a3c eval` on an expert's checkpoint, with the pre-training's evaluation episodes and
+// seeds (3e9 + sweep seed), gives the record's pretrain_success; a file that is not a checkpoint
+// is an error naming it.
+TEST(SweepA3c, EvalCommandGivesTheRecordedEvaluation) {
+  const auto dir = testing::scratch_dir();
+  json c = committed("a3c_miniature_pretrain.json", dir);
+  c["seeds"] = json::array({2});
+  ASSERT_EQ(run(c).executed, 1);
+  const std::string id = expand(parse_sweep_config(c, "test"))[0].id;
+  const json record = read_json_file((dir / "pretrain" / "runs" / (id + ".json")).string());
+  const std::string ckpt = (dir / "pretrain" / "artifacts" / id / "final.ckpt").string();
+  const auto [out, code] =
+      capture(std::string(SHOAL_CLI) + " a3c eval " + ckpt + " --episodes 50 --seed 3000000002");
+  ASSERT_EQ(code, 0) << out;
+  char want[64];
+  std::snprintf(want, sizeof want, "episodes won (%.3f)",
+                record.at("metrics").at("pretrain_success").get<double>());
+  EXPECT_NE(out.find(want), std::string::npos) << out << " wanted " << want;
+  EXPECT_NE(out.find("action_repeat 1, max_episode_steps 500"), std::string::npos) << out;
+  // --config changes the protocol (here the cap): the episodes are then capped there.
+  const auto [capped, code2] = capture(std::string(SHOAL_CLI) + " a3c eval " + ckpt +
+                                       " --episodes 50 --config '{\"eval_max_episode_steps\": 1}'");
+  ASSERT_EQ(code2, 0) << capped;
+  EXPECT_NE(capped.find("mean length 1.0 actions"), std::string::npos) << capped;
+
+  const fs::path bad = dir / "not_a_checkpoint.ckpt";
+  std::ofstream(bad) << "hello";
+  const auto [err, bad_code] = capture(std::string(SHOAL_CLI) + " a3c eval " + bad.string());
+  EXPECT_NE(bad_code, 0);
+  EXPECT_NE(err.find(bad.string()), std::string::npos) << err;
+}
+
 TEST(SweepA3c, KilledRunResumesFromItsCheckpointWithTheSameMetrics) {
   const auto dir = testing::scratch_dir();
   json c = committed("a3c_miniature_pretrain.json", dir);
