@@ -16,6 +16,15 @@ std::int64_t same_pad_before(std::int64_t in, std::int64_t out, std::int64_t ker
   return std::max<std::int64_t>((out - 1) * stride + kernel - in, 0) / 2;
 }
 
+// A few floats are copied inline; a long run by memcpy.
+inline void copy_floats(float* dst, const float* src, std::int64_t n) {
+  if (n >= 16) {
+    std::memcpy(dst, src, sizeof(float) * static_cast<std::size_t>(n));
+    return;
+  }
+  for (std::int64_t i = 0; i < n; ++i) dst[i] = src[i];
+}
+
 }  // namespace
 
 Conv2d::Conv2d(ParamLayout& layout, const std::string& name, ImageShape in,
@@ -50,33 +59,35 @@ void Conv2d::im2col(const ConstRef& x, Matrix& cols) const {
   const std::int64_t patch = kernel_ * kernel_ * c;
   cols.resize(patch, pixels * batch);
 
-  // One patch column per output pixel of every sample; taps outside the image are zero. A
-  // one-channel tap is a single float, so that case stores it directly instead of calling
-  // memcpy for four bytes.
+  // One patch column per output pixel of every sample; taps outside the image are zero. In HWC
+  // the taps of one kernel row are kernel * channels consecutive floats of the input (kx steps
+  // one pixel whatever the stride), so each row is one copy, cut where it leaves the image.
   for (std::int64_t b = 0; b < batch; ++b) {
     const float* image = x.col(b).data();
     for (std::int64_t oy = 0; oy < out_.height; ++oy) {
       for (std::int64_t ox = 0; ox < out_.width; ++ox) {
         float* dst = cols.col(b * pixels + oy * out_.width + ox).data();
+        const Taps t = row_taps(ox);
         for (std::int64_t ky = 0; ky < kernel_; ++ky) {
           const std::int64_t iy = oy * stride_ - pad_top_ + ky;
-          const bool row_inside = iy >= 0 && iy < in_.height;
-          for (std::int64_t kx = 0; kx < kernel_; ++kx) {
-            const std::int64_t ix = ox * stride_ - pad_left_ + kx;
-            float* tap = dst + (ky * kernel_ + kx) * c;
-            const bool inside = row_inside && ix >= 0 && ix < in_.width;
-            if (c == 1) {
-              *tap = inside ? image[iy * in_.width + ix] : 0.0f;
-            } else if (!inside) {
-              std::fill(tap, tap + c, 0.0f);
-            } else {
-              std::memcpy(tap, image + (iy * in_.width + ix) * c, sizeof(float) * c);
-            }
+          float* row = dst + ky * kernel_ * c;
+          if (iy < 0 || iy >= in_.height || t.hi <= t.lo) {
+            std::fill(row, row + kernel_ * c, 0.0f);
+            continue;
           }
+          std::fill(row, row + t.lo * c, 0.0f);
+          copy_floats(row + t.lo * c, image + (iy * in_.width + t.ix0 + t.lo) * c,
+                      (t.hi - t.lo) * c);
+          std::fill(row + t.hi * c, row + kernel_ * c, 0.0f);
         }
       }
     }
   }
+}
+
+Conv2d::Taps Conv2d::row_taps(std::int64_t ox) const {
+  const std::int64_t ix0 = ox * stride_ - pad_left_;
+  return {ix0, std::max<std::int64_t>(0, -ix0), std::min(kernel_, in_.width - ix0)};
 }
 
 void Conv2d::forward(const float* params, const ConstRef& x, Matrix& y, Matrix& cols) const {
@@ -123,16 +134,17 @@ void Conv2d::backward(const float* params, const Matrix& cols, const ConstRef& d
     for (std::int64_t oy = 0; oy < out_.height; ++oy) {
       for (std::int64_t ox = 0; ox < out_.width; ++ox) {
         const float* src = dcols.col(b * pixels + oy * out_.width + ox).data();
+        // A kernel row's inside taps at once (as in im2col): each input float receives its
+        // additions in the same order as tap by tap, so the sums are the same bits.
+        const Taps t = row_taps(ox);
+        if (t.hi <= t.lo) continue;
         for (std::int64_t ky = 0; ky < kernel_; ++ky) {
           const std::int64_t iy = oy * stride_ - pad_top_ + ky;
           if (iy < 0 || iy >= in_.height) continue;
-          for (std::int64_t kx = 0; kx < kernel_; ++kx) {
-            const std::int64_t ix = ox * stride_ - pad_left_ + kx;
-            if (ix < 0 || ix >= in_.width) continue;
-            const float* tap = src + (ky * kernel_ + kx) * c;
-            float* pixel = image + (iy * in_.width + ix) * c;
-            for (std::int64_t k = 0; k < c; ++k) pixel[k] += tap[k];
-          }
+          const float* taps = src + (ky * kernel_ + t.lo) * c;
+          float* pixels_out = image + (iy * in_.width + t.ix0 + t.lo) * c;
+          const std::int64_t n = (t.hi - t.lo) * c;
+          for (std::int64_t k = 0; k < n; ++k) pixels_out[k] += taps[k];
         }
       }
     }

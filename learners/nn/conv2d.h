@@ -52,6 +52,13 @@ class Conv2d {
   void init_glorot(std::span<float> params, std::uint64_t seed) const;
 
  private:
+  // The kernel-row taps of output column ox: input columns ix0 + kx, inside the image for kx in
+  // [lo, hi) (empty when hi <= lo).
+  struct Taps {
+    std::int64_t ix0, lo, hi;
+  };
+  Taps row_taps(std::int64_t ox) const;
+
   ImageShape in_;
   ImageShape out_;
   std::int64_t kernel_;
