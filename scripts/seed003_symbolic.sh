@@ -7,12 +7,16 @@
 # records: an absent expert checkpoint is trained again from its record).
 #   scripts/seed003_symbolic.sh A &   scripts/seed003_symbolic.sh B &
 # SHOAL (default build/release/apps/shoal) is the binary; WAIT_PID, if set, is a process to wait
-# for first (a sweep of the same lane already running).
+# for first (a sweep of the same lane already running); RERUN=1 runs the independent rerun
+# (sweeps/seed003_table{1,2}_rerun.json: seeds 11-20, a second store) instead.
 set -u
 cd "$(dirname "$0")/.."
 shoal=${SHOAL:-build/release/apps/shoal}
-t1=sweeps/seed003_table1.json
-t2=sweeps/seed003_table2.json
+suffix=${RERUN:+_rerun}
+t1=sweeps/seed003_table1$suffix.json
+t2=sweeps/seed003_table2$suffix.json
+first=1-5; second=6-10
+[ -n "${RERUN:-}" ] && first=11-15 && second=16-20
 sym=(--only preset=symbolic,sync)
 if [ -n "${WAIT_PID:-}" ]; then
   while kill -0 "$WAIT_PID" 2>/dev/null; do sleep 10; done
@@ -25,11 +29,11 @@ pre() { step "$t1" --only variant="$1" --only seed="$2"; }
 fine() { step "$t2" --only expert.arm="$1" --only seed="$2"; }
 case "${1:-}" in
   A)
-    pre rpp 1-5; fine RPP 1-5; pre rpp 6-10; fine RPP 6-10
-    pre fm 1-5; fine +FM 1-5; pre fm 6-10; fine +FM 6-10 ;;
+    pre rpp $first; fine RPP $first; pre rpp $second; fine RPP $second
+    pre fm $first; fine +FM $first; pre fm $second; fine +FM $second ;;
   B)
-    step "$t2" --only 'expert={}' --only seed=1-5; step "$t2" --only 'expert={}' --only seed=6-10
-    pre spr 1-5; fine +SPR 1-5; pre spr 6-10; fine +SPR 6-10 ;;
+    step "$t2" --only 'expert={}' --only seed=$first; step "$t2" --only 'expert={}' --only seed=$second
+    pre spr $first; fine +SPR $first; pre spr $second; fine +SPR $second ;;
   *) echo "usage: $0 A|B" >&2; exit 2 ;;
 esac
 echo "== $(date -u +%FT%TZ) lane ${1} done"

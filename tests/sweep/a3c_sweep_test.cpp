@@ -205,6 +205,7 @@ TEST(SweepA3c, CommittedFineTuningConfigsNameRunsOfTheirPreTrainingConfigs) {
   // Every expert that a committed fine-tuning sweep names is a run of its pre-training sweep
   // (same parameters and seed), and every fine-tuning seed has its expert.
   for (const auto& [pre, fine] : {std::pair{"seed003_table1.json", "seed003_table2.json"},
+                                  {"seed003_table1_rerun.json", "seed003_table2_rerun.json"},
                                   {"a3c_tiny_fire_pretrain.json", "a3c_tiny_fire_finetune.json"},
                                   {"a3c_miniature_pretrain.json", "a3c_miniature_finetune.json"}}) {
     std::set<std::string> ids;
