@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""Markdown tables of the seed-scale curriculum experiment beside the curriculum paper's numbers.
+
+Reads the reports that `shoal sweep` writes from the stored records (table1.json of
+sweeps/seed003_table1*.json, table2.json of sweeps/seed003_table2*.json) and prints, per store:
+Table 1 (expert pre-training on the ladder concept maps) and Table 2 (agent steps to 80% on the
+target map) with the paper's values and a verdict per expert arm. Only the standard library.
+
+    scripts/seed003_tables.py                       # docs/results/seed003 and its rerun/
+    scripts/seed003_tables.py DIR [DIR ...]         # stores holding table1/ and table2/
+
+Verdict of an expert arm against the baseline (the paper: every ladder expert converged about
+5x faster): "reproduced" when its steps are lower with Mann-Whitney p < 0.05 (censored runs tie
+above every converged one, so the rank test is valid with censoring), "reversed" when they are
+higher with p < 0.05, otherwise "not reproduced (no significant difference)".
+"""
+import json
+import os
+import sys
+
+# The curriculum paper's Table 2 (steps to 80% on the target map, mean +- std over 5 runs) and
+# Table 1 (expert pre-training success on its concept maps).
+PAPER_T2 = {"baseline": (4.515e6, 2.51e6), "RPP": (0.896e6, 0.32e6),
+            "+SPR": (1.108e6, 0.70e6), "+FM": (1.139e6, 0.75e6)}
+PAPER_T1 = {"RPP": "100% after 8 M steps (5 maps)", "+SPR": "100% after 14.4 M (10 maps)",
+            "+FM": "90% after 14.4 M (20 maps)"}
+ARMS = ["baseline", "RPP", "+SPR", "+FM", "fire RPP"]
+PAPER_T2["fire RPP"] = (None, None)  # the paper's fire experts gave no speed-up (no numbers)
+PAPER_T1["fire RPP"] = "—"
+
+
+def m(x):
+    if x is None:
+        return "—"
+    return f"{x / 1e6:.2f} M" if x >= 1e5 else f"{x:,.0f}"
+
+
+def load(path):
+    return json.load(open(path)) if os.path.exists(path) else None
+
+
+def table1(t1):
+    print("| setup | arm | runs | pre-training success: mean (min–max) | converged to 80% "
+          "(censored at the budget) | paper |")
+    print("|---|---|---|---|---|---|")
+    for setup, arms in sorted(t1["setups"].items()):
+        for arm in ARMS[1:]:
+            if arm not in arms:
+                continue
+            a = arms[arm]
+            s, st = a["pretrain_success"], a["steps_to_threshold"]
+            print(f"| {setup} | {arm} | {len(a['runs'])} | {s['mean']:.2f} ({s['min']:.2f}–{s['max']:.2f}) "
+                  f"| {st['converged']} ({st['censored']}) | {PAPER_T1[arm]} |")
+
+
+def verdict(v):
+    mw = v["mann_whitney"]  # z > 0: the baseline's steps rank above the arm's (the arm is faster)
+    if mw["p"] >= 0.05:
+        return "not reproduced (no significant difference)"
+    return "reproduced (faster)" if mw["z"] > 0 else "reversed (slower)"
+
+
+def table2(t2):
+    print("| setup | arm | n | converged | censored | mean ± std | median [q1, q3] | "
+          "95% CI of the median | paper mean ± std | baseline / arm (medians) | Welch p | "
+          "Mann–Whitney p | Gehan p | from a failed pre-training | verdict |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for setup, arms in sorted(t2["setups"].items()):
+        base = arms.get("baseline")
+        for arm in ARMS:
+            if arm not in arms:
+                continue
+            a = arms[arm]
+            paper = PAPER_T2[arm]
+            ratio = (f"{base['median'] / a['median']:.2f}×" if base and a["median"] else "—")
+            v = a.get("vs_baseline")
+            welch = f"{v['welch_baseline_minus_arm']['p']:.2g}" if v else "—"
+            mw = f"{v['mann_whitney']['p']:.2g}" if v else "—"
+            gehan = f"{v['gehan']['p']:.2g}" if v else "—"
+            failed = a.get("from_failed_pretraining", "—")
+            lower = " (lower bound)" if a.get("censored_counted_at_cap") else ""
+            print(f"| {setup} | {arm} | {a['n']} | {a['converged']} | {a['censored']} | "
+                  f"{m(a['mean'])} ± {m(a['std'])}{lower} | {m(a['median'])} [{m(a['q1'])}, "
+                  f"{m(a['q3'])}] | [{m(a['median_ci'][0])}, {m(a['median_ci'][1])}] | "
+                  f"{m(paper[0])} ± {m(paper[1])} | {ratio if arm != 'baseline' else '—'} | "
+                  f"{welch} | {mw} | {gehan} | {failed} | {verdict(v) if v else '—'} |")
+
+
+def main():
+    dirs = sys.argv[1:] or ["docs/results/seed003", "docs/results/seed003/rerun"]
+    for d in dirs:
+        # A sweep pair's stores: table1/ and table2/ (the seed-scale configs) or pretrain/ and
+        # finetune/ (shoal a3c curriculum, the tiny-map experiment).
+        t1 = load(os.path.join(d, "table1", "table1.json")) or load(
+            os.path.join(d, "pretrain", "table1.json"))
+        t2 = load(os.path.join(d, "table2", "table2.json")) or load(
+            os.path.join(d, "finetune", "table2.json"))
+        if not t1 and not t2:
+            continue
+        print(f"\n#### {d}\n")
+        if t1:
+            table1(t1)
+            print()
+        if t2:
+            table2(t2)
+
+
+if __name__ == "__main__":
+    main()
