@@ -277,6 +277,20 @@ class MonsterKongStepper {
     // part (kept in the first slot's place until then) plus its player box.
     uint8_t* newest = out + h * frame;
     kong_render_gray_at(l, p_, m_.sampler, background, b, 0, 0, newest, false);
+    // Each frame is streamed out as soon as it is final (the whole lines it completes), so that
+    // the streaming stores drain while the next frame is composed instead of in one burst of
+    // 110 lines that stalls the core.
+    std::size_t streamed = 0;
+    const auto stream_final = [&](std::size_t final_bytes) {
+      const auto at = reinterpret_cast<std::uintptr_t>(row);
+      const std::uintptr_t line_end = (at + final_bytes) & ~std::uintptr_t{63};
+      std::size_t to = line_end > at ? line_end - at : 0;
+      if (final_bytes == row_bytes_) to = final_bytes;
+      if (to > streamed) {
+        kong_stream_copy(row + streamed, out + streamed, to - streamed);
+        streamed = to;
+      }
+    };
     KongBody old = b;
     for (int32_t k = 0; k < h; ++k) {
       old.alive = alive[k];
@@ -286,6 +300,7 @@ class MonsterKongStepper {
         kong_render_gray_at(l, p_, m_.sampler, background, old, 0, 0, out + k * frame, false);
       m_.sampler.fill_box(out + k * frame, left[k], top[k], p_.player_w, p_.player_h,
                           kKongGrayPlayer);
+      stream_final((k + 1) * frame);
     }
     m_.sampler.fill_box(newest, kong_box_origin(b.x, p_.player_w),
                         kong_box_origin(b.y, p_.player_h), p_.player_w, p_.player_h,
@@ -300,7 +315,7 @@ class MonsterKongStepper {
       top[h - 1] = kong_box_origin(b.y, p_.player_h);
       alive[h - 1] = b.alive;
     }
-    kong_stream_copy(row, out, row_bytes_);
+    stream_final(row_bytes_);
   }
 
   const MonsterKongModel& m_;
