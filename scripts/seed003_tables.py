@@ -8,6 +8,11 @@ target map) with the paper's values and a verdict per expert arm. Only the stand
 
     scripts/seed003_tables.py                       # docs/results/seed003 and its rerun/
     scripts/seed003_tables.py DIR [DIR ...]         # stores holding table1/ and table2/
+    scripts/seed003_tables.py --per-map [DIR ...]   # also each expert's success per concept map
+
+--per-map runs `shoal a3c eval` (SHOAL, default build/release/apps/shoal) on every expert
+checkpoint present under table1/artifacts/, 200 episodes per map, at action repeat 4 (training)
+and 1 (inference), both with the 500-action cap.
 
 Verdict of an expert arm against the baseline (the paper: every ladder expert converged about
 5x faster): "reproduced" when its steps are lower with Mann-Whitney p < 0.05 (censored runs tie
@@ -16,6 +21,8 @@ higher with p < 0.05, otherwise "not reproduced (no significant difference)".
 """
 import json
 import os
+import re
+import subprocess
 import sys
 
 # The curriculum paper's Table 2 (steps to 80% on the target map, mean +- std over 5 runs) and
@@ -86,8 +93,41 @@ def table2(t2):
                   f"{welch} | {mw} | {gehan} | {failed} | {verdict(v) if v else '—'} |")
 
 
+def eval_success(shoal, ckpt, config):
+    out = subprocess.run([shoal, "a3c", "eval", ckpt, "--episodes", "200", "--config",
+                          json.dumps(config)], capture_output=True, text=True, check=True).stdout
+    return float(re.search(r"episodes won \(([0-9.]+)\)", out).group(1))
+
+
+def per_map(d, t1):
+    shoal = os.environ.get("SHOAL", "build/release/apps/shoal")
+    print("| setup | arm | seed | " + " | ".join(
+        f"{os.path.basename(m)[:-4]} r4 / r1" for m in next(iter(next(iter(
+            t1["setups"].values())).values()))["runs"][0]["maps"]) + " |")
+    first = True
+    for setup, arms in sorted(t1["setups"].items()):
+        for arm in ARMS[1:]:
+            for r in arms.get(arm, {}).get("runs", []):
+                ckpt = os.path.join(d, "table1", "artifacts", r["id"], "final.ckpt")
+                if not os.path.exists(ckpt):
+                    continue
+                cells = []
+                for m in r["maps"]:
+                    env = {"env": {"maps": [m]}}
+                    cells.append(" / ".join(
+                        f"{eval_success(shoal, ckpt, dict(env, eval_action_repeat=rep)):.2f}"
+                        for rep in (4, 1)))
+                if first:
+                    print("|---|---|---|" + "---|" * len(cells))
+                    first = False
+                print(f"| {setup} | {arm} | {r['seed']} | " + " | ".join(cells) + " |")
+
+
 def main():
-    dirs = sys.argv[1:] or ["docs/results/seed003", "docs/results/seed003/rerun"]
+    args = sys.argv[1:]
+    maps = "--per-map" in args
+    args = [a for a in args if a != "--per-map"]
+    dirs = args or ["docs/results/seed003", "docs/results/seed003/rerun"]
     for d in dirs:
         # A sweep pair's stores: table1/ and table2/ (the seed-scale configs) or pretrain/ and
         # finetune/ (shoal a3c curriculum, the tiny-map experiment).
@@ -101,6 +141,9 @@ def main():
         if t1:
             table1(t1)
             print()
+            if maps:
+                per_map(d, t1)
+                print()
         if t2:
             table2(t2)
 
