@@ -9,7 +9,11 @@ target map) with the paper's values and a verdict per expert arm. Only the stand
     scripts/seed003_tables.py                       # docs/results/seed003 and its rerun/
     scripts/seed003_tables.py DIR [DIR ...]         # stores holding table1/ and table2/
     scripts/seed003_tables.py --per-map [DIR ...]   # also each expert's success per concept map
+    scripts/seed003_tables.py --target-eval [DIR ...]
 
+--target-eval adds, per fine-tuning run whose final.ckpt is present, the sampled policy's
+success on the target at action repeat 4 (the training protocol) beside the recorded one at
+repeat 1.
 --per-map runs `shoal a3c eval` (SHOAL, default build/release/apps/shoal) on every expert
 checkpoint present under table1/artifacts/, 200 episodes per map, at action repeat 4 (training)
 and 1 (inference), both with the 500-action cap.
@@ -123,10 +127,28 @@ def per_map(d, t1):
                 print(f"| {setup} | {arm} | {r['seed']} | " + " | ".join(cells) + " |")
 
 
+def target_eval(d, t2):
+    shoal = os.environ.get("SHOAL", "build/release/apps/shoal")
+    print("| setup | arm | seed | steps to 80% | success at repeat 1 (recorded) | at repeat 4 |")
+    print("|---|---|---|---|---|---|")
+    for setup, arms in sorted(t2["setups"].items()):
+        for arm in ARMS:
+            for r in arms.get(arm, {}).get("runs", []):
+                ckpt = os.path.join(d, "table2", "artifacts", r["id"], "final.ckpt")
+                if not os.path.exists(ckpt):
+                    continue
+                s = r["steps_to_threshold"]
+                steps = m(s) if isinstance(s, (int, float)) else f"censored at {m(s['censored_at'])}"
+                r4 = eval_success(shoal, ckpt, {"eval_action_repeat": 4})
+                print(f"| {setup} | {arm} | {r['seed']} | {steps} | {r['eval_success']:.3f} | "
+                      f"{r4:.3f} |")
+
+
 def main():
     args = sys.argv[1:]
     maps = "--per-map" in args
-    args = [a for a in args if a != "--per-map"]
+    evals = "--target-eval" in args
+    args = [a for a in args if a not in ("--per-map", "--target-eval")]
     dirs = args or ["docs/results/seed003", "docs/results/seed003/rerun"]
     for d in dirs:
         # A sweep pair's stores: table1/ and table2/ (the seed-scale configs) or pretrain/ and
@@ -146,6 +168,9 @@ def main():
                 print()
         if t2:
             table2(t2)
+            if evals:
+                print()
+                target_eval(d, t2)
 
 
 if __name__ == "__main__":
