@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # The symbolic half of the curriculum paper's Tables 1 and 2 (docs/a3c.md, "Seed-scale
 # curriculum experiment") on one pair of stores, as a sequence of `shoal sweep --only` steps:
-# the baseline, then each expert arm's pre-training followed by its fine-tuning, five seeds at a
-# time, RPP first. Every run is one thread (the sync schedule), so the two pairs of stores run
-# side by side, one lane each, and fill the 2 cores:
-#   scripts/seed003_symbolic.sh main &    # sweeps/seed003_table{1,2}.json, seeds 1-10
-#   scripts/seed003_symbolic.sh rerun &   # sweeps/seed003_table{1,2}_rerun.json, seeds 11-20
-# Each step skips the runs already stored, so rerunning a lane resumes it (after a kill, or on
-# another machine from the committed records: an absent expert checkpoint is trained again from
-# its record). A store is locked by the sweep writing it; a step that finds its store locked by
-# another process waits and retries. SHOAL (default build/release/apps/shoal) is the binary.
+# each expert arm's pre-training followed by the baseline (RPP's turn only) and the arm's
+# fine-tuning, five seeds at a time, RPP first. Every run is one thread (the sync schedule);
+# each step runs on RANKS MPI ranks (default 2, one per core), which share the step's runs and
+# write one store.
+#   scripts/seed003_symbolic.sh main      # sweeps/seed003_table{1,2}.json, seeds 1-10
+#   scripts/seed003_symbolic.sh rerun     # sweeps/seed003_table{1,2}_rerun.json, seeds 11-20
+# Each step skips the runs already stored, so rerunning the script resumes it (after a kill, or
+# on another machine from the committed records: an absent expert checkpoint is trained again
+# from its record). A store is locked by the sweep writing it; a step that finds its store
+# locked by another process waits and retries. SHOAL (default build/release/apps/shoal) is the
+# binary.
 set -u
 cd "$(dirname "$0")/.."
 shoal=${SHOAL:-build/release/apps/shoal}
+ranks=${RANKS:-2}
 case "${1:-}" in
   main) suffix=; first=1-5; second=6-10 ;;
   rerun) suffix=_rerun; first=11-15; second=16-20 ;;
@@ -20,10 +23,12 @@ case "${1:-}" in
 esac
 t1=sweeps/seed003_table1$suffix.json
 t2=sweeps/seed003_table2$suffix.json
+launch=()
+[ "$ranks" -gt 1 ] && launch=(mpirun -np "$ranks" --oversubscribe --allow-run-as-root)
 step() {
   while :; do
     echo "== $(date -u +%FT%TZ) $*"
-    out=$("$shoal" sweep "$@" --only preset=symbolic,sync --quiet 2>&1)
+    out=$("${launch[@]}" "$shoal" sweep "$@" --only preset=symbolic,sync --quiet 2>&1)
     code=$?
     echo "$out" | tail -3
     if [ $code -ne 0 ] && echo "$out" | grep -q "another sweep is writing this folder"; then
@@ -38,8 +43,8 @@ base() { step "$t2" --only 'expert={}' --only seed="$1"; }
 pre() { step "$t1" --only variant="$1" --only seed="$2"; }
 fine() { step "$t2" --only expert.arm="$1" --only seed="$2"; }
 for seeds in $first $second; do
-  base "$seeds"
   pre rpp "$seeds"
+  base "$seeds"
   fine RPP "$seeds"
 done
 for arm in spr:+SPR fm:+FM; do
