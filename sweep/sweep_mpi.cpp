@@ -250,10 +250,11 @@ SweepReport run_sweep_mpi(const std::string& config_path, const SweepOptions& op
 
   // Every rank keeps its runs' own files (checkpoints, artifacts) under the same folder name:
   // a kind whose runs read another run's artifacts needs a shared file system across machines.
+  // The other ranks have the config only from the broadcast, so their context comes after it.
+  if (rank != 0) config = parse_sweep_config(nlohmann::json::parse(text), config_path);
   const RunContext ctx{threads_per_run(config, options, local_ranks(world)),
                        options.out.empty() ? output_dir(config) : options.out, ""};
   if (rank != 0) {
-    config = parse_sweep_config(nlohmann::json::parse(text), config_path);
     runs = expand(config);
     worker_loop(config, runs, ctx, rank);
     MPI_Finalize();

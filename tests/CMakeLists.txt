@@ -110,7 +110,7 @@ target_link_libraries(shoal_tests PRIVATE shoal_sweep)
 set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
 set_source_files_properties(sweep/a3c_sweep_test.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SHOAL_CLI=\"$<TARGET_FILE:shoal>\"")
+  "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
 add_dependencies(shoal_tests shoal)
 target_link_libraries(shoal_tests PRIVATE shoal_world_model)
 target_link_libraries(shoal_tests PRIVATE shoal_a3c)

@@ -285,6 +285,37 @@ TEST(SweepA3c, EvalCommandGivesTheRecordedEvaluation) {
   EXPECT_NE(err.find(bad.string()), std::string::npos) << err;
 }
 
+#ifdef SHOAL_MPIEXEC
+// Under mpirun without --out, every rank writes its runs' artifacts into the config's own
+// folder (the other ranks once took the folder from a config they had not parsed yet, and wrote
+// into sweep_out/ below the working directory).
+TEST(SweepA3c, MpiRanksWriteArtifactsIntoTheConfigsFolder) {
+  const auto dir = testing::scratch_dir();
+  json c = committed("a3c_miniature_pretrain.json", dir);
+  c["seeds"] = {{"count", 4}, {"start", 1}};
+  c["out"] = (dir / "mpi").string();
+  const fs::path config = dir / "mpi.json";
+  std::ofstream(config) << c.dump(2);
+  const fs::path cwd = fs::current_path();
+  fs::create_directories(dir / "cwd");
+  fs::current_path(dir / "cwd");
+  const int code =
+      wait_exit_code(spawn({SHOAL_MPIEXEC, "-np", "2", "--oversubscribe", "--allow-run-as-root",
+                            SHOAL_CLI, "sweep", config.string(), "--quiet"}));
+  fs::current_path(cwd);
+  ASSERT_EQ(code, 0);
+  std::set<int> ranks;
+  for (const auto& r : expand(parse_sweep_config(c, "test"))) {
+    const json record = read_json_file((dir / "mpi" / "runs" / (r.id + ".json")).string());
+    ranks.insert(record.at("timing").at("rank").get<int>());
+    EXPECT_TRUE(fs::exists(dir / "mpi" / "artifacts" / r.id / "final.ckpt")) << r.id;
+    EXPECT_TRUE(fs::exists(dir / "mpi" / "logs" / (r.id + ".jsonl"))) << r.id;
+  }
+  EXPECT_EQ(ranks, (std::set<int>{0, 1}));
+  EXPECT_FALSE(fs::exists(dir / "cwd" / "sweep_out"));
+}
+#endif
+
 TEST(SweepA3c, KilledRunResumesFromItsCheckpointWithTheSameMetrics) {
   const auto dir = testing::scratch_dir();
   json c = committed("a3c_miniature_pretrain.json", dir);
