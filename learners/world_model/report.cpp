@@ -122,23 +122,27 @@ void write_success(const Cells& cells, const fs::path& out, std::vector<std::str
   files.push_back((out / "success.svg").string());
 }
 
-// nmi.csv and its plot: every cell with NMI, by step, the author's beside it.
+// nmi.csv and one plot per game (nmi_<game>.svg): every cell with NMI, by step, coloured by
+// h_max, and on the complex game's plot the author's curves dashed. (One plot for both games
+// gave two series of each colour.)
 void write_nmi(const Cells& cells, const fs::path& out, std::vector<std::string>& files) {
   const fs::path nmi_csv = out / "nmi.csv";
   std::ofstream ncsv(nmi_csv);
   ncsv << "game,h_max,step,nmi,author,split\n";
-  LinePlot np;
-  np.title = "NMI of k-means clusters vs true digit, by simulated step";
-  np.x_label = "simulated step";
-  np.y_label = "NMI (geometric)";
   const char* pal[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
                        "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
-  int k = 0;
+  std::map<std::string, LinePlot> plots;
   for (const auto& [key, c] : cells) {
     if (c.nmi_runs == 0) continue;
     const auto& [game, h, split] = key;
+    LinePlot& np = plots[game];
+    if (np.title.empty()) {
+      np.title = "NMI of k-means clusters vs true digit by simulated step, " + game + " game";
+      np.x_label = "simulated step";
+      np.y_label = "NMI (geometric)";
+    }
     PlotSeries s;
-    s.name = game + " h_max=" + std::to_string(h) + " (" + split + ")";
+    s.name = "h_max=" + std::to_string(h) + " (" + split + ")";
     for (std::size_t j = 0; j < c.nmi.size(); ++j) {
       const double v = c.nmi[j] / static_cast<double>(c.nmi_runs);
       ncsv << game << ',' << h << ',' << j << ',' << v << ','
@@ -147,24 +151,26 @@ void write_nmi(const Cells& cells, const fs::path& out, std::vector<std::string>
       s.x.push_back(static_cast<double>(j));
       s.y.push_back(v);
     }
-    s.color = pal[k++ % 8];
+    s.color = pal[(h - 1) % 8];
     np.series.push_back(s);
   }
   ncsv.close();
   if (!ncsv) throw FileError(nmi_csv.string() + ": cannot write");
   files.push_back(nmi_csv.string());
-  if (!np.series.empty()) {
-    for (const auto& [h, v] : nmi_table()) {
-      PlotSeries s;
-      s.name = "complex h=" + std::to_string(h) + " (author)";
-      for (std::size_t j = 0; j < v.size(); ++j)
-        s.x.push_back(static_cast<double>(j)), s.y.push_back(v[j]);
-      s.dashed = true;
-      s.color = pal[k++ % 8];
-      np.series.push_back(s);
-    }
-    write_svg((out / "nmi.svg").string(), np);
-    files.push_back((out / "nmi.svg").string());
+  for (auto& [game, np] : plots) {
+    if (game == "complex")
+      for (const auto& [h, v] : nmi_table()) {
+        PlotSeries s;
+        s.name = "h=" + std::to_string(h) + " (author)";
+        for (std::size_t j = 0; j < v.size(); ++j)
+          s.x.push_back(static_cast<double>(j)), s.y.push_back(v[j]);
+        s.dashed = true;
+        s.color = pal[(h - 1) % 8];
+        np.series.push_back(s);
+      }
+    const std::string path = (out / ("nmi_" + game + ".svg")).string();
+    write_svg(path, np);
+    files.push_back(path);
   }
 }
 

@@ -124,7 +124,8 @@ TEST(SweepWorldModel, TinySweepWritesTheTableFiles) {
     if (l.rfind("complex,3,2,", 0) == 0) found = l.find(",0.12,holdout") != std::string::npos;
   EXPECT_TRUE(found);
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "success.svg"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "nmi.svg"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "nmi_complex.svg"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "nmi_linear.svg"));
   // A rerun finds everything stored and rewrites the same table.
   const SweepReport again = run_sweep(config, o);
   EXPECT_EQ(again.skipped, 4);
