@@ -7,19 +7,27 @@
 # write one store.
 #   scripts/seed003_symbolic.sh main      # sweeps/seed003_table{1,2}.json, seeds 1-10
 #   scripts/seed003_symbolic.sh rerun     # sweeps/seed003_table{1,2}_rerun.json, seeds 11-20
+#   scripts/seed003_symbolic.sh main rpp  # only the baseline and RPP (spr: +SPR and +FM)
+#   scripts/seed003_symbolic.sh all       # main rpp, rerun rpp, main spr, rerun spr
 # Each step skips the runs already stored, so rerunning the script resumes it (after a kill, or
 # on another machine from the committed records: an absent expert checkpoint is trained again
 # from its record). A store is locked by the sweep writing it; a step that finds its store
 # locked by another process waits and retries. SHOAL (default build/release/apps/shoal) is the
 # binary.
 set -u
+self="$(cd "$(dirname "$0")" && pwd)/$(basename "$0")"
 cd "$(dirname "$0")/.."
 shoal=${SHOAL:-build/release/apps/shoal}
 ranks=${RANKS:-2}
+if [ "${1:-}" = all ]; then
+  for phase in "main rpp" "rerun rpp" "main spr" "rerun spr"; do "$self" $phase; done
+  exit
+fi
+phase=${2:-both}
 case "${1:-}" in
   main) suffix=; first=1-5; second=6-10 ;;
   rerun) suffix=_rerun; first=11-15; second=16-20 ;;
-  *) echo "usage: $0 main|rerun" >&2; exit 2 ;;
+  *) echo "usage: $0 main|rerun [rpp|spr] | all" >&2; exit 2 ;;
 esac
 t1=sweeps/seed003_table1$suffix.json
 t2=sweeps/seed003_table2$suffix.json
@@ -42,15 +50,15 @@ step() {
 base() { step "$t2" --only 'expert={}' --only seed="$1"; }
 pre() { step "$t1" --only variant="$1" --only seed="$2"; }
 fine() { step "$t2" --only expert.arm="$1" --only seed="$2"; }
-for seeds in $first $second; do
+[ "$phase" != spr ] && for seeds in $first $second; do
   pre rpp "$seeds"
   base "$seeds"
   fine RPP "$seeds"
 done
-for arm in spr:+SPR fm:+FM; do
+[ "$phase" != rpp ] && for arm in spr:+SPR fm:+FM; do
   for seeds in $first $second; do
     pre "${arm%%:*}" "$seeds"
     fine "${arm##*:}" "$seeds"
   done
 done
-echo "== $(date -u +%FT%TZ) lane $1 done"
+echo "== $(date -u +%FT%TZ) lane $1 $phase done"
