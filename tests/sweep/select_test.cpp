@@ -87,7 +87,7 @@ TEST(SweepSelect, ValuesAreJsonOrPlainStringsAndPathsGoIntoObjects) {
 
 TEST(SweepSelect, TyposAndEmptySelectionsAreNamed) {
   const auto all = runs_of(kConfig);
-  for (const auto& [filter, want] : std::vector<std::pair<std::string, std::string>>{
+  for (const auto& item : std::vector<std::pair<std::string, std::string>>{
            {"b", "'b': expected KEY=VALUE"},
            {"=3", "'=3': expected KEY=VALUE"},
            {"b=4", "'b=4': matches no run"},
@@ -97,6 +97,9 @@ TEST(SweepSelect, TyposAndEmptySelectionsAreNamed) {
            {"seed=9-7", "seed range 9-7 is empty"},
            {"seed=x", "seed 'x' must be a non-negative integer"},
            {"seed=-3", "seed '' must be a non-negative integer"}}) {
+    // Named copies: clang before 16 cannot capture a structured binding in a lambda.
+    const std::string& filter = item.first;
+    const std::string& want = item.second;
     const auto msg = error_message<ConfigError>([&] { select_runs(all, {filter}); });
     EXPECT_NE(msg.find(want), std::string::npos) << filter << ": " << msg;
   }
