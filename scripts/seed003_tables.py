@@ -43,7 +43,7 @@ PAPER_T1["fire RPP"] = "—"
 def m(x):
     if x is None:
         return "—"
-    return f"{x / 1e6:.2f} M" if x >= 1e5 else f"{x:,.0f}"
+    return f"{x / 1e6:.2f} M" if x >= 5e4 else f"{x:,.0f}"
 
 
 def load(path):
