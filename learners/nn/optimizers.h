@@ -38,6 +38,8 @@ class Adam {
   // Restores the step count (with the moments, through the spans above) when resuming.
   void set_steps(std::int64_t t) { t_ = t; }
   const AdamConfig& config() const { return config_; }
+  // The learning rate of the next steps (a schedule's).
+  void set_lr(float lr) { config_.lr = lr; }
 
  private:
   float step_size();

@@ -21,6 +21,7 @@ nlohmann::json WorldModelConfig::to_json() const {
           {"lambda_c", lambda_c},
           {"stop_gradient", stop_gradient},
           {"lr", lr},
+          {"lr_schedule", lr_schedule},
           {"clip", clip},
           {"batch", batch},
           {"chunk", chunk},
@@ -67,6 +68,10 @@ WorldModelConfig parse_config(const nlohmann::json& user) {
   w.lambda_c = positive("lambda_c", true);
   w.stop_gradient = c.at("stop_gradient").get<bool>();
   w.lr = positive("lr", false);
+  w.lr_schedule = config_string(kWho, c, "lr_schedule");
+  if (w.lr_schedule != "constant" && w.lr_schedule != "cosine")
+    throw ConfigError(std::string(kWho) + ": config key 'lr_schedule' = \"" + w.lr_schedule +
+                      "\", expected \"constant\" or \"cosine\"");
   w.clip = positive("clip", false);
   w.batch = config_int(kWho, c, "batch", 1, 1 << 20);
   w.chunk = config_int(kWho, c, "chunk", 1, 1 << 20);

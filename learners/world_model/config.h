@@ -27,6 +27,10 @@ struct WorldModelConfig {
   bool stop_gradient = false;  // consistency target E(o_{t+j}) treated as a constant
   // Optimizer (author's code: Adam 1e-4, global-norm clip 40, batch 16).
   double lr = 1e-4;
+  // "constant" (the author's), or "cosine": lr * (1 + cos(pi * s / samples)) / 2 for the batch
+  // that starts after s subsequences, falling to 0 at the `samples` budget (scheduled_lr in
+  // trainer.h). A time budget does not shorten the schedule: set `samples` to what fits.
+  std::string lr_schedule = "constant";
   double clip = 40.0;
   std::int64_t batch = 16;
   std::int64_t chunk = 8;  // sequences per data-parallel chunk (results do not depend on threads)

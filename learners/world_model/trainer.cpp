@@ -1,7 +1,10 @@
 #include "learners/world_model/trainer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <numbers>
 
 #include "kernels/error.h"
 #include "learners/world_model/evaluate.h"
@@ -75,9 +78,16 @@ BatchStats Trainer::loss_and_grad(const SequenceBatch& batch, ParamVector& grads
   return stats;
 }
 
+double scheduled_lr(const WorldModelConfig& c, std::int64_t samples_done) {
+  if (c.lr_schedule != "cosine" || c.samples <= 0) return c.lr;
+  const double progress = std::min(1.0, static_cast<double>(samples_done) / c.samples);
+  return c.lr * 0.5 * (1.0 + std::cos(std::numbers::pi * progress));
+}
+
 BatchStats Trainer::train_batch(const SequenceBatch& batch) {
   BatchStats stats = loss_and_grad(batch, grads_);
   stats.grad_norm = nn::clip_global_norm(grads_, static_cast<float>(config_.clip));
+  adam_.set_lr(static_cast<float>(scheduled_lr(config_, samples_)));
   adam_.step(params_, grads_);
   samples_ += batch.size;
   ++batches_;
@@ -135,6 +145,7 @@ double Trainer::run() {
                                    {"goal_bce", window.goal_bce / window_n},
                                    {"consistency", window.consistency / window_n},
                                    {"grad_norm", window_norm / window_n},
+                                   {"lr", adam_.config().lr},
                                    {"elapsed_s", el},
                                    {"samples_per_s", samples_ / el}};
       if (log) log << line.dump() << "\n" << std::flush;

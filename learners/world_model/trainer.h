@@ -26,6 +26,10 @@ struct BatchStats {
   float grad_norm = 0;
 };
 
+// The learning rate of the batch that starts after `samples_done` subsequences (the config's
+// lr_schedule).
+double scheduled_lr(const WorldModelConfig& c, std::int64_t samples_done);
+
 class Trainer {
  public:
   explicit Trainer(const WorldModelConfig& config);

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "kernels/error.h"
@@ -99,6 +101,53 @@ TEST(WorldModelConfig, BadValuesAreConfigErrors) {
   EXPECT_NE(msg({{"ops", "+1,/2"}}).find("+1,/2"), std::string::npos);
   EXPECT_NE(msg({{"initial_games", 300}, {"buffer_games", 200}}).find("exceeds buffer_games"),
             std::string::npos);
+  EXPECT_NE(msg({{"lr_schedule", "linear"}})
+                .find("'lr_schedule' = \"linear\", expected \"constant\" or \"cosine\""),
+            std::string::npos);
+}
+
+// The cosine schedule starts at lr, is at lr / 2 halfway through the budget and at 0 at its end
+// (and past it); the constant one is lr throughout.
+TEST(WorldModelConfig, LearningRateSchedules) {
+  WorldModelConfig c = parse_config({{"lr", 2e-3}, {"samples", 1000}});
+  EXPECT_EQ(scheduled_lr(c, 0), 2e-3);
+  EXPECT_EQ(scheduled_lr(c, 999), 2e-3);
+  c = parse_config({{"lr", 2e-3}, {"samples", 1000}, {"lr_schedule", "cosine"}});
+  EXPECT_DOUBLE_EQ(scheduled_lr(c, 0), 2e-3);
+  EXPECT_NEAR(scheduled_lr(c, 250), 2e-3 * (2 + std::sqrt(2.0)) / 4, 1e-15);
+  EXPECT_NEAR(scheduled_lr(c, 500), 1e-3, 1e-15);
+  EXPECT_NEAR(scheduled_lr(c, 1000), 0.0, 1e-15);
+  EXPECT_NEAR(scheduled_lr(c, 5000), 0.0, 1e-15);
+}
+
+// A cosine run steps with the scheduled rate: each log line's rate is the one of the batch that
+// ended there, and the last batches step with nearly none.
+TEST(WorldModelTrainer, CosineRunStepsWithTheScheduledRate) {
+  const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
+  const std::string log = testing::write_temp_file("train.jsonl", "");
+  const nlohmann::json c = {{"data_dir", dir},     {"latent", 16},        {"channels", 4},
+                            {"goal_hidden", 16},   {"batch", 8},          {"chunk", 4},
+                            {"initial_games", 20}, {"samples", 8 * 400},  {"lr", 1e-3},
+                            {"lr_schedule", "cosine"}, {"eval_every_rounds", 0},
+                            {"progress", false},   {"log", log},          {"checkpoint", ""}};
+  const WorldModelConfig config = parse_config(c);
+  Trainer t(config);
+  t.run();
+  std::ifstream in(log);
+  std::string line;
+  std::vector<double> rates;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.at("event") != "train") continue;
+    const std::int64_t samples = j.at("samples");
+    EXPECT_EQ(j.at("lr").get<double>(),
+              static_cast<double>(static_cast<float>(scheduled_lr(config, samples - 8))))
+        << samples;
+    rates.push_back(j.at("lr"));
+  }
+  ASSERT_EQ(rates.size(), 4u);  // a line every 100 batches
+  EXPECT_NEAR(rates[1], 5e-4, 1e-5);
+  EXPECT_LT(rates[3], 1e-7);
 }
 
 // Batch gradients are summed over fixed chunks in chunk order: 1 and 2 threads give the same bits,
