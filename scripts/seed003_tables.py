@@ -11,6 +11,9 @@ target map) with the paper's values and a verdict per expert arm. Only the stand
     scripts/seed003_tables.py --per-map [DIR ...]   # also each expert's success per concept map
     scripts/seed003_tables.py --target-eval [DIR ...]
 
+With two stores or more, a last table compares the first two arm by arm: each median inside the
+other's 95% CI, and the same verdict (the rerun check).
+
 --target-eval adds, per fine-tuning run whose final.ckpt is present, the sampled policy's
 success on the target at action repeat 4 (the training protocol) beside the recorded one at
 repeat 1.
@@ -144,12 +147,37 @@ def target_eval(d, t2):
                       f"{r4:.3f} |")
 
 
+def agreement(stores):
+    """Whether the conclusion survives a rerun: per setup and arm present in the first two
+    stores, each store's median against the other's 95% CI, and the two verdicts."""
+    (da, a), (db, b) = stores[:2]
+    print(f"Rerun agreement ({da} against {db}):\n")
+    print("| setup | arm | median [95% CI], first | median [95% CI], rerun | each median inside "
+          "the other's CI | verdict, first | verdict, rerun | same verdict |")
+    print("|---|---|---|---|---|---|---|---|")
+    for setup in sorted(set(a["setups"]) & set(b["setups"])):
+        for arm in ARMS:
+            x, y = a["setups"][setup].get(arm), b["setups"][setup].get(arm)
+            if not x or not y or x["median"] is None or y["median"] is None:
+                continue
+            inside = (y["median_ci"][0] <= x["median"] <= y["median_ci"][1] and
+                      x["median_ci"][0] <= y["median"] <= x["median_ci"][1])
+            vx = verdict(x["vs_baseline"]) if x.get("vs_baseline") else "—"
+            vy = verdict(y["vs_baseline"]) if y.get("vs_baseline") else "—"
+            print(f"| {setup} | {arm} | {m(x['median'])} [{m(x['median_ci'][0])}, "
+                  f"{m(x['median_ci'][1])}] (n {x['n']}) | {m(y['median'])} "
+                  f"[{m(y['median_ci'][0])}, {m(y['median_ci'][1])}] (n {y['n']}) | "
+                  f"{'yes' if inside else 'no'} | {vx} | {vy} | "
+                  f"{'yes' if vx == vy else 'no'} |")
+
+
 def main():
     args = sys.argv[1:]
     maps = "--per-map" in args
     evals = "--target-eval" in args
     args = [a for a in args if a not in ("--per-map", "--target-eval")]
     dirs = args or ["docs/results/seed003", "docs/results/seed003/rerun"]
+    table2s = []
     for d in dirs:
         # A sweep pair's stores: table1/ and table2/ (the seed-scale configs) or pretrain/ and
         # finetune/ (shoal a3c curriculum, the tiny-map experiment).
@@ -167,10 +195,15 @@ def main():
                 per_map(d, t1)
                 print()
         if t2:
+            table2s.append((d, t2))
             table2(t2)
             if evals:
                 print()
                 target_eval(d, t2)
+
+    if len(table2s) >= 2:
+        print()
+        agreement(table2s)
 
 
 if __name__ == "__main__":

@@ -92,8 +92,9 @@ TEST(MonsterKongRender, StackIsTheLastFourRendersOfTheState) {
   // The step composes the whole stack from a history of older states; check it against the
   // plain definition on every step: the previous stack shifted by one frame, then a render of
   // the new state (after an autoreset: four renders of the new state). Random actions over
-  // every shipped map with all randomizations, so stomps, deaths, wins and resets occur.
-  const int64_t n = 48;
+  // every shipped map with all randomizations, so stomps, deaths, wins and resets occur. 150
+  // envs on 2 threads: each chunk spans more than one of the runner's 64-env blocks.
+  const int64_t n = 150;
   auto env = make_kong(n,
                        {{"maps", shipped_kong_maps()},
                         {"obs", "pixels"},
