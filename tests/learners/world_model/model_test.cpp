@@ -125,11 +125,20 @@ TEST(WorldModelConfig, LearningRateSchedules) {
 TEST(WorldModelTrainer, CosineRunStepsWithTheScheduledRate) {
   const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
   const std::string log = testing::write_temp_file("train.jsonl", "");
-  const nlohmann::json c = {{"data_dir", dir},     {"latent", 16},        {"channels", 4},
-                            {"goal_hidden", 16},   {"batch", 8},          {"chunk", 4},
-                            {"initial_games", 20}, {"samples", 8 * 400},  {"lr", 1e-3},
-                            {"lr_schedule", "cosine"}, {"eval_every_rounds", 0},
-                            {"progress", false},   {"log", log},          {"checkpoint", ""}};
+  const nlohmann::json c = {{"data_dir", dir},
+                            {"latent", 16},
+                            {"channels", 4},
+                            {"goal_hidden", 16},
+                            {"batch", 8},
+                            {"chunk", 4},
+                            {"initial_games", 20},
+                            {"samples", 8 * 400},
+                            {"lr", 1e-3},
+                            {"lr_schedule", "cosine"},
+                            {"eval_every_rounds", 0},
+                            {"progress", false},
+                            {"log", log},
+                            {"checkpoint", ""}};
   const WorldModelConfig config = parse_config(c);
   Trainer t(config);
   t.run();
