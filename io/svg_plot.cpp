@@ -49,6 +49,16 @@ std::string num(double x) {
   return s.str();
 }
 
+// A tick label in one form for every size: thousands, millions and billions with k, M and G
+// (0, 500k, 1M, 1.5M), where the stream's default would print 500000 beside 1e+06.
+std::string tick_text(double x) {
+  const double a = std::abs(x);
+  if (a >= 1e9) return num(x / 1e9) + "G";
+  if (a >= 1e6) return num(x / 1e6) + "M";
+  if (a >= 1e3) return num(x / 1e3) + "k";
+  return num(x);
+}
+
 // 10^e as a short label: 1, 10, 100, 1k, 10k, 100k, 1M, ..., 1G, then 1e12 and on.
 std::string power_of_ten_text(double e) {
   const int k = static_cast<int>(std::lround(e));
@@ -128,7 +138,7 @@ void draw_axes(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
   for (double y = f.y0; y <= f.y1 + f.ystep * 1e-9; y += f.ystep)
     o << "<line x1=\"" << left << "\" y1=\"" << num(f.py(y)) << "\" x2=\"" << left + w << "\" y2=\""
       << num(f.py(y)) << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\""
-      << num(f.py(y) + 4) << "\" text-anchor=\"end\">" << num(y) << "</text>\n";
+      << num(f.py(y) + 4) << "\" text-anchor=\"end\">" << tick_text(y) << "</text>\n";
   const auto x_tick = [&](double at, const std::string& label) {
     o << "<text x=\"" << num(at) << "\" y=\"" << top + h + 18 << "\" text-anchor=\"middle\">"
       << label << "</text>\n";
@@ -141,7 +151,7 @@ void draw_axes(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
     const double span = f.x1 - f.x0;
     const double xstep = tick_step(span, 6) < 1 && span <= 10 ? 1.0 : tick_step(span, 6);
     for (double x = std::ceil(f.x0 / xstep) * xstep; x <= f.x1 + xstep * 1e-9; x += xstep)
-      x_tick(f.px(x), num(x));
+      x_tick(f.px(x), tick_text(x));
   }
   o << "<text x=\"" << left + w / 2 << "\" y=\"" << plot.height - 18 << "\" text-anchor=\"middle\">"
     << xml(plot.x_label) << "</text>\n"

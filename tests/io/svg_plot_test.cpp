@@ -59,6 +59,17 @@ TEST(SvgPlot, LogXPlacesPowersOfTenEvenlyAndLabelsThem) {
   EXPECT_THROW(render_svg(p), InvalidArgument);
 }
 
+// Linear axes over millions label every tick the same way (no "500000" beside "1e+06").
+TEST(SvgPlot, LargeTickValuesShareOneForm) {
+  LinePlot p;
+  p.series.push_back({"s", {0, 2.5e6}, {0, 3e4}, {}, "#000", false});
+  const std::string svg = render_svg(p);
+  for (const char* label : {">0<", ">500k<", ">1M<", ">1.5M<", ">2M<", ">2.5M<", ">10k<", ">30k<"})
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
+  EXPECT_EQ(svg.find("e+"), std::string::npos);
+  EXPECT_EQ(svg.find(">500000<"), std::string::npos);
+}
+
 TEST(SvgPlot, LongSeriesNamesWidenThePictureNotCutTheLegend) {
   LinePlot p;
   p.series.push_back({"short", {1, 2}, {1, 2}, {}, "#000", false});
