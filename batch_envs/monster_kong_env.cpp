@@ -229,6 +229,7 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
   m.spr = c.at("spr").get<bool>();
   m.fm = c.at("fm").get<bool>();
   load_map_set(c.at("maps"), m);
+  m.span = kong_span_table(m.layouts);
   m.map_cdf = map_draw_cdf(c.at("map_weights"), c.at("maps").size());
 
   // Pixel observations: the sampler and one static background per layout.

@@ -31,6 +31,10 @@ struct MonsterKongEnv {
     [[gnu::always_inline]] StepResult step(int64_t i, int32_t a, CounterRng& rng) const {
       return kernel.step(i, a, static_cast<int32_t>(rng.step()));
     }
+    void step_block(int64_t begin, int64_t end, const int32_t* actions, const int32_t* steps_before,
+                    StepResult* out) const {
+      kernel.step_block(begin, end, actions, steps_before, out);
+    }
     MonsterKongStepper kernel;
   };
   static const std::byte* observation(const State& s) {

@@ -10,6 +10,9 @@
 //     Stepper(const Model&, State&);
 //     StepResult step(int64_t i, int32_t a, CounterRng&);               touches row i only
 //   };
+//     optionally, for an env whose step does not vectorise as a loop over envs:
+//     void step_block(int64_t begin, int64_t end, const int32_t* actions,
+//                     const int32_t* steps_before, StepResult* out);   a block's steps at once
 //   static const std::byte* observation(const State&);                  (N x obs row) bytes
 //   static const int32_t* info(const State&, std::size_t key_index);    (N) int32 statistics
 // and, for an env with spec().outputs, optionally
@@ -136,6 +139,12 @@ class VectorEnv final : public BatchEnv {
     const RawColumns c(ep);
     const int32_t max_steps = spec().max_episode_steps;
     uint8_t was_pending[kBlock];
+    // An env with its own block step (which needs no RNG) steps the block first; the loop below
+    // then only does the runner's bookkeeping.
+    constexpr bool kBlockStep = requires(const typename Env::Stepper& st, StepResult* out) {
+      st.step_block(int64_t{0}, int64_t{0}, actions, actions, out);
+    };
+    [[maybe_unused]] StepResult block_results[kBlock];
     for (int64_t b = begin; b < end; b += kBlock) {
       const int64_t e = std::min(end, b + kBlock);
       uint8_t any_pending = 0;
@@ -152,13 +161,19 @@ class VectorEnv final : public BatchEnv {
       // The env's own transition, then the runner's statistics and time limit. Env::step
       // touches row i only, so iterations are independent.
       uint8_t any_done = 0;
+      if constexpr (kBlockStep) stepper.step_block(b, e, actions, c.episode_length, block_results);
 #if !defined(__clang__)  // the sanitizer builds use clang, which has no ivdep
 #pragma GCC ivdep
 #endif
       for (int64_t i = b; i < e; ++i) {
         const int32_t length = c.episode_length[i] + 1;
-        CounterRng rng(c.seed[i], c.episode[i], static_cast<uint32_t>(length));
-        const StepResult r = stepper.step(i, actions[i], rng);
+        StepResult r;
+        if constexpr (kBlockStep) {
+          r = block_results[i - b];
+        } else {
+          CounterRng rng(c.seed[i], c.episode[i], static_cast<uint32_t>(length));
+          r = stepper.step(i, actions[i], rng);
+        }
         const bool truncated = (length >= max_steps) | r.truncated;
         const bool done = r.terminated | truncated;
         c.episode_length[i] = length;

@@ -9,6 +9,7 @@
 
 #include "kernels/aligned_buffer.h"
 #include "kernels/monster_kong.h"
+#include "kernels/monster_kong_lanes.h"
 #include "kernels/monster_kong_render.h"
 #include "kernels/monster_kong_symbolic.h"
 #include "kernels/rng.h"
@@ -34,6 +35,7 @@ struct MonsterKongModel {
   KongObs obs = KongObs::Pixels;
   int32_t frame_stack = 4;
   KongSampler sampler;  // Pixels only
+  KongSpanTable span;   // box lookups of the 16-lane frame (kong_span_table of the layouts)
 
   int32_t num_maps() const { return static_cast<int32_t>(map_cdf.size()); }
   std::size_t obs_row_bytes() const {
@@ -192,6 +194,7 @@ class MonsterKongStepper {
         p_(m.params),
         layouts_(m.layouts.data()),
         small_(kong_small_box(m.params)),
+        lanes_(kKongHasLanes && small_ && !m.span.empty()),
         obs_kind_(m.obs),
 #define SHOAL_KONG_POINTER(type, name) name##_(s.name.data()),
         SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_POINTER) SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_POINTER)
@@ -219,6 +222,23 @@ class MonsterKongStepper {
                   : step_t<false>(i, action, frames_before);
   }
 
+  // Steps envs [begin, end) with the results step() gives, bit for bit: env i takes
+  // actions[i] as its episode's step steps_before[i] + 1, and out[i - begin] is its result.
+  // With AVX-512 (and a box of at most one cell) the frames run 16 envs at a time (uses_lanes);
+  // otherwise env by env.
+  bool uses_lanes() const { return lanes_; }
+  void step_block(int64_t begin, int64_t end, const int32_t* actions, const int32_t* steps_before,
+                  StepResult* out) const {
+    if (!lanes_) {
+      for (int64_t i = begin; i < end; ++i)
+        out[i - begin] = step(i, actions[i], steps_before[i] + 1);
+      return;
+    }
+    for (int64_t g = begin; g < end; g += 16)
+      step_lanes(g, static_cast<int32_t>(std::min<int64_t>(16, end - g)), actions, steps_before,
+                 out + (g - begin));
+  }
+
  private:
   template <bool kSmall>
   [[gnu::always_inline]] StepResult step_t(int64_t i, int32_t action, int32_t frames_before) const {
@@ -237,7 +257,88 @@ class MonsterKongStepper {
     SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STORE)
 #undef SHOAL_KONG_STORE
     if (r.terminated) cause_[i] = cause;
+    write_obs(i, layout, b, alive_before);
+    return r;
+  }
 
+  // The frames of n <= 16 envs from env g on as lanes (kong_frame_lanes, the rare lanes by the
+  // scalar frame), each for its own number of frames; kong_agent_step_t's results per env.
+  void step_lanes(int64_t g, int32_t n, const int32_t* actions, const int32_t* steps_before,
+                  StepResult* out) const {
+    static_assert(sizeof(KongBody::jumping) == 1 && sizeof(KongBody::on_ladder) == 1);
+    KongLanes s;
+    int32_t layout[16], frames[16], cause[16], end_frame[16];
+    bool last[16];
+    int32_t most = 0;
+    for (int32_t k = 0; k < 16; ++k) {
+      const int64_t i = g + k;
+      cause[k] = kKongRunning;
+      end_frame[k] = 0;
+      if (k >= n) {  // an absent lane: valid lookups, no frames
+        s.set_body(k, KongBody{});
+        s.base[k] = s.action[k] = s.princess_left[k] = s.princess_top[k] = 0;
+        layout[k] = frames[k] = 0;
+        last[k] = false;
+        continue;
+      }
+      layout[k] = layout_[i];
+#define SHOAL_KONG_LOAD(type, name) s.name[k] = name##_[i];
+      SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_LOAD)
+      SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_LOAD)
+#undef SHOAL_KONG_LOAD
+      s.base[k] = m_.span.layout_base(layout[k]);
+      s.action[k] = actions[i];
+      // The frame limit as kong_agent_step_t applies it.
+      const int32_t frames_before = steps_before[i] * p_.action_repeat;
+      frames[k] = p_.action_repeat;
+      last[k] = p_.max_frames > 0 && p_.max_frames - frames_before <= frames[k];
+      if (last[k]) frames[k] = p_.max_frames - frames_before;
+      most = std::max(most, frames[k]);
+    }
+    uint32_t alive_before[16];
+    std::memcpy(alive_before, s.alive, sizeof(alive_before));
+
+    for (int32_t f = 0; f < most; ++f) {
+      uint16_t active = 0;
+      for (int32_t k = 0; k < n; ++k)
+        if (f < frames[k] && cause[k] == kKongRunning) active |= static_cast<uint16_t>(1u << k);
+      if (active == 0) break;
+#if defined(__AVX512F__)
+      const uint16_t rare = kong_frame_lanes(m_.span, p_, m_.rows, m_.cols, s, active, cause);
+#else
+      const uint16_t rare = active;
+#endif
+      for (uint32_t r = rare; r != 0; r &= r - 1) {
+        const int32_t k = __builtin_ctz(r);
+        KongBody b = s.body(k);
+        cause[k] = kong_frame_t<true>(layouts_[layout[k]], p_, b, s.action[k]);
+        s.set_body(k, b);
+      }
+      for (uint32_t a = active; a != 0; a &= a - 1) {
+        const int32_t k = __builtin_ctz(a);
+        if (cause[k] != kKongRunning) end_frame[k] = f;
+      }
+    }
+
+    for (int32_t k = 0; k < n; ++k) {
+      const int64_t i = g + k;
+      const bool ended = cause[k] != kKongRunning;
+      out[k] = ended ? StepResult{0.0f + (cause[k] == kKongWin ? p_.win_reward : p_.death_reward),
+                                  true, last[k] && end_frame[k] + 1 == frames[k]}
+                     : StepResult{0.0f, false, last[k]};
+      const KongBody b = s.body(k);
+#define SHOAL_KONG_STORE(type, name) name##_[i] = b.name;
+      SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STORE)
+#undef SHOAL_KONG_STORE
+      if (ended) cause_[i] = cause[k];
+      write_obs(i, layout[k], b, alive_before[k]);
+    }
+  }
+
+  // Updates env i's observation after its step (Grid, Symbolic: only the bytes that changed;
+  // Pixels: the whole stack, see write_stack).
+  void write_obs(int64_t i, int32_t layout, const KongBody& b, uint32_t alive_before) const {
+    const KongLayout& l = layouts_[layout];
     uint8_t* row = obs_ + i * row_bytes_;
     switch (obs_kind_) {
       case KongObs::Grid:
@@ -258,7 +359,6 @@ class MonsterKongStepper {
         kong_render_rgb(l, p_, b, row);
         break;
     }
-    return r;
   }
 
   // Pixels: composes every frame of the stack in a scratch buffer (older frames from the
@@ -322,6 +422,7 @@ class MonsterKongStepper {
   const KongParams p_;
   const KongLayout* layouts_;
   bool small_;
+  bool lanes_;  // step_block runs 16-lane frames
   KongObs obs_kind_;
 #define SHOAL_KONG_STEP_POINTER(type, name) type* name##_;
 #define SHOAL_KONG_EPISODE_POINTER(type, name) const type* name##_;

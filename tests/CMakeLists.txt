@@ -67,6 +67,7 @@ add_executable(shoal_tests
   batch_envs/monster_kong_maps_test.cpp
   batch_envs/monster_kong_render_test.cpp
   batch_envs/monster_kong_symbolic_test.cpp
+  batch_envs/monster_kong_lanes_test.cpp
   learners/nexting/td_reference.cpp
   learners/nexting/td_kernel_test.cpp
   learners/nexting/exact_values_test.cpp
