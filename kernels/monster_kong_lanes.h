@@ -1,12 +1,13 @@
 #pragma once
 // Monster Kong's frame for 16 envs at once (AVX-512), bit for bit the scalar kong_frame_t<true>.
 //
-// The scalar frame is branchy per env, so its batch loop cannot vectorise. Most frames take the
-// same path, though: no ladder below, no wall to resolve in flight, no monster touched. That
-// path is a handful of box lookups and float updates, which run here on 16 lanes with masks
-// instead of branches. A lane whose frame leaves it (a ladder below the box, a wall overlapped
-// while airborne, a monster touched) is flagged rare and redone by the scalar frame from the
-// state it had before, so every lane ends the frame exactly as kong_frame_t<true> leaves it.
+// The scalar frame is branchy per env, so its batch loop cannot vectorise. Here its five stages
+// run on 16 lanes with masks instead of branches: a handful of box lookups and float updates
+// per frame, and the sections no lane of the 16 needs this frame (the ladder check's cell visits,
+// climbing, the landing on a wall) are skipped whole. Only a lane touching a monster (stomp or
+// death, which depend on the monsters still alive) is flagged rare and redone by the scalar
+// frame from the state it had before, so every lane ends the frame exactly as kong_frame_t<true>
+// leaves it.
 //
 // Box lookups: a box of at most one cell covers 1 or 2 columns and 1 or 2 rows, and the union
 // of those cells' flags is one byte of KongSpanTable (four planes of the padded cell grid, by
@@ -118,9 +119,10 @@ inline constexpr bool kKongHasLanes = true;
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
-// One frame of the lanes in `active` (bit k: lane k): the common path with masks, stored for
-// the lanes that stay on it; returns the lanes that left it (rare), whose slots are untouched
-// and which the caller redoes with kong_frame_t<true>. cause[k] is set for the stored lanes.
+// One frame of the lanes in `active` (bit k: lane k), the five stages of kong_frame_t<true>
+// with masks, stored for every lane but those touching a monster; returns those (rare) lanes,
+// whose slots are untouched and which the caller redoes with kong_frame_t<true>. cause[k] is
+// set for the stored lanes. Sections no lane needs (ladders, climbing, landing) are skipped.
 inline uint16_t kong_frame_lanes(const KongSpanTable& t, const KongParams& p, int32_t rows,
                                  int32_t cols, KongLanes& s, uint16_t active, int32_t* cause) {
   const __m512i zero = _mm512_setzero_si512();
@@ -130,7 +132,7 @@ inline uint16_t kong_frame_lanes(const KongSpanTable& t, const KongParams& p, in
   const __m512i plane = _mm512_set1_epi32(t.plane), plane2 = _mm512_set1_epi32(2 * t.plane);
   const __m512i stride = _mm512_set1_epi32(t.stride);
   const __m512i div_mul = _mm512_set1_epi32(kKongDiv15Mul);
-  const __m512i cell = _mm512_set1_epi32(kKongCell);
+  const __m512i cell = _mm512_set1_epi32(kKongCell), one = _mm512_set1_epi32(1);
   const __m512i col_hi = _mm512_set1_epi32(cols * kKongCell),
                 row_hi = _mm512_set1_epi32(rows * kKongCell);
   const __m512i lo = _mm512_set1_epi32(-kKongCell);
@@ -139,51 +141,91 @@ inline uint16_t kong_frame_lanes(const KongSpanTable& t, const KongParams& p, in
   const __m512i w1 = _mm512_set1_epi32(p.player_w - 1), h1 = _mm512_set1_epi32(p.player_h - 1);
   const __m512i probe = _mm512_set1_epi32(p.probe_px);
   const uint8_t* table = t.flags.data();
+  const __m512i base = _mm512_load_si512(s.base);
 
-  // Padded column / padded row * stride of a pixel (KongLayout::col_px / row_px).
-  const auto col = [&](__m512i px) {
-    const __m512i n = _mm512_add_epi32(_mm512_min_epi32(_mm512_max_epi32(px, lo), col_hi), cell);
+  // Padded column, padded row index and padded row offset (row * stride) of a pixel, as
+  // KongLayout::col_px / row_px compute them.
+  const auto padded = [&](__m512i px, __m512i hi) {
+    const __m512i n = _mm512_add_epi32(_mm512_min_epi32(_mm512_max_epi32(px, lo), hi), cell);
     return _mm512_srli_epi32(_mm512_mullo_epi32(n, div_mul), kKongDiv15Shift);
   };
-  const auto row = [&](__m512i px) {
-    const __m512i n = _mm512_add_epi32(_mm512_min_epi32(_mm512_max_epi32(px, lo), row_hi), cell);
-    return _mm512_mullo_epi32(_mm512_srli_epi32(_mm512_mullo_epi32(n, div_mul), kKongDiv15Shift),
-                              stride);
-  };
-  const __m512i base = _mm512_load_si512(s.base);
-  // Flags of the box over rows r0..r1 (offsets) and columns c0..c1: one byte of the table.
-  const auto flags = [&](__m512i r0, __m512i r1, __m512i c0, __m512i c1) {
+  const auto col = [&](__m512i px) { return padded(px, col_hi); };
+  const auto row = [&](__m512i px) { return _mm512_mullo_epi32(padded(px, row_hi), stride); };
+  // Flags of the box over row offsets r0..r1 and columns c0..c1 (one byte of the table), for
+  // the lanes of `m`.
+  const auto flags_of = [&](__mmask16 m, __m512i r0, __m512i r1, __m512i c0, __m512i c1) {
     __m512i at = _mm512_add_epi32(_mm512_add_epi32(base, r0), c0);
     at = _mm512_mask_add_epi32(at, _mm512_cmpneq_epi32_mask(c0, c1), at, plane);
     at = _mm512_mask_add_epi32(at, _mm512_cmpneq_epi32_mask(r0, r1), at, plane2);
-    return _mm512_and_si512(_mm512_mask_i32gather_epi32(zero, active, at, table, 1),
+    return _mm512_and_si512(_mm512_mask_i32gather_epi32(zero, m, at, table, 1),
                             _mm512_set1_epi32(0xff));
+  };
+  const auto flags = [&](__m512i r0, __m512i r1, __m512i c0, __m512i c1) {
+    return flags_of(active, r0, r1, c0, c1);
   };
   const auto has = [&](__m512i f, __m512i bit) { return _mm512_test_epi32_mask(f, bit); };
   const auto origin = [&](__m512 centre, __m512i half) {
     return _mm512_sub_epi32(_mm512_cvttps_epi32(centre), half);
   };
+  // kong_cell_centre of padded row indices (the map row is one less).
+  const auto centre = [&](__m512i padded_row) {
+    return _mm512_add_ps(
+        _mm512_cvtepi32_ps(_mm512_mullo_epi32(_mm512_sub_epi32(padded_row, one), cell)),
+        _mm512_set1_ps(0.5f * kKongCell));
+  };
 
   __m512 x = _mm512_load_ps(s.x), y = _mm512_load_ps(s.y), speed = _mm512_load_ps(s.speed);
-  __mmask16 jumping = _mm512_test_epi32_mask(_mm512_load_si512(s.jumping), _mm512_set1_epi32(-1));
+  const __m512i all = _mm512_set1_epi32(-1);
+  __mmask16 jumping = _mm512_test_epi32_mask(_mm512_load_si512(s.jumping), all);
+  __mmask16 on_ladder = _mm512_test_epi32_mask(_mm512_load_si512(s.on_ladder), all);
   const __m512i action = _mm512_load_si512(s.action);
+  const auto pressed = [&](int32_t a) {
+    return _mm512_cmpeq_epi32_mask(action, _mm512_set1_epi32(a));
+  };
 
-  // 1. The probe below; 2. a ladder below without a wall leaves the common path, which then
-  // has on_ladder = 0 for the rest of the frame (no climbing, gravity applies).
+  // 1. The probe below.
   const __m512i left = origin(x, half_w);
   __m512i c0 = col(left), c1 = col(_mm512_add_epi32(left, w1));
   const __m512i top = origin(y, half_h);
-  const __m512i p0 = row(_mm512_add_epi32(top, probe));
-  const __m512i p1 = row(_mm512_add_epi32(_mm512_add_epi32(top, probe), h1));
-  const __m512i below = flags(p0, p1, c0, c1);
-  __mmask16 rare = has(below, ladder) & ~has(below, wall);
-  const __m512i r0 = row(top), r1 = row(_mm512_add_epi32(top, h1));
+  const __m512i below = flags(row(_mm512_add_epi32(top, probe)),
+                              row(_mm512_add_epi32(_mm512_add_epi32(top, probe), h1)), c0, c1);
 
-  // 3. A sideways press, undone (x - dx, as the scalar frame computes it) when it ends in a
-  // wall; then the jump start.
-  const __mmask16 go_left = _mm512_cmpeq_epi32_mask(action, _mm512_set1_epi32(kKongLeft));
-  const __mmask16 sideways =
-      go_left | _mm512_cmpeq_epi32_mask(action, _mm512_set1_epi32(kKongRight));
+  // 2. The ladder check: lanes with a ladder and no wall below visit the probe box's cells in
+  // row-major order; each ladder cell whose centre is not above the player (after the pushes of
+  // earlier ones) grabs it. The other lanes let go.
+  const __mmask16 ladder_below = active & has(below, ladder) & ~has(below, wall);
+  on_ladder &= ladder_below;
+  if (ladder_below != 0) [[unlikely]] {
+    const __m512i up = _mm512_sub_epi32(top, probe);
+    const __mmask16 walls_above =
+        has(flags_of(ladder_below, row(up), row(_mm512_add_epi32(up, h1)), c0, c1), wall);
+    const __m512i pa = padded(_mm512_add_epi32(top, probe), row_hi);
+    const __m512i pb = padded(_mm512_add_epi32(_mm512_add_epi32(top, probe), h1), row_hi);
+    const __mmask16 two_cols = _mm512_cmpneq_epi32_mask(c0, c1);
+    const __mmask16 two_rows = _mm512_cmpneq_epi32_mask(pa, pb);
+    const __m512 push = _mm512_set1_ps(p.ladder_push);
+    const auto visit = [&](__mmask16 m, __m512i r, __m512i c) {
+      const __m512i at = _mm512_add_epi32(_mm512_add_epi32(base, _mm512_mullo_epi32(r, stride)), c);
+      const __m512i f = _mm512_and_si512(_mm512_mask_i32gather_epi32(zero, m, at, table, 1),
+                                         _mm512_set1_epi32(0xff));
+      const __mmask16 grab = m & has(f, ladder) & ~_mm512_cmp_ps_mask(centre(r), y, _CMP_LT_OQ);
+      on_ladder |= grab;
+      jumping &= ~grab;
+      y = _mm512_mask_add_ps(y, grab & walls_above, y, push);
+    };
+    visit(ladder_below, pa, c0);
+    visit(ladder_below & two_cols, pa, c1);
+    visit(ladder_below & two_rows, pb, c0);
+    visit(ladder_below & two_rows & two_cols, pb, c1);
+  }
+  __m512i top_now = origin(y, half_h);
+  __m512i r0 = row(top_now), r1 = row(_mm512_add_epi32(top_now, h1));
+
+  // 3. The key press: a sideways move, undone (x - dx, as the scalar frame computes it) when it
+  // ends in a wall; the jump start; climbing on a ladder (up is undone when it leaves the
+  // ladders or enters a wall).
+  const __mmask16 go_left = pressed(kKongLeft);
+  const __mmask16 sideways = go_left | pressed(kKongRight);
   const __m512 dx =
       _mm512_mask_blend_ps(go_left, _mm512_set1_ps(p.move_speed), _mm512_set1_ps(-p.move_speed));
   const __m512 x_moved = _mm512_add_ps(x, dx);
@@ -195,38 +237,70 @@ inline uint16_t kong_frame_lanes(const KongSpanTable& t, const KongParams& p, in
                            _mm512_mask_blend_ps(moved, _mm512_sub_ps(x_moved, dx), x_moved));
   c0 = _mm512_mask_blend_epi32(moved, c0, m0);
   c1 = _mm512_mask_blend_epi32(moved, c1, m1);
-  const __m512i here = _mm512_mask_blend_epi32(moved, flags(r0, r1, c0, c1), here_moved);
+  __m512i here = _mm512_mask_blend_epi32(moved, flags(r0, r1, c0, c1), here_moved);
   const __mmask16 wants_jump =
-      _mm512_cmpeq_epi32_mask(action, _mm512_set1_epi32(kKongJump)) |
-      (_mm512_cmpeq_epi32_mask(action, _mm512_set1_epi32(kKongUp)) & has(here, ladder));
+      (pressed(kKongJump) & ~on_ladder) | (pressed(kKongUp) & has(here, ladder));
   const __mmask16 jump = wants_jump & ~jumping & has(below, wall);
   jumping |= jump;
   speed = _mm512_mask_blend_ps(jump, speed, _mm512_set1_ps(p.jump_speed));
+  const __mmask16 climb_up = active & on_ladder & pressed(kKongUp);
+  const __mmask16 climb_down = active & on_ladder & pressed(kKongDown);
+  if ((climb_up | climb_down) != 0) [[unlikely]] {
+    const __m512 climb = _mm512_set1_ps(p.climb_speed);
+    const __m512 y_up = _mm512_sub_ps(y, climb);
+    const __m512i top_up = origin(y_up, half_h);
+    const __m512i here_up =
+        flags_of(climb_up, row(top_up), row(_mm512_add_epi32(top_up, h1)), c0, c1);
+    const __mmask16 undone = climb_up & (~has(here_up, ladder) | has(here_up, wall));
+    y = _mm512_mask_blend_ps(climb_up, y,
+                             _mm512_mask_blend_ps(undone, y_up, _mm512_add_ps(y_up, climb)));
+    y = _mm512_mask_add_ps(y, climb_down, y, climb);
+    top_now = origin(y, half_h);
+    r0 = row(top_now);
+    r1 = row(_mm512_add_epi32(top_now, h1));
+    here = _mm512_mask_blend_epi32(climb_up | climb_down, here,
+                                   flags_of(climb_up | climb_down, r0, r1, c0, c1));
+  }
 
-  // 4. Gravity: a grounded player with no wall or ladder below (at its new column, the rows of
-  // the frame's start) starts falling at speed 0; an airborne one overlapping a wall leaves the
-  // common path, the others move by their speed.
+  // 4. Gravity, off ladders: a grounded player with no wall or ladder 2 px below (where the
+  // action left it) starts falling at speed 0; an airborne one resolves the first wall its box
+  // overlaps in row-major order (only that wall's row matters: the top row if it holds a wall)
+  // and, if still airborne, moves by its speed.
+  const __m512i probe_top = _mm512_add_epi32(top_now, probe);
   const __mmask16 supported =
-      has(flags(p0, p1, c0, c1), _mm512_set1_epi32(kKongWallBit | kKongLadderBit));
-  const __mmask16 grounded = ~jumping & supported;
-  const __mmask16 falls = ~jumping & ~supported;
+      has(flags(row(probe_top), row(_mm512_add_epi32(probe_top, h1)), c0, c1),
+          _mm512_set1_epi32(kKongWallBit | kKongLadderBit));
+  const __mmask16 falls = ~on_ladder & ~jumping & ~supported;
   jumping |= falls;
   speed = _mm512_mask_blend_ps(falls, speed, _mm512_setzero_ps());
-  const __mmask16 air = jumping & ~grounded;
-  rare |= air & has(here, wall);
-  y = _mm512_mask_sub_ps(y, air, y, speed);
+  const __mmask16 air = active & ~on_ladder & jumping;
+  const __mmask16 in_wall = air & has(here, wall);
+  if (in_wall != 0) [[unlikely]] {
+    const __m512i ra = padded(top_now, row_hi), rb = padded(_mm512_add_epi32(top_now, h1), row_hi);
+    const __mmask16 top_wall = has(flags_of(in_wall, r0, r0, c0, c1), wall);
+    const __m512 wall_y = centre(_mm512_mask_blend_epi32(top_wall, rb, ra));
+    const __mmask16 lands = in_wall & _mm512_cmp_ps_mask(wall_y, y, _CMP_GT_OQ);
+    const __mmask16 bumps = in_wall & _mm512_cmp_ps_mask(wall_y, y, _CMP_LT_OQ);
+    const __m512 offset = _mm512_set1_ps(p.land_offset);
+    jumping &= ~lands;
+    y = _mm512_mask_sub_ps(y, lands, wall_y, offset);
+    speed = _mm512_mask_blend_ps(bumps, speed, _mm512_setzero_ps());
+    y = _mm512_mask_add_ps(y, bumps, wall_y, offset);
+  }
+  const __mmask16 moves = air & jumping;
+  y = _mm512_mask_sub_ps(y, moves, y, speed);
   // std::max(a, b) is (a < b ? b : a), which differs from vmaxps when a == b (signed zeros).
   const __m512 slower = _mm512_sub_ps(speed, _mm512_set1_ps(p.gravity));
   const __m512 floor_speed = _mm512_set1_ps(-p.max_fall_speed);
   const __mmask16 capped = _mm512_cmp_ps_mask(slower, floor_speed, _CMP_LT_OQ);
-  speed = _mm512_mask_blend_ps(air, speed, _mm512_mask_blend_ps(capped, slower, floor_speed));
+  speed = _mm512_mask_blend_ps(moves, speed, _mm512_mask_blend_ps(capped, slower, floor_speed));
 
   // 5. Contacts at the final box: fire, then a monster (rare), then the princess.
   const __m512i top_end = origin(y, half_h);
   const __m512i here_end = _mm512_mask_blend_epi32(
       air, here, flags(row(top_end), row(_mm512_add_epi32(top_end, h1)), c0, c1));
   const __mmask16 burnt = has(here_end, fire);
-  rare |= ~burnt & has(here_end, monster);
+  const __mmask16 rare = active & ~burnt & has(here_end, monster);
   const __m512i left_end = origin(x, half_w);
   const __m512i pl = _mm512_load_si512(s.princess_left), pt = _mm512_load_si512(s.princess_top);
   const __mmask16 princess =
@@ -237,13 +311,12 @@ inline uint16_t kong_frame_lanes(const KongSpanTable& t, const KongParams& p, in
   __m512i c = _mm512_mask_blend_epi32(princess, zero, _mm512_set1_epi32(kKongWin));
   c = _mm512_mask_blend_epi32(burnt, c, _mm512_set1_epi32(kKongBurnt));
 
-  rare &= active;
   const __mmask16 store = active & ~rare;
   _mm512_mask_store_ps(s.x, store, x);
   _mm512_mask_store_ps(s.y, store, y);
   _mm512_mask_store_ps(s.speed, store, speed);
   _mm512_mask_store_epi32(s.jumping, store, _mm512_maskz_set1_epi32(jumping, 1));
-  _mm512_mask_store_epi32(s.on_ladder, store, zero);
+  _mm512_mask_store_epi32(s.on_ladder, store, _mm512_maskz_set1_epi32(on_ladder, 1));
   _mm512_mask_storeu_epi32(cause, store, c);
   return rare;
 }
