@@ -269,30 +269,29 @@ class MonsterKongStepper {
     KongLanes s;
     int32_t layout[16], frames[16], cause[16], end_frame[16];
     bool last[16];
+    // One loop per column, so that each is a few vector loads; absent lanes get valid lookups
+    // (layout 0) and no frames.
+#define SHOAL_KONG_LOAD(type, name) \
+  for (int32_t k = 0; k < n; ++k) s.name[k] = name##_[g + k];
+    SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_LOAD)
+    SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_LOAD)
+#undef SHOAL_KONG_LOAD
+    for (int32_t k = n; k < 16; ++k) {
+      s.set_body(k, KongBody{});
+      s.princess_left[k] = s.princess_top[k] = 0;
+    }
     int32_t most = 0;
     for (int32_t k = 0; k < 16; ++k) {
-      const int64_t i = g + k;
+      const bool present = k < n;
+      layout[k] = present ? layout_[g + k] : 0;
+      s.base[k] = m_.span.layout_base(layout[k]);
+      s.action[k] = present ? actions[g + k] : 0;
       cause[k] = kKongRunning;
       end_frame[k] = 0;
-      if (k >= n) {  // an absent lane: valid lookups, no frames
-        s.set_body(k, KongBody{});
-        s.base[k] = s.action[k] = s.princess_left[k] = s.princess_top[k] = 0;
-        layout[k] = frames[k] = 0;
-        last[k] = false;
-        continue;
-      }
-      layout[k] = layout_[i];
-#define SHOAL_KONG_LOAD(type, name) s.name[k] = name##_[i];
-      SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_LOAD)
-      SHOAL_KONG_EPISODE_FIELDS(SHOAL_KONG_LOAD)
-#undef SHOAL_KONG_LOAD
-      s.base[k] = m_.span.layout_base(layout[k]);
-      s.action[k] = actions[i];
       // The frame limit as kong_agent_step_t applies it.
-      const int32_t frames_before = steps_before[i] * p_.action_repeat;
-      frames[k] = p_.action_repeat;
-      last[k] = p_.max_frames > 0 && p_.max_frames - frames_before <= frames[k];
-      if (last[k]) frames[k] = p_.max_frames - frames_before;
+      const int32_t frames_before = present ? steps_before[g + k] * p_.action_repeat : 0;
+      last[k] = present && p_.max_frames > 0 && p_.max_frames - frames_before <= p_.action_repeat;
+      frames[k] = !present ? 0 : last[k] ? p_.max_frames - frames_before : p_.action_repeat;
       most = std::max(most, frames[k]);
     }
     uint32_t alive_before[16];
@@ -321,17 +320,18 @@ class MonsterKongStepper {
     }
 
     for (int32_t k = 0; k < n; ++k) {
-      const int64_t i = g + k;
       const bool ended = cause[k] != kKongRunning;
       out[k] = ended ? StepResult{0.0f + (cause[k] == kKongWin ? p_.win_reward : p_.death_reward),
                                   true, last[k] && end_frame[k] + 1 == frames[k]}
                      : StepResult{0.0f, false, last[k]};
-      const KongBody b = s.body(k);
-#define SHOAL_KONG_STORE(type, name) name##_[i] = b.name;
-      SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STORE)
+    }
+#define SHOAL_KONG_STORE(type, name) \
+  for (int32_t k = 0; k < n; ++k) name##_[g + k] = static_cast<type>(s.name[k]);
+    SHOAL_KONG_STEP_FIELDS(SHOAL_KONG_STORE)
 #undef SHOAL_KONG_STORE
-      if (ended) cause_[i] = cause[k];
-      write_obs(i, layout[k], b, alive_before[k]);
+    for (int32_t k = 0; k < n; ++k) {
+      if (cause[k] != kKongRunning) cause_[g + k] = cause[k];
+      write_obs(g + k, layout[k], s.body(k), alive_before[k]);
     }
   }
 
