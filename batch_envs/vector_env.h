@@ -9,10 +9,11 @@
 //   struct Stepper {                                                    a chunk's step
 //     Stepper(const Model&, State&);
 //     StepResult step(int64_t i, int32_t a, CounterRng&);               touches row i only
-//   };
-//     optionally, for an env whose step does not vectorise as a loop over envs:
+//     // optional, for an env whose step does not vectorise as a loop over envs and needs no
+//     // RNG: envs [begin, end) at once; steps_before[i] is env i's episode length so far
 //     void step_block(int64_t begin, int64_t end, const int32_t* actions,
-//                     const int32_t* steps_before, StepResult* out);   a block's steps at once
+//                     const int32_t* steps_before, StepResult* out);   out[i - begin]
+//   };
 //   static const std::byte* observation(const State&);                  (N x obs row) bytes
 //   static const int32_t* info(const State&, std::size_t key_index);    (N) int32 statistics
 // and, for an env with spec().outputs, optionally
