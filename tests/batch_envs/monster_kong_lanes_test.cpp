@@ -129,6 +129,11 @@ TEST(MonsterKongLanes, BlocksMatchTheScalarStepFromArbitraryStates) {
       {{"maps", target}, {"obs", "grid"}, {"max_episode_frames", 40}, {"action_repeat", 3}}, 200,
       10, 14);
   expect_blocks_match_steps({{"maps", target}, {"obs", "pixels"}}, 100, 5, 500);
+  // Rows that start and end anywhere in a cache line (9 x 9 x 3 = 243 bytes), and rows of 64.
+  expect_blocks_match_steps(
+      {{"maps", target}, {"obs", "pixels"}, {"obs_size", 9}, {"frame_stack", 3}}, 100, 5, 500);
+  expect_blocks_match_steps(
+      {{"maps", target}, {"obs", "pixels"}, {"obs_size", 8}, {"frame_stack", 1}}, 100, 5, 500);
   expect_blocks_match_steps(
       {{"preset", "ple"}, {"maps", {"monster_kong/ladder_2a.csv"}}, {"obs", "grid"}}, 200, 10, 10);
 }
