@@ -2,12 +2,15 @@
 // tools/compare.py rather than against fixed times.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "batch_envs/registry.h"
 #include "kernels/aligned_buffer.h"
+#include "kernels/monster_kong_render.h"
+#include "kernels/parallel_for.h"
 #include "kernels/rng.h"
 
 namespace shoal {
@@ -50,6 +53,31 @@ const int kRegistered = [] {
   }
   return 0;
 }();
+
+// The write-only ceiling of a pixel observation step: rows of 7,056 bytes (a 4 x 42 x 42 stack)
+// streamed out of an L1-resident scratch with the Kong step's own streaming copy, over a batch
+// of rows, nothing else done. The memory system's write rate depends on the footprint, so it is
+// measured at the step's batch sizes. Args: rows, threads.
+void BM_StreamRows(benchmark::State& state) {
+  constexpr std::size_t kRow = 4 * 42 * 42;
+  const int64_t rows = state.range(0);
+  const ParallelConfig config{static_cast<int>(state.range(1)), 0, false};
+  AlignedBuffer<uint8_t> out(static_cast<std::size_t>(rows) * kRow);
+  parallel_for(rows, config, [&](int64_t b, int64_t e) {
+    std::fill(out.data() + b * kRow, out.data() + e * kRow, uint8_t{1});
+  });
+  for (auto _ : state) {
+    parallel_for(rows, config, [&](int64_t b, int64_t e) {
+      alignas(64) uint8_t scratch[kRow];
+      std::fill(scratch, scratch + kRow, static_cast<uint8_t>(b));
+      for (int64_t i = b; i < e; ++i) kong_stream_copy(out.data() + i * kRow, scratch, kRow);
+      kong_stream_fence();
+    });
+  }
+  state.SetItemsProcessed(state.iterations() * rows);
+  state.SetBytesProcessed(state.iterations() * rows * static_cast<int64_t>(kRow));
+}
+BENCHMARK(BM_StreamRows)->Args({16384, 1})->Args({16384, 2})->Args({65536, 1})->Args({65536, 2});
 
 // Philox draws: 4 words per call.
 void BM_PhiloxDraw(benchmark::State& state) {

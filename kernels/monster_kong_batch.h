@@ -183,6 +183,14 @@ inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, i
   }
 }
 
+// What a pixel frame's static picture depends on: the layout, the princess box and the monsters
+// alive. Layout -1 matches no frame.
+struct KongStaticKey {
+  int32_t layout = -1, princess_left = 0, princess_top = 0;
+  uint32_t alive = 0;
+  bool operator==(const KongStaticKey&) const = default;
+};
+
 // The step of a chunk: loads row i into a KongBody, runs the frames, stores it back and updates
 // the observation (Grid, Symbolic: only the bytes that changed; Pixels: the whole stack, see
 // write_stack). The constants are copied and the columns held as raw pointers, so that the stores
@@ -207,7 +215,11 @@ class MonsterKongStepper {
         hist_left_(s.hist_left.data()),
         hist_top_(s.hist_top.data()),
         hist_alive_(s.hist_alive.data()),
-        scratch_(m.obs == KongObs::Pixels ? s.row_bytes : 0) {
+        scratch_(m.obs == KongObs::Pixels ? s.row_bytes : 0),
+        static_(m.obs == KongObs::Pixels ? static_cast<std::size_t>(m.sampler.size) * m.sampler.size
+                                         : 0),
+        slot_key_(m.obs == KongObs::Pixels ? s.history + 1 : 0),
+        slot_box_(slot_key_.size()) {
   }
 
   // Streaming stores are weakly ordered: fence them before another thread reads the rows.
@@ -353,7 +365,7 @@ class MonsterKongStepper {
         break;
       }
       case KongObs::Pixels:
-        write_stack(i, l, m_.backgrounds[layout].data(), b, row);
+        write_stack(i, l, layout, b, row);
         break;
       case KongObs::Rgb:
         kong_render_rgb(l, p_, b, row);
@@ -365,18 +377,26 @@ class MonsterKongStepper {
   // history, the newest from b), shifts the history, and copies the stack out with streaming
   // stores. The row is only written, never read: a memmove of the old frames would read and
   // write them and pull the row into the cache first.
-  void write_stack(int64_t i, const KongLayout& l, const uint8_t* background, const KongBody& b,
+  //
+  // The scratch outlives the env: each slot keeps the static picture (background, monsters,
+  // princess) it was drawn with and the player box drawn on it. When the next env's frame has
+  // the same static picture (envs on one map nearly always do), the old box is undone from a
+  // copy of that picture and the new one drawn: a few dozen bytes instead of a whole frame.
+  void write_stack(int64_t i, const KongLayout& l, int32_t layout, const KongBody& b,
                    uint8_t* row) const {
-    const std::size_t frame = static_cast<std::size_t>(m_.sampler.size) * m_.sampler.size;
+    const KongSampler& sampler = m_.sampler;
+    const std::size_t frame = static_cast<std::size_t>(sampler.size) * sampler.size;
     const int32_t h = history_;
     uint8_t* out = scratch_.data();
     int32_t* left = hist_left_ + i * h;
     int32_t* top = hist_top_ + i * h;
     uint32_t* alive = hist_alive_ + i * h;
-    // The newest frame first; an older frame with the same monsters is a copy of its static
-    // part (kept in the first slot's place until then) plus its player box.
-    uint8_t* newest = out + h * frame;
-    kong_render_gray_at(l, p_, m_.sampler, background, b, 0, 0, newest, false);
+    const uint8_t* background = m_.backgrounds[layout].data();
+    const KongStaticKey now{layout, b.princess_left, b.princess_top, b.alive};
+    if (!(static_key_ == now)) {
+      kong_render_gray_at(l, p_, sampler, background, b, 0, 0, static_.data(), false);
+      static_key_ = now;
+    }
     // Each frame is streamed out as soon as it is final (the whole lines it completes), so that
     // the streaming stores drain while the next frame is composed instead of in one burst of
     // 110 lines that stalls the core.
@@ -391,31 +411,49 @@ class MonsterKongStepper {
         streamed = to;
       }
     };
-    KongBody old = b;
-    for (int32_t k = 0; k < h; ++k) {
-      old.alive = alive[k];
-      if (alive[k] == b.alive)
-        std::memcpy(out + k * frame, newest, frame);
-      else
-        kong_render_gray_at(l, p_, m_.sampler, background, old, 0, 0, out + k * frame, false);
-      m_.sampler.fill_box(out + k * frame, left[k], top[k], p_.player_w, p_.player_h,
-                          kKongGrayPlayer);
+    const int32_t player_left = kong_box_origin(b.x, p_.player_w);
+    const int32_t player_top = kong_box_origin(b.y, p_.player_h);
+    for (int32_t k = 0; k <= h; ++k) {
+      uint8_t* slot = out + k * frame;
+      KongStaticKey want = now;
+      if (k < h) want.alive = alive[k];
+      if (want == now && slot_key_[k] == want) {
+        sampler.copy(slot, static_.data(), slot_box_[k]);
+      } else if (want == now) {
+        std::memcpy(slot, static_.data(), frame);
+      } else {
+        // An older frame from before a monster died: drawn whole.
+        KongBody old = b;
+        old.alive = want.alive;
+        kong_render_gray_at(l, p_, sampler, background, old, 0, 0, slot, false);
+      }
+      slot_key_[k] = want;
+      slot_box_[k] = k < h ? sampler.span(left[k], top[k], p_.player_w, p_.player_h)
+                           : sampler.span(player_left, player_top, p_.player_w, p_.player_h);
+      sampler.fill(slot, slot_box_[k], kKongGrayPlayer);
       stream_final((k + 1) * frame);
     }
-    m_.sampler.fill_box(newest, kong_box_origin(b.x, p_.player_w),
-                        kong_box_origin(b.y, p_.player_h), p_.player_w, p_.player_h,
-                        kKongGrayPlayer);
-    for (int32_t k = 0; k + 1 < h; ++k) {
-      left[k] = left[k + 1];
-      top[k] = top[k + 1];
-      alive[k] = alive[k + 1];
+    // The history moves one frame on. The default stack (h = 3) is spelled out: the compiler
+    // turns the general loop into three library memmoves of 8 bytes, which cost more.
+    if (h == 3) {
+      left[0] = left[1];
+      left[1] = left[2];
+      top[0] = top[1];
+      top[1] = top[2];
+      alive[0] = alive[1];
+      alive[1] = alive[2];
+    } else {
+      for (int32_t k = 0; k + 1 < h; ++k) {
+        left[k] = left[k + 1];
+        top[k] = top[k + 1];
+        alive[k] = alive[k + 1];
+      }
     }
     if (h > 0) {
-      left[h - 1] = kong_box_origin(b.x, p_.player_w);
-      top[h - 1] = kong_box_origin(b.y, p_.player_h);
+      left[h - 1] = player_left;
+      top[h - 1] = player_top;
       alive[h - 1] = b.alive;
     }
-    stream_final(row_bytes_);
   }
 
   const MonsterKongModel& m_;
@@ -437,7 +475,12 @@ class MonsterKongStepper {
   int32_t history_;
   int32_t *hist_left_, *hist_top_;
   uint32_t* hist_alive_;
-  mutable std::vector<uint8_t> scratch_;  // Pixels: one stack, composed before the copy out
+  // Pixels (see write_stack): one stack, composed before the copy out; the static picture of
+  // key static_key_; what each slot of the stack holds.
+  mutable std::vector<uint8_t> scratch_, static_;
+  mutable KongStaticKey static_key_;
+  mutable std::vector<KongStaticKey> slot_key_;
+  mutable std::vector<KongSampler::Span> slot_box_;
 };
 
 }  // namespace shoal

@@ -57,15 +57,28 @@ struct KongSampler {
     }
   }
 
+  // The output pixels whose sample point lies in a screen box: columns [u0, u1), rows [v0, v1).
+  struct Span {
+    int32_t u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+  };
+  Span span(int32_t left, int32_t top, int32_t w, int32_t h) const {
+    return {first_u[std::clamp(left, 0, width)], first_u[std::clamp(left + w, 0, width)],
+            first_v[std::clamp(top, 0, height)], first_v[std::clamp(top + h, 0, height)]};
+  }
+  void fill(uint8_t* frame, Span b, uint8_t value) const {
+    for (int32_t v = b.v0; v < b.v1; ++v)
+      for (int32_t u = b.u0; u < b.u1; ++u) frame[v * size + u] = value;
+  }
+  // Copies a span's pixels from another frame (to undo a fill).
+  void copy(uint8_t* frame, const uint8_t* from, Span b) const {
+    for (int32_t v = b.v0; v < b.v1; ++v)
+      for (int32_t u = b.u0; u < b.u1; ++u) frame[v * size + u] = from[v * size + u];
+  }
+
   // Fills the output pixels whose sample point lies in the box [left, left+w) x [top, top+h).
   void fill_box(uint8_t* frame, int32_t left, int32_t top, int32_t w, int32_t h,
                 uint8_t value) const {
-    const int32_t u0 = first_u[std::clamp(left, 0, width)];
-    const int32_t u1 = first_u[std::clamp(left + w, 0, width)];
-    const int32_t v0 = first_v[std::clamp(top, 0, height)];
-    const int32_t v1 = first_v[std::clamp(top + h, 0, height)];
-    for (int32_t v = v0; v < v1; ++v)
-      for (int32_t u = u0; u < u1; ++u) frame[v * size + u] = value;
+    fill(frame, span(left, top, w, h), value);
   }
 };
 

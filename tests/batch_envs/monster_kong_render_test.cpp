@@ -6,6 +6,7 @@
 
 #include "batch_envs/kong_env_util.h"
 #include "io/png.h"
+#include "kernels/monster_kong_batch.h"
 #include "kernels/rng.h"
 
 namespace shoal {
@@ -137,6 +138,71 @@ TEST(MonsterKongRender, StackIsTheLastFourRendersOfTheState) {
     prev.assign(obs.begin(), obs.end());
   }
   EXPECT_GT(stomps, 0);  // some frames show a stomped monster
+}
+
+TEST(MonsterKongRender, StackMatchesRendersOfArbitraryHistories) {
+  // The step keeps each scratch frame's static picture from one env to the next and only undoes
+  // and redraws the player box. Histories that make that go wrong if any key is missed: envs in a
+  // row on one map whose older frames and current state alternate between two sets of monsters
+  // alive, with the princess in either place and the player's boxes often over the monster that
+  // differs. Every frame is checked against a whole render.
+  const nlohmann::json config = {
+      {"maps", {"monster_kong/target.csv"}}, {"obs", "pixels"}, {"spr", true}};
+  const MonsterKongModel m = build_monster_kong_model(monster_kong_spec(config));
+  const KongLayout& l = m.layouts[0];
+  ASSERT_FALSE(l.monster_cells.empty());
+  const int64_t n = 600;
+  MonsterKongState s(n, m);
+  const int32_t h = s.history;
+  ASSERT_EQ(h, 3);
+  const uint32_t all = (1u << l.monster_cells.size()) - 1u;
+  const int32_t cell = l.monster_cells[0];
+  const int32_t monster_left = (cell % l.cols) * kKongCell,
+                monster_top = (cell / l.cols) * kKongCell;
+  std::vector<int32_t> actions(n, kKongStay), steps_before(n, 0);
+  std::vector<int32_t> left(n * h), top(n * h);
+  std::vector<uint32_t> alive(n * h);
+  for (int64_t i = 0; i < n; ++i) {
+    CounterRng rng(3, static_cast<uint32_t>(i), 0);
+    monster_kong_reset(m, s, i, rng);
+    CounterRng r(5, static_cast<uint32_t>(i), 0, RngStream::Policy);
+    s.alive[i] = r.uniform_int(2) ? all : all & ~1u;
+    for (int32_t k = 0; k < h; ++k) {
+      const bool over = r.uniform_int(2) == 0;
+      s.hist_left[i * h + k] = over ? monster_left - 3 + static_cast<int32_t>(r.uniform_int(7))
+                                    : static_cast<int32_t>(r.uniform_int(l.cols * kKongCell));
+      s.hist_top[i * h + k] = over ? monster_top - 3 + static_cast<int32_t>(r.uniform_int(7))
+                                   : static_cast<int32_t>(r.uniform_int(l.rows * kKongCell));
+      s.hist_alive[i * h + k] = r.uniform_int(2) ? all : all & ~1u;
+    }
+  }
+  std::copy(s.hist_left.data(), s.hist_left.data() + n * h, left.begin());
+  std::copy(s.hist_top.data(), s.hist_top.data() + n * h, top.begin());
+  std::copy(s.hist_alive.data(), s.hist_alive.data() + n * h, alive.begin());
+  std::vector<StepResult> out(n);
+  {
+    const MonsterKongStepper st(m, s);
+    st.step_block(0, n, actions.data(), steps_before.data(), out.data());
+  }
+  const std::size_t frame = kS * kS;
+  std::vector<uint8_t> want(frame);
+  int64_t differs = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const uint8_t* got = s.obs.data() + i * s.row_bytes;
+    const KongBody b = s.body(i);
+    for (int32_t k = 0; k < h; ++k) {
+      KongBody old = b;
+      old.alive = alive[i * h + k];
+      differs += old.alive != b.alive;
+      kong_render_gray_at(l, m.params, m.sampler, m.backgrounds[0].data(), old, left[i * h + k],
+                          top[i * h + k], want.data());
+      ASSERT_TRUE(std::equal(want.begin(), want.end(), got + k * frame))
+          << "env " << i << " frame " << k;
+    }
+    kong_render_gray(l, m.params, m.sampler, m.backgrounds[0].data(), b, want.data());
+    ASSERT_TRUE(std::equal(want.begin(), want.end(), got + h * frame)) << "env " << i;
+  }
+  EXPECT_GT(differs, n / 2);  // many older frames show other monsters than the newest
 }
 
 }  // namespace
