@@ -9,6 +9,7 @@ target map) with the paper's values and a verdict per expert arm. Only the stand
     scripts/seed003_tables.py                       # docs/results/seed003 and its rerun/
     scripts/seed003_tables.py DIR [DIR ...]         # stores holding table1/ and table2/
     scripts/seed003_tables.py --per-map [DIR ...]   # also each expert's success per concept map
+    scripts/seed003_tables.py --per-map --arm +SPR --arm +FM [DIR ...]   # only those experts
     scripts/seed003_tables.py --target-eval [DIR ...]
 
 With two stores or more, a last table compares the first two arm by arm: each median inside the
@@ -106,7 +107,7 @@ def eval_success(shoal, ckpt, config):
     return float(re.search(r"episodes won \(([0-9.]+)\)", out).group(1))
 
 
-def per_map(d, t1):
+def per_map(d, t1, only_arms=None):
     shoal = os.environ.get("SHOAL", "build/release/apps/shoal")
     print("| setup | arm | seed | " + " | ".join(
         f"{os.path.basename(m)[:-4]} r4 / r1" for m in next(iter(next(iter(
@@ -114,6 +115,8 @@ def per_map(d, t1):
     first = True
     for setup, arms in sorted(t1["setups"].items()):
         for arm in ARMS[1:]:
+            if only_arms and arm not in only_arms:
+                continue
             for r in arms.get(arm, {}).get("runs", []):
                 ckpt = os.path.join(d, "table1", "artifacts", r["id"], "final.ckpt")
                 if not os.path.exists(ckpt):
@@ -175,7 +178,9 @@ def main():
     args = sys.argv[1:]
     maps = "--per-map" in args
     evals = "--target-eval" in args
-    args = [a for a in args if a not in ("--per-map", "--target-eval")]
+    only_arms = [args[i + 1] for i, a in enumerate(args[:-1]) if a == "--arm"]
+    args = [a for i, a in enumerate(args)
+            if a not in ("--per-map", "--target-eval", "--arm") and (i == 0 or args[i - 1] != "--arm")]
     dirs = args or ["docs/results/seed003", "docs/results/seed003/rerun"]
     table2s = []
     for d in dirs:
@@ -192,7 +197,7 @@ def main():
             table1(t1)
             print()
             if maps:
-                per_map(d, t1)
+                per_map(d, t1, only_arms)
                 print()
         if t2:
             table2s.append((d, t2))
