@@ -433,8 +433,9 @@ class MonsterKongStepper {
       sampler.fill(slot, slot_box_[k], kKongGrayPlayer);
       stream_final((k + 1) * frame);
     }
-    // The history moves one frame on. The default stack (h = 3) is spelled out: the compiler
-    // turns the general loop into three library memmoves of 8 bytes, which cost more.
+    // The history moves one frame on. The default stack (h = 3) is spelled out, since the
+    // compiler turns the general loop into three library calls to move 8 bytes each (in a
+    // timed A/B the two were within the noise; this way executes fewer instructions).
     if (h == 3) {
       left[0] = left[1];
       left[1] = left[2];
