@@ -57,11 +57,13 @@ const int kRegistered = [] {
 // The write-only ceiling of a pixel observation step: rows of 7,056 bytes (a 4 x 42 x 42 stack)
 // streamed out of an L1-resident scratch with the Kong step's own streaming copy, over a batch
 // of rows, nothing else done. The memory system's write rate depends on the footprint, so it is
-// measured at the step's batch sizes. Args: rows, threads.
+// measured at the step's batch sizes. Args: rows, threads, and how many rows ahead the pages
+// are prefetched as the step does (kong_prefetch_pages; 0: not at all).
 void BM_StreamRows(benchmark::State& state) {
   constexpr std::size_t kRow = 4 * 42 * 42;
   const int64_t rows = state.range(0);
   const ParallelConfig config{static_cast<int>(state.range(1)), 0, false};
+  const int64_t ahead = state.range(2);
   AlignedBuffer<uint8_t> out(static_cast<std::size_t>(rows) * kRow);
   parallel_for(rows, config, [&](int64_t b, int64_t e) {
     std::fill(out.data() + b * kRow, out.data() + e * kRow, uint8_t{1});
@@ -70,14 +72,19 @@ void BM_StreamRows(benchmark::State& state) {
     parallel_for(rows, config, [&](int64_t b, int64_t e) {
       alignas(64) uint8_t scratch[kRow];
       std::fill(scratch, scratch + kRow, static_cast<uint8_t>(b));
-      for (int64_t i = b; i < e; ++i) kong_stream_copy(out.data() + i * kRow, scratch, kRow);
+      for (int64_t i = b; i < e; ++i) {
+        if (ahead > 0)
+          kong_prefetch_pages(
+              reinterpret_cast<std::uintptr_t>(out.data() + i * kRow) + ahead * kRow, kRow);
+        kong_stream_copy(out.data() + i * kRow, scratch, kRow);
+      }
       kong_stream_fence();
     });
   }
   state.SetItemsProcessed(state.iterations() * rows);
   state.SetBytesProcessed(state.iterations() * rows * static_cast<int64_t>(kRow));
 }
-BENCHMARK(BM_StreamRows)->Args({16384, 1})->Args({16384, 2})->Args({65536, 1})->Args({65536, 2});
+BENCHMARK(BM_StreamRows)->ArgsProduct({{16384, 65536}, {1, 2}, {0, 2}});
 
 // Philox draws: 4 words per call.
 void BM_PhiloxDraw(benchmark::State& state) {
