@@ -121,7 +121,11 @@ void Conv2d::backward(const float* params, const Matrix& cols, const ConstRef& d
     dy_data = dy_copy.data();
   }
   ConstMatrixMap g(dy_data, out_.channels, pixels * batch);
-  view(grads, w_).noalias() += g * cols.transpose();
+  // dW as the transpose of cols * g^T: so the im2col matrix is GEMM's left operand, which Eigen
+  // packs from contiguous runs of each column. As the right operand of g * cols^T it was
+  // gathered 4 floats per column at a time, and that packing took 14% of a conv+ICM run.
+  const Matrix dw_t = cols * g.transpose();
+  view(grads, w_) += dw_t.transpose();
   view(grads, b_).col(0) += g.rowwise().sum();
   if (dx == nullptr) return;
 
