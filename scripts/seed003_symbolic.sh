@@ -13,12 +13,15 @@
 # on another machine from the committed records: an absent expert checkpoint is trained again
 # from its record). A store is locked by the sweep writing it; a step that finds its store
 # locked by another process waits and retries. SHOAL (default build/release/apps/shoal) is the
-# binary.
+# binary. PRESET (default symbolic,sync) picks the observation setup: the pixel half of the same
+# tables is `PRESET=conv,reference RANKS=1 scripts/seed003_symbolic.sh main rpp` and then
+# `... main spr` (one rank: a reference-schedule run keeps both cores busy with its 16 workers).
 set -u
 self="$(cd "$(dirname "$0")" && pwd)/$(basename "$0")"
 cd "$(dirname "$0")/.."
 shoal=${SHOAL:-build/release/apps/shoal}
 ranks=${RANKS:-2}
+preset=${PRESET:-symbolic,sync}
 if [ "${1:-}" = all ]; then
   for phase in "main rpp" "rerun rpp" "main spr" "rerun spr"; do "$self" $phase; done
   exit
@@ -36,7 +39,7 @@ launch=()
 step() {
   while :; do
     echo "== $(date -u +%FT%TZ) $*"
-    out=$("${launch[@]}" "$shoal" sweep "$@" --only preset=symbolic,sync --quiet 2>&1)
+    out=$("${launch[@]}" "$shoal" sweep "$@" --only preset="$preset" --quiet 2>&1)
     code=$?
     echo "$out" | tail -3
     if [ $code -ne 0 ] && echo "$out" | grep -q "another sweep is writing this folder"; then
