@@ -158,11 +158,12 @@ inline void kong_stream_copy(uint8_t* dst, const uint8_t* src, std::size_t n) {
 }
 
 // Asks for write ownership of one line in each 4 KiB page that begins in [at, at + n), without
-// waiting for it. A streaming store cannot leave the core before its page is translated; on
-// this project's VMs a store stream over more pages than the TLB covers wrote 30 GB/s on one
-// core without this and 45 with it done two rows ahead (docs/monster_kong.md, "the pages two
-// rows on are prefetched"). An address, not a pointer: the range may lie past the buffer's end,
-// which a prefetch (it never faults) may touch but a pointer may not point to.
+// waiting for it. On this project's VMs a store stream over far more pages than the TLB holds
+// wrote 30 GB/s on one core without this and 45 with it done two rows ahead; the likely reason
+// is that a streaming store waits for its page's translation, which the prefetch starts early
+// (docs/monster_kong.md, "the pages two rows on are prefetched"). An address, not a pointer:
+// the range may lie past the buffer's end, which a prefetch (it never faults) may touch but a
+// pointer may not point to.
 inline void kong_prefetch_pages(std::uintptr_t at, std::size_t n) {
   for (std::uintptr_t page = (at + 4095) & ~std::uintptr_t{4095}; page < at + n; page += 4096)
     __builtin_prefetch(reinterpret_cast<const void*>(page), 1, 3);
