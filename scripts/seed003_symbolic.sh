@@ -16,6 +16,9 @@
 # binary. PRESET (default symbolic,sync) picks the observation setup: the pixel half of the same
 # tables is `PRESET=conv,reference RANKS=1 scripts/seed003_symbolic.sh main rpp` and then
 # `... main spr` (one rank: a reference-schedule run keeps both cores busy with its 16 workers).
+# CHUNK (default 5) is how many seeds each step runs: CHUNK=1 finishes one seed's pre-training,
+# baseline and fine-tuning before the next seed starts, which suits the pixel half, where one
+# run takes half an hour and a session ends in the middle of the lane.
 set -u
 self="$(cd "$(dirname "$0")" && pwd)/$(basename "$0")"
 cd "$(dirname "$0")/.."
@@ -27,11 +30,19 @@ if [ "${1:-}" = all ]; then
   exit
 fi
 phase=${2:-both}
+chunk=${CHUNK:-5}
 case "${1:-}" in
-  main) suffix=; first=1-5; second=6-10 ;;
-  rerun) suffix=_rerun; first=11-15; second=16-20 ;;
+  main) suffix=; lo=1 ;;
+  rerun) suffix=_rerun; lo=11 ;;
   *) echo "usage: $0 main|rerun [rpp|spr] | all" >&2; exit 2 ;;
 esac
+# The store's 10 seeds as ranges of `chunk` seeds: 1-5 6-10, or 1-1 2-2 ... with CHUNK=1.
+chunks=
+for ((a = lo; a < lo + 10; a += chunk)); do
+  b=$((a + chunk - 1))
+  [ $b -gt $((lo + 9)) ] && b=$((lo + 9))
+  chunks="$chunks $a-$b"
+done
 t1=sweeps/seed003_table1$suffix.json
 t2=sweeps/seed003_table2$suffix.json
 launch=()
@@ -53,13 +64,13 @@ step() {
 base() { step "$t2" --only 'expert={}' --only seed="$1"; }
 pre() { step "$t1" --only variant="$1" --only seed="$2"; }
 fine() { step "$t2" --only expert.arm="$1" --only seed="$2"; }
-[ "$phase" != spr ] && for seeds in $first $second; do
+[ "$phase" != spr ] && for seeds in $chunks; do
   pre rpp "$seeds"
   base "$seeds"
   fine RPP "$seeds"
 done
 [ "$phase" != rpp ] && for arm in spr:+SPR fm:+FM; do
-  for seeds in $first $second; do
+  for seeds in $chunks; do
     pre "${arm%%:*}" "$seeds"
     fine "${arm##*:}" "$seeds"
   done

@@ -148,6 +148,21 @@ void validate_pretrain(const json& p) {
   a3c::parse_a3c_config(pretrain_config(p, 0));  // the A3C config's own checks
 }
 
+// An expert that cannot be trained again bit for bit (several workers) is kept beside the
+// records, in <store>/experts/, which is committed: its fine-tunings can then start from it on
+// another machine. It is copied under a temporary name first, so a kill never leaves a
+// truncated expert.
+std::string kept_expert_rel(const std::string& run_id) { return "experts/" + run_id + ".ckpt"; }
+
+void keep_expert(const RunContext& ctx, const std::string& final_params) {
+  const fs::path dest = fs::path(ctx.out_dir) / kept_expert_rel(ctx.run_id);
+  fs::create_directories(dest.parent_path());
+  fs::path tmp = dest;
+  tmp += ".tmp";
+  fs::copy_file(final_params, tmp, fs::copy_options::overwrite_existing);
+  fs::rename(tmp, dest);
+}
+
 RunOutput run_pretrain(const json& p, std::uint64_t seed, const RunContext& ctx) {
   validate_pretrain(p);
   const json config = pretrain_config(p, mix_seed(seed) & kSeedMask);
@@ -168,6 +183,10 @@ RunOutput run_pretrain(const json& p, std::uint64_t seed, const RunContext& ctx)
   m["maps"] = pretrain_maps(p);
   m["checkpoint"] = f.final_rel;
   out.deterministic = cfg.workers == 1;
+  if (!out.deterministic && !f.final_params.empty()) {
+    keep_expert(ctx, f.final_params);
+    m["kept_checkpoint"] = kept_expert_rel(ctx.run_id);
+  }
   return out;
 }
 
@@ -207,18 +226,20 @@ std::pair<json, std::uint64_t> expert_run(const json& p, std::uint64_t seed) {
   return {params, e.value("seed", seed)};
 }
 
-// Expert checkpoints stay on the machine that trained them (docs/results/**/artifacts/ is not
-// committed). A deterministic expert (one worker) is trained again from its record's parameters
-// and seed into its own artifact folder, and its parameters' hash must be the record's: another
-// build or CPU that rounds differently is an error, not a silently different expert.
+// Artifact folders stay on the machine that trained them (docs/results/**/artifacts/ is not
+// committed). A non-deterministic expert was kept in <store>/experts/ (keep_expert). A
+// deterministic one (one worker) is trained again from its record's parameters and seed into its
+// own artifact folder, and its parameters' hash must be the record's: another build or CPU that
+// rounds differently is an error, not a silently different expert.
 void redo_expert(const Expert& x, const json& params, const std::string& record,
                  const RunContext& ctx) {
   const json& m = x.record.at("metrics");
   if (!x.record.value("deterministic", false) || !m.contains("params_hash"))
-    throw FileError("expert checkpoint not found: " + x.checkpoint + " (record " + record +
+    throw FileError("expert checkpoint not found: " + x.checkpoint + " nor " +
+                    (fs::path(x.store) / kept_expert_rel(x.id)).string() + " (record " + record +
                     " exists but its run was not deterministic, so it cannot be redone; copy the "
-                    "pre-training sweep's artifacts/ folder with its runs/, or delete the record "
-                    "to train a new expert)");
+                    "pre-training sweep's artifacts/ or experts/ folder with its runs/, or delete "
+                    "the record to train a new expert)");
   std::fprintf(stderr, "[a3c] expert checkpoint %s absent: training run %s again\n",
                x.checkpoint.c_str(), x.id.c_str());
   RunContext c = ctx;
@@ -247,6 +268,8 @@ Expert find_expert(const json& p, std::uint64_t seed, const RunContext& ctx) {
                     ") does not exist; run its pre-training sweep into " + x.store + " first");
   x.record = read_json_file(record);
   x.checkpoint = (fs::path(x.store) / "artifacts" / x.id / "final.ckpt").string();
+  const std::string kept = (fs::path(x.store) / kept_expert_rel(x.id)).string();
+  if (!fs::exists(x.checkpoint) && fs::exists(kept)) x.checkpoint = kept;
   if (!fs::exists(x.checkpoint)) redo_expert(x, params, record, ctx);
   x.arm = e.value("arm", x.record.at("metrics").value("arm", std::string("expert")));
   return x;

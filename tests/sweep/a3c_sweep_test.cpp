@@ -166,6 +166,44 @@ TEST(SweepA3c, AbsentExpertCheckpointIsTrainedAgainToTheRecordedBits) {
   fails_with(not_deterministic, "was not deterministic, so it cannot be redone");
 }
 
+// An expert of several workers cannot be trained again bit for bit, so its checkpoint is kept
+// in the store's experts/ folder (committed with the records): a fine-tuning on a machine
+// without the artifacts starts from that copy, and without either it is an error naming both.
+TEST(SweepA3c, NonDeterministicExpertIsKeptBesideTheRecords) {
+  const auto dir = testing::scratch_dir();
+  json pre_cfg = committed("a3c_miniature_pretrain.json", dir);
+  pre_cfg["seeds"] = {{"count", 1}, {"start", 1}};
+  pre_cfg["fixed"]["config"]["workers"] = 2;
+  ASSERT_EQ(run(pre_cfg).executed, 1);
+  json fine_cfg = committed("a3c_miniature_finetune.json", dir);
+  fine_cfg["grid"]["expert"][1]["params"]["config"]["workers"] = 2;
+  const SweepConfig fine = parse_sweep_config(fine_cfg, "t");
+  const auto runs = expand(fine);
+  const SweepRun& expert_run = runs[3];  // the first expert run, seed 1
+  ASSERT_EQ(expert_run.seed, 1u);
+  const std::string id = a3c_expert_run_id(expert_run.params, 1);
+  const json rec = read_json_file((dir / "pretrain" / "runs" / (id + ".json")).string());
+  EXPECT_FALSE(rec.at("deterministic").get<bool>());
+  EXPECT_EQ(rec.at("metrics").at("kept_checkpoint"), "experts/" + id + ".ckpt");
+  const fs::path kept = dir / "pretrain" / "experts" / (id + ".ckpt");
+  EXPECT_EQ(testing::read_file(kept),
+            testing::read_file(dir / "pretrain" / "artifacts" / id / "final.ckpt"));
+  EXPECT_FALSE(fs::exists(fs::path(kept.string() + ".tmp")));
+
+  fs::remove_all(dir / "pretrain" / "artifacts");
+  const RunContext ctx{1, (dir / "finetune").string(), ""};
+  const json from_kept = execute_run(fine, expert_run, ctx, 0);
+  ASSERT_FALSE(from_kept.contains("error")) << from_kept.dump();
+  EXPECT_EQ(from_kept.at("metrics").at("expert").at("checkpoint"), kept.string());
+
+  fs::remove(kept);
+  const json lost = execute_run(fine, expert_run, ctx, 0);
+  ASSERT_TRUE(lost.contains("error"));
+  const std::string msg = lost.at("error");
+  EXPECT_NE(msg.find(kept.string()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("was not deterministic, so it cannot be redone"), std::string::npos) << msg;
+}
+
 TEST(SweepA3c, BadParametersAreNamedBeforeAnythingRuns) {
   const auto dir = testing::scratch_dir();
   const json base = committed("a3c_miniature_pretrain.json", dir);
