@@ -99,6 +99,7 @@ add_executable(shoal_tests
   learners/a3c/a3c_conv_learning_test.cpp
   learners/a3c/a3c_resume_test.cpp
   learners/a3c/a3c_episode_ends_test.cpp
+  learners/a3c/a3c_batched_backward_test.cpp
   learners/a3c/rank_tests_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -71,19 +71,55 @@ void a3c_step_loss(const nn::Matrix& log_probs, const nn::Matrix& value,
   nn::log_softmax_backward(log_probs, scratch, dlogits);
 }
 
+namespace {
+
+// Multiplies by `scale` and returns the global norm of the result, in one pass. The squares are
+// summed in double in 8 interleaved partial sums (one vector register) that are added at the
+// end: a single running sum is one long chain of dependent additions, and it took 5.6% of a
+// symbolic run (docs/a3c.md, "Throughput of the small networks").
+float scale_and_norm(std::span<float> g, float scale) {
+  constexpr std::size_t kLanes = 8;
+  double part[kLanes] = {};
+  const std::size_t whole = g.size() / kLanes * kLanes;
+  for (std::size_t i = 0; i < whole; i += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const float v = g[i + l] * scale;
+      g[i + l] = v;
+      part[l] += static_cast<double>(v) * v;
+    }
+  for (std::size_t i = whole; i < g.size(); ++i) {
+    const float v = g[i] * scale;
+    g[i] = v;
+    part[i - whole] += static_cast<double>(v) * v;
+  }
+  double sum = 0;
+  for (double p : part) sum += p;
+  return static_cast<float>(std::sqrt(sum));
+}
+
+// Scales g to norm max_norm when its norm exceeds it (clip_global_norm's rule).
+float clip_to(std::span<float> g, float norm, float max_norm) {
+  if (norm > max_norm && norm > 0) {
+    const float factor = max_norm / norm;
+    for (float& v : g) v *= factor;
+  }
+  return norm;
+}
+
+}  // namespace
+
 GradNorms scale_and_clip(std::span<float> grads, std::size_t policy_size, float scale,
                          float max_norm, Clip mode) {
   if (policy_size > grads.size())
     throw InvalidArgument("scale_and_clip: policy size " + std::to_string(policy_size) +
                           " exceeds the " + std::to_string(grads.size()) + " gradients");
-  if (scale != 1.0f)
-    for (float& g : grads) g *= scale;
   GradNorms n;
   if (mode == Clip::Joint) {
-    n.policy = nn::clip_global_norm(grads, max_norm);
+    n.policy = clip_to(grads, scale_and_norm(grads, scale), max_norm);
   } else {
-    n.policy = nn::clip_global_norm(grads.first(policy_size), max_norm);
-    n.icm = nn::clip_global_norm(grads.subspan(policy_size), max_norm);
+    const auto policy = grads.first(policy_size), icm = grads.subspan(policy_size);
+    n.policy = clip_to(policy, scale_and_norm(policy, scale), max_norm);
+    n.icm = clip_to(icm, scale_and_norm(icm, scale), max_norm);
   }
   return n;
 }

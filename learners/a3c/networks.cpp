@@ -148,6 +148,43 @@ double PolicyNet::forward_macs() const {
   return encoder_.forward_macs() + core + static_cast<double>(hidden_) * (1 + num_actions_);
 }
 
+void gather_caches(std::span<const PolicyCache> steps, PolicyCache& all) {
+  if (steps.empty()) throw InvalidArgument("gather_caches: no steps");
+  const std::int64_t t_count = static_cast<std::int64_t>(steps.size());
+  // Column block t of dst is step t's matrix; every step's must have the first one's shape.
+  const auto concat = [&](const char* what, auto get, Matrix& dst) {
+    const Matrix& first = get(steps[0]);
+    const std::int64_t rows = first.rows(), cols = first.cols();
+    dst.resize(rows, cols * t_count);
+    for (std::int64_t t = 0; t < t_count; ++t) {
+      const Matrix& m = get(steps[static_cast<std::size_t>(t)]);
+      if (m.rows() != rows || m.cols() != cols)
+        throw InvalidArgument(std::string("gather_caches: step ") + std::to_string(t) + "'s " +
+                              what + " is " + std::to_string(m.rows()) + " x " +
+                              std::to_string(m.cols()) + ", step 0's " + std::to_string(rows) +
+                              " x " + std::to_string(cols));
+      dst.middleCols(t * cols, cols) = m;
+    }
+  };
+  const PolicyCache& s0 = steps[0];
+  if (s0.lstm.h.size() != 0)
+    throw InvalidArgument(
+        "gather_caches: an LSTM step depends on the previous one; gather only "
+        "feed-forward steps");
+  all.enc.cols.resize(s0.enc.cols.size());
+  all.enc.out.resize(s0.enc.out.size());
+  for (std::size_t k = 0; k < s0.enc.cols.size(); ++k)
+    concat(
+        "im2col", [k](const PolicyCache& c) -> const Matrix& { return c.enc.cols.at(k); },
+        all.enc.cols[k]);
+  for (std::size_t k = 0; k < s0.enc.out.size(); ++k)
+    concat(
+        "encoder output", [k](const PolicyCache& c) -> const Matrix& { return c.enc.out.at(k); },
+        all.enc.out[k]);
+  concat(
+      "hidden", [](const PolicyCache& c) -> const Matrix& { return c.hidden; }, all.hidden);
+}
+
 IcmNet::IcmNet(nn::ParamLayout& layout, const A3cConfig& cfg, std::int64_t input_size,
                nn::ImageShape image, std::int64_t num_actions)
     : num_actions_(num_actions),

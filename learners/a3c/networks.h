@@ -93,6 +93,13 @@ class PolicyNet {
   mutable nn::Matrix dhidden_, dhidden2_, dfeat_, dh_prev_, dc_prev_;
 };
 
+// Concatenates the caches of consecutive feed-forward steps of B columns each into one cache of
+// steps.size() * B columns, step-major, as if one forward pass had seen every step: the
+// feed-forward policy's backward pass over a rollout is then one batched pass (its GEMMs see the
+// whole rollout instead of B columns at a time). `all` keeps its storage when the shapes repeat.
+// InvalidArgument for no steps, an LSTM step or steps of different shapes.
+void gather_caches(std::span<const PolicyCache> steps, PolicyCache& all);
+
 // The result of the ICM over a batch of transitions.
 struct IcmOutput {
   double inverse_loss = 0;       // mean cross-entropy of the predicted action

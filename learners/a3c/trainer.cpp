@@ -18,6 +18,25 @@ namespace shoal::a3c {
 
 using nn::Matrix;
 
+namespace {
+
+// The bytes of one step's activations that the policy's backward pass reads.
+std::int64_t step_cache_bytes(const PolicyCache& c) {
+  std::int64_t floats = c.hidden.size();
+  for (const Matrix& m : c.enc.cols) floats += m.size();
+  for (const Matrix& m : c.enc.out) floats += m.size();
+  return floats * static_cast<std::int64_t>(sizeof(float));
+}
+
+// The most bytes of activations one batched backward pass gathers. The MLP's are 2 KB per env
+// and step, so a sync rollout (8 envs x 20 steps) goes in two chunks, 4-7% faster than step by
+// step; the conv encoder's are 333 KB (the im2col matrices), so it stays step by step: chunks
+// of 1-4 MB measured no faster at 16 x 1 and a whole 2 x 32 rollout (213 MB) 25% slower
+// (docs/a3c.md, "Throughput of the small networks").
+constexpr std::int64_t kBackwardChunkBytes = 256 << 10;
+
+}  // namespace
+
 // One asynchronous worker: its envs, its model copy, its optimizer and every buffer of an update
 // (sized once; an update of the same shape allocates nothing new).
 struct Trainer::Worker {
@@ -277,6 +296,10 @@ struct Trainer::Worker {
                    std::span<const std::uint8_t>(dones.data(), un), bootstrap, T, envs,
                    static_cast<float>(cfg.gamma), std::span<float>(returns.data(), un));
     A3cLossParts parts;
+    if (!policy.recurrent()) {
+      feed_forward_backward(p, T, n, parts);
+      return parts;
+    }
     dh_carry.setZero(h_cur.rows(), envs);
     dc_carry.setZero(c_cur.rows(), envs);
     for (std::int64_t t = T; t-- > 0;) {
@@ -296,6 +319,44 @@ struct Trainer::Worker {
           }
     }
     return parts;
+  }
+
+  // Without an LSTM the steps do not depend on each other: the heads' gradients of every step,
+  // then the backward pass over chunks of consecutive steps, each gathered into one batch whose
+  // GEMMs are as many times wider than a step's. A chunk's activations stay within
+  // kBackwardChunkBytes, so that they stay in cache. The losses are taken in the LSTM loop's
+  // order.
+  void feed_forward_backward(const float* p, std::int64_t T, std::int64_t n, A3cLossParts& parts) {
+    const std::int64_t a_count = model->num_actions();
+    dlogits_all.resize(a_count, n);
+    dvalue_all.resize(1, n);
+    for (std::int64_t t = T; t-- > 0;) {
+      const std::size_t o = static_cast<std::size_t>(t * envs);
+      a3c_step_loss(caches[t].log_probs, caches[t].value,
+                    std::span<const std::int32_t>(actions.data() + o, envs),
+                    std::span<const float>(returns.data() + o, envs), n,
+                    static_cast<float>(cfg.value_coef), static_cast<float>(cfg.entropy_coef), parts,
+                    dlogits, dvalue, dlogp);
+      dlogits_all.middleCols(t * envs, envs) = dlogits;
+      dvalue_all.middleCols(t * envs, envs) = dvalue;
+    }
+    const std::int64_t chunk = std::clamp<std::int64_t>(
+        kBackwardChunkBytes / std::max<std::int64_t>(1, step_cache_bytes(caches[0])), 1, T);
+    for (std::int64_t t1 = T; t1 > 0;) {
+      const std::int64_t t0 = std::max<std::int64_t>(0, t1 - chunk), cols = (t1 - t0) * envs;
+      dlogits = dlogits_all.middleCols(t0 * envs, cols);
+      dvalue = dvalue_all.middleCols(t0 * envs, cols);
+      PolicyCache* batch = &caches[t0];
+      if (t1 - t0 > 1) {
+        gather_caches(
+            std::span<const PolicyCache>(caches.data() + t0, static_cast<std::size_t>(t1 - t0)),
+            rollout_cache);
+        batch = &rollout_cache;
+      }
+      model->policy().backward(p, obs.middleCols(t0 * envs, cols), *batch, dlogits, dvalue,
+                               grads.data());
+      t1 = t0;
+    }
   }
 
   // Both losses are means over the rollout; the reference scales them by 20 and clips the
@@ -343,11 +404,12 @@ struct Trainer::Worker {
   std::unique_ptr<BatchEnv> env;
   std::vector<PolicyCache> caches;
   PolicyCache boot_cache;
+  PolicyCache rollout_cache;  // the feed-forward steps of a rollout, gathered for the backward pass
   std::vector<std::int32_t> actions;
   std::vector<float> rewards, returns, bootstrap;
   std::vector<std::uint8_t> dones;
   std::vector<std::int64_t> first, second, final_rows;
-  Matrix obs, dlogits, dvalue, dlogp, h_cur, c_cur, dh_carry, dc_carry;
+  Matrix obs, dlogits, dvalue, dlogp, h_cur, c_cur, dh_carry, dc_carry, dlogits_all, dvalue_all;
   std::uint32_t act_counter = 0;
   std::uint64_t generation = 0;
   // Per env: the episode of its seed stream it is in, and the actions taken in that episode.
