@@ -143,8 +143,9 @@ void run_bench(const BenchArgs& a) {
   const auto conv_gemm = a3c::measure_gemm(32, 288, 121 * 32, 2, 1.0);
   std::printf("GEMM 1024^3, 2 threads: %.1f GFLOP/s; conv-layer GEMM 32x288x3872: %.1f GFLOP/s\n",
               peak.gflops, conv_gemm.gflops);
-  auto report = [&](const std::string& name, const nlohmann::json& cfg) {
-    const auto r = a3c::measure_training(name, cfg, a.seconds);
+  auto report = [&](const std::string& name, const nlohmann::json& cfg, int copies = 1) {
+    const auto r = copies == 1 ? a3c::measure_training(name, cfg, a.seconds)
+                               : a3c::measure_side_by_side(name, cfg, copies, a.seconds);
     std::printf(
         "%-22s %9.0f trained agent-steps/s  %7.2f MFLOP/step  %7.1f GFLOP/s  %.3f of "
         "GEMM peak  (%lld steps, %.1f s)\n",
@@ -153,13 +154,16 @@ void run_bench(const BenchArgs& a) {
     std::fflush(stdout);
   };
   // The schedules the experiments use (docs/a3c.md): conv on pixels batched (2 x 32) and as the
-  // reference runs it (16 x 1), the small networks in their default "fast" schedule (2 x 8).
+  // reference runs it (16 x 1, the pixel half of the seed-scale sweeps), the small networks in
+  // their default "fast" schedule (2 x 8) and as the seed-scale sweeps run them: two one-worker
+  // "sync" runs side by side.
   if (a.which != "mlp") {
     report("conv+ICM pixels 2x32", a3c::a3c_preset("conv", {{"workers", 2}}));
     report("conv+ICM pixels 16x1", a3c::a3c_preset("conv,reference", {}));
   }
   if (a.which != "conv") {
     report("symbolic+ICM 2x8", a3c::a3c_preset("symbolic", {}));
+    report("symbolic+ICM sync 2x(1x8)", a3c::a3c_preset("symbolic,sync", {}), 2);
     report("mlp+ICM grid 2x8", a3c::a3c_preset("mlp", {}));
   }
 }

@@ -61,4 +61,23 @@ TrainRate measure_training(const std::string& name, const nlohmann::json& config
   return r;
 }
 
+TrainRate measure_side_by_side(const std::string& name, const nlohmann::json& config, int copies,
+                               double seconds) {
+  std::vector<TrainRate> rates(static_cast<std::size_t>(copies));
+  std::vector<std::thread> pool;
+  for (std::size_t k = 0; k < rates.size(); ++k)
+    pool.emplace_back([&, k] { rates[k] = measure_training(name, config, seconds); });
+  for (auto& p : pool) p.join();
+  TrainRate sum = rates[0];
+  sum.steps_per_s = sum.gflops = 0;
+  sum.steps = 0;
+  for (const auto& r : rates) {
+    sum.steps_per_s += r.steps_per_s;
+    sum.gflops += r.gflops;
+    sum.steps += r.steps;
+    sum.seconds = std::max(sum.seconds, r.seconds);
+  }
+  return sum;
+}
+
 }  // namespace shoal::a3c

@@ -26,5 +26,10 @@ struct TrainRate {
 };
 // Trains a config (A3C JSON) for a warm-up and then `seconds`, and reports the rate.
 TrainRate measure_training(const std::string& name, const nlohmann::json& config, double seconds);
+// `copies` independent trainers of one config at the same time, each on its own thread(s), as
+// the seed-scale sweeps run one-worker runs side by side (one MPI rank per core): the rates and
+// steps summed, the longest measurement's seconds.
+TrainRate measure_side_by_side(const std::string& name, const nlohmann::json& config, int copies,
+                               double seconds);
 
 }  // namespace shoal::a3c
