@@ -38,7 +38,8 @@ add_library(shoal_nn
   nn/optimizers.cpp
   nn/checkpoint.cpp
   nn/grad_check.cpp
-  nn/gemm_peak.cpp)
+  nn/gemm_peak.cpp
+  nn/packed_gemm.cpp)
 add_library(shoal::nn ALIAS shoal_nn)
 # The optimizers' element loops vectorize only when sqrt need not set errno (their arguments are
 # never negative; the result is the same IEEE square root).

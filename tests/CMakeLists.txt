@@ -78,6 +78,7 @@ add_executable(shoal_tests
   batch_envs/monster_kong_config_test.cpp
   learners/nn/layers_test.cpp
   learners/nn/recurrent_test.cpp
+  learners/nn/packed_gemm_test.cpp
   learners/nn/losses_test.cpp
   learners/nn/optimizers_test.cpp
   learners/nn/checkpoint_test.cpp

@@ -30,7 +30,12 @@ EncoderNet::EncoderNet(nn::ParamLayout& layout, const std::string& name, Encoder
   }
 }
 
-void EncoderNet::forward(const float* params, const nn::ConstRef& x, EncoderCache& cache) const {
+void EncoderNet::pack_weights(const float* params) const {
+  if (kind_ == Encoder::Mlp) packed_.pack(nn::view(params, dense_[0].weight()));
+}
+
+void EncoderNet::forward(const float* params, const nn::ConstRef& x, EncoderCache& cache,
+                         bool packed) const {
   if (kind_ == Encoder::Conv) {
     cache.cols.resize(convs_.size());
     cache.out.resize(convs_.size());
@@ -43,7 +48,16 @@ void EncoderNet::forward(const float* params, const nn::ConstRef& x, EncoderCach
     }
   } else {
     cache.out.resize(1);
-    dense_[0].forward(params, x, cache.out[0]);
+    if (packed) {
+      if (packed_.rows() != dense_[0].out() || packed_.depth() != dense_[0].in())
+        throw InvalidArgument(
+            "EncoderNet::forward: packed weights requested but pack_weights "
+            "was not called for this encoder");
+      packed_.multiply(x, cache.out[0]);
+      cache.out[0].colwise() += nn::view(params, dense_[0].bias()).col(0);
+    } else {
+      dense_[0].forward(params, x, cache.out[0]);
+    }
     nn::activate(Activation::Elu, cache.out[0]);
   }
 }
@@ -98,8 +112,8 @@ PolicyNet::PolicyNet(nn::ParamLayout& layout, const A3cConfig& cfg, std::int64_t
       logits_(layout, "policy.logits", cfg.hidden, num_actions) {}
 
 void PolicyNet::forward(const float* params, const nn::ConstRef& x, PolicyCache& c,
-                        const Matrix* h_prev, const Matrix* c_prev) const {
-  encoder_.forward(params, x, c.enc);
+                        const Matrix* h_prev, const Matrix* c_prev, bool packed) const {
+  encoder_.forward(params, x, c.enc, packed);
   if (lstm_) {
     if (!h_prev || !c_prev)
       throw InvalidArgument("PolicyNet::forward: the LSTM core needs the previous h and c");

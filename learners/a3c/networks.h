@@ -19,6 +19,7 @@
 #include "learners/nn/conv2d.h"
 #include "learners/nn/linear.h"
 #include "learners/nn/lstm.h"
+#include "learners/nn/packed_gemm.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::a3c {
@@ -36,7 +37,13 @@ class EncoderNet {
              std::int64_t input_size, nn::ImageShape image, std::int64_t mlp_hidden);
   std::int64_t input_size() const { return input_size_; }
   std::int64_t feature_size() const { return feature_size_; }
-  void forward(const float* params, const nn::ConstRef& x, EncoderCache& cache) const;
+  // packed: the MLP's weight is taken from the last pack_weights (the conv encoder ignores it).
+  void forward(const float* params, const nn::ConstRef& x, EncoderCache& cache,
+               bool packed = false) const;
+  // Packs the MLP's weight for GEMM once (nn::PackedLhs), for forward passes of a few columns
+  // with these parameters; call it again whenever they change. The conv encoder has nothing to
+  // pack.
+  void pack_weights(const float* params) const;
   // dfeat: gradient at cache.out.back() (it is overwritten as scratch).
   void backward(const float* params, const nn::ConstRef& x, EncoderCache& cache, nn::Matrix& dfeat,
                 float* grads) const;
@@ -49,6 +56,7 @@ class EncoderNet {
   std::int64_t input_size_, feature_size_;
   std::vector<nn::Conv2d> convs_;
   std::vector<nn::Linear> dense_;
+  mutable nn::PackedLhs packed_;
   mutable std::vector<nn::Matrix> dxs_;
   mutable std::vector<nn::Matrix> dcols_;
 };
@@ -72,8 +80,12 @@ class PolicyNet {
   std::int64_t hidden() const { return hidden_; }
   // LSTM: h_prev and c_prev (hidden x B) are the state before this step (zeros at an episode
   // start; the new state is cache.lstm.h / .c). The feed-forward core ignores them (may be null).
+  // packed: the encoder uses the weight of the last pack_acting (the acting pass).
   void forward(const float* params, const nn::ConstRef& x, PolicyCache& cache,
-               const nn::Matrix* h_prev = nullptr, const nn::Matrix* c_prev = nullptr) const;
+               const nn::Matrix* h_prev = nullptr, const nn::Matrix* c_prev = nullptr,
+               bool packed = false) const;
+  // Packs the encoder's weight for the acting pass's forward passes with these parameters.
+  void pack_acting(const float* params) const { encoder_.pack_weights(params); }
   // dlogits (A x B) and dvalue (1 x B) are the loss gradients at the heads' outputs; they are
   // consumed as scratch. LSTM: dh_carry / dc_carry hold on entry the gradient reaching this
   // step's h and c from the next step (zeros for the last step) and on return the gradient at

@@ -160,11 +160,14 @@ struct Trainer::Worker {
   // steps or (cut_at_episode_end) up to the first episode end; then the bootstrap values.
   Rollout act(const float* p) {
     PolicyNet& policy = model->policy();
+    // The parameters stay the same for the whole rollout: the encoder's weight is packed for
+    // GEMM once instead of at each of its steps (docs/a3c.md, "Packed acting weights").
+    policy.pack_acting(p);
     final_rows.clear();
     Rollout r;
     r.T = steps;
     for (std::int64_t t = 0; t < steps; ++t) {
-      policy.forward(p, obs.middleCols(t * envs, envs), caches[t], &h_cur, &c_cur);
+      policy.forward(p, obs.middleCols(t * envs, envs), caches[t], &h_cur, &c_cur, true);
       if (policy.recurrent()) {
         h_cur = caches[t].lstm.h;
         c_cur = caches[t].lstm.c;
@@ -178,7 +181,7 @@ struct Trainer::Worker {
       }
     }
     // Bootstrap values of the observation after the rollout.
-    policy.forward(p, obs.middleCols(r.T * envs, envs), boot_cache, &h_cur, &c_cur);
+    policy.forward(p, obs.middleCols(r.T * envs, envs), boot_cache, &h_cur, &c_cur, true);
     for (std::int64_t b = 0; b < envs; ++b) bootstrap[b] = boot_cache.value(0, b);
     return r;
   }
