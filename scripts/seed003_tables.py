@@ -89,9 +89,11 @@ def table2(t2):
             paper = PAPER_T2[arm]
             ratio = (f"{base['median'] / a['median']:.2f}×" if base and a["median"] else "—")
             v = a.get("vs_baseline")
-            welch = f"{v['welch_baseline_minus_arm']['p']:.2g}" if v else "—"
-            mw = f"{v['mann_whitney']['p']:.2g}" if v else "—"
-            gehan = f"{v['gehan']['p']:.2g}" if v else "—"
+            # A test that the report could not make (one run per arm) is absent.
+            def p_of(test):
+                return f"{v[test]['p']:.2g}" if v and test in v else "—"
+            welch, mw, gehan = (p_of(t) for t in ("welch_baseline_minus_arm", "mann_whitney",
+                                                  "gehan"))
             failed = a.get("from_failed_pretraining", "—")
             lower = " (lower bound)" if a.get("censored_counted_at_cap") else ""
             print(f"| {setup} | {arm} | {a['n']} | {a['converged']} | {a['censored']} | "
