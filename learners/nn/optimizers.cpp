@@ -24,15 +24,14 @@ void store_relaxed(float* p, float value) {
   std::atomic_ref<float>(*p).store(value, std::memory_order_relaxed);
 }
 
-// Asks for the cache lines of the shared parameters [from, from + 256) in the exclusive state. With
+// Asks for the cache lines of the shared parameters [begin, end) in the exclusive state. With
 // several workers the lines were last written by another core, and the element-by-element
 // update stalled on each of them in turn (74% of Adam's samples in a 2-worker run on the load of
 // the shared parameter): requested one block ahead, they arrive while the block before is
 // computed.
-void prefetch_for_write(const float* shared, std::size_t from, std::size_t n) {
-  constexpr std::size_t kLine = 64 / sizeof(float);
-  for (std::size_t k = from; k < std::min(from + 256, n); k += kLine)
-    __builtin_prefetch(shared + k, 1, 3);
+void prefetch_for_write(const float* begin, const float* end) {
+  constexpr std::ptrdiff_t kLine = 64 / sizeof(float);
+  for (const float* p = begin; p < end; p += kLine) __builtin_prefetch(p, 1, 3);
 }
 
 }  // namespace
@@ -89,7 +88,8 @@ void Adam::step_shared(float* shared_params, std::span<const float> grads) {
   const std::size_t n = grads.size();
   for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
     const std::size_t len = std::min(kBlock, n - i0);
-    prefetch_for_write(shared_params, i0 + kBlock, n);
+    prefetch_for_write(shared_params + std::min(i0 + kBlock, n),
+                       shared_params + std::min(i0 + 2 * kBlock, n));
     float* m = m_.data() + i0;
     float* v = v_.data() + i0;
     const float* g = grads.data() + i0;
