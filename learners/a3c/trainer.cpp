@@ -306,22 +306,28 @@ struct Trainer::Worker {
     dh_carry.setZero(h_cur.rows(), envs);
     dc_carry.setZero(c_cur.rows(), envs);
     for (std::int64_t t = T; t-- > 0;) {
-      const std::size_t o = static_cast<std::size_t>(t * envs);
-      a3c_step_loss(caches[t].log_probs, caches[t].value,
-                    std::span<const std::int32_t>(actions.data() + o, envs),
-                    std::span<const float>(returns.data() + o, envs), n,
-                    static_cast<float>(cfg.value_coef), static_cast<float>(cfg.entropy_coef), parts,
-                    dlogits, dvalue, dlogp);
+      step_loss(t, n, parts);
       policy.backward(p, obs.middleCols(t * envs, envs), caches[t], dlogits, dvalue, grads.data(),
                       &dh_carry, &dc_carry);
       if (policy.recurrent() && t > 0)
         for (std::int64_t b = 0; b < envs; ++b)
-          if (dones[o - envs + b]) {
+          if (dones[static_cast<std::size_t>((t - 1) * envs + b)]) {
             dh_carry.col(b).setZero();
             dc_carry.col(b).setZero();
           }
     }
     return parts;
+  }
+
+  // The heads' loss gradients of step t (of a rollout of n agent steps) into dlogits and dvalue,
+  // its loss terms added to parts.
+  void step_loss(std::int64_t t, std::int64_t n, A3cLossParts& parts) {
+    const std::size_t o = static_cast<std::size_t>(t * envs);
+    a3c_step_loss(caches[t].log_probs, caches[t].value,
+                  std::span<const std::int32_t>(actions.data() + o, envs),
+                  std::span<const float>(returns.data() + o, envs), n,
+                  static_cast<float>(cfg.value_coef), static_cast<float>(cfg.entropy_coef), parts,
+                  dlogits, dvalue, dlogp);
   }
 
   // Without an LSTM the steps do not depend on each other: the heads' gradients of every step,
@@ -334,12 +340,7 @@ struct Trainer::Worker {
     dlogits_all.resize(a_count, n);
     dvalue_all.resize(1, n);
     for (std::int64_t t = T; t-- > 0;) {
-      const std::size_t o = static_cast<std::size_t>(t * envs);
-      a3c_step_loss(caches[t].log_probs, caches[t].value,
-                    std::span<const std::int32_t>(actions.data() + o, envs),
-                    std::span<const float>(returns.data() + o, envs), n,
-                    static_cast<float>(cfg.value_coef), static_cast<float>(cfg.entropy_coef), parts,
-                    dlogits, dvalue, dlogp);
+      step_loss(t, n, parts);
       dlogits_all.middleCols(t * envs, envs) = dlogits;
       dvalue_all.middleCols(t * envs, envs) = dvalue;
     }
