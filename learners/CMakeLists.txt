@@ -30,6 +30,7 @@ add_library(shoal_nn
   nn/init.cpp
   nn/linear.cpp
   nn/conv2d.cpp
+  nn/conv_direct.cpp
   nn/activations.cpp
   nn/losses.cpp
   nn/lstm.cpp

@@ -79,6 +79,7 @@ add_executable(shoal_tests
   learners/nn/layers_test.cpp
   learners/nn/recurrent_test.cpp
   learners/nn/packed_gemm_test.cpp
+  learners/nn/conv_direct_test.cpp
   learners/nn/losses_test.cpp
   learners/nn/optimizers_test.cpp
   learners/nn/checkpoint_test.cpp

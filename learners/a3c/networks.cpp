@@ -37,13 +37,13 @@ void EncoderNet::pack_weights(const float* params) const {
 void EncoderNet::forward(const float* params, const nn::ConstRef& x, EncoderCache& cache,
                          bool packed) const {
   if (kind_ == Encoder::Conv) {
-    cache.cols.resize(convs_.size());
     cache.out.resize(convs_.size());
+    scratch_.resize(convs_.size());
     for (std::size_t k = 0; k < convs_.size(); ++k) {
       if (k == 0)
-        convs_[k].forward(params, x, cache.out[k], cache.cols[k]);
+        nn::conv_forward_direct(convs_[k], params, x, cache.out[k], scratch_[k]);
       else
-        convs_[k].forward(params, cache.out[k - 1], cache.out[k], cache.cols[k]);
+        nn::conv_forward_direct(convs_[k], params, cache.out[k - 1], cache.out[k], scratch_[k]);
       nn::activate(Activation::Elu, cache.out[k]);
     }
   } else {
@@ -65,15 +65,17 @@ void EncoderNet::forward(const float* params, const nn::ConstRef& x, EncoderCach
 void EncoderNet::backward(const float* params, const nn::ConstRef& x, EncoderCache& cache,
                           Matrix& dfeat, float* grads) const {
   if (kind_ == Encoder::Conv) {
-    // Input-gradient and col2im buffers per layer, so repeated calls of one size never
-    // reallocate (a shared buffer would change size, tens of MB, four times per call).
+    // Input-gradient buffers per layer, so repeated calls of one size never reallocate.
     dxs_.resize(convs_.size());
-    dcols_.resize(convs_.size());
+    scratch_.resize(convs_.size());
     Matrix* dy = &dfeat;
     for (std::size_t k = convs_.size(); k-- > 0;) {
       nn::activation_backward(Activation::Elu, cache.out[k], *dy);
       Matrix* dx = k > 0 ? &dxs_[k] : nullptr;
-      convs_[k].backward(params, cache.cols[k], *dy, grads, dx, dcols_[k]);
+      if (k == 0)
+        nn::conv_backward_direct(convs_[k], params, x, *dy, grads, dx, scratch_[k]);
+      else
+        nn::conv_backward_direct(convs_[k], params, cache.out[k - 1], *dy, grads, dx, scratch_[k]);
       dy = dx;
     }
   } else {
@@ -185,12 +187,7 @@ void gather_caches(std::span<const PolicyCache> steps, PolicyCache& all) {
     throw InvalidArgument(
         "gather_caches: an LSTM step depends on the previous one; gather only "
         "feed-forward steps");
-  all.enc.cols.resize(s0.enc.cols.size());
   all.enc.out.resize(s0.enc.out.size());
-  for (std::size_t k = 0; k < s0.enc.cols.size(); ++k)
-    concat(
-        "im2col", [k](const PolicyCache& c) -> const Matrix& { return c.enc.cols.at(k); },
-        all.enc.cols[k]);
   for (std::size_t k = 0; k < s0.enc.out.size(); ++k)
     concat(
         "encoder output", [k](const PolicyCache& c) -> const Matrix& { return c.enc.out.at(k); },

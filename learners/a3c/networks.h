@@ -17,6 +17,7 @@
 
 #include "learners/a3c/a3c_config.h"
 #include "learners/nn/conv2d.h"
+#include "learners/nn/conv_direct.h"
 #include "learners/nn/linear.h"
 #include "learners/nn/lstm.h"
 #include "learners/nn/packed_gemm.h"
@@ -26,11 +27,13 @@ namespace shoal::a3c {
 
 // What an encoder keeps from forward for backward.
 struct EncoderCache {
-  std::vector<nn::Matrix> cols;  // conv: im2col of each layer
-  std::vector<nn::Matrix> out;   // each layer's output after its ELU; out.back() = features
+  std::vector<nn::Matrix> out;  // each layer's output after its ELU; out.back() = features
 };
 
-// 4 x [conv 32 3x3 stride 2 SAME, ELU] -> flatten (Conv), or dense + ELU (Mlp).
+// 4 x [conv 32 3x3 stride 2 SAME, ELU] -> flatten (Conv), or dense + ELU (Mlp). The conv layers
+// run the direct kernels of nn/conv_direct.h: backward reads each layer's input from the cache
+// (x, then the outputs) instead of im2col matrices. Forward and backward keep scratch buffers in
+// the net: one thread uses a net at a time (each worker owns its model).
 class EncoderNet {
  public:
   EncoderNet(nn::ParamLayout& layout, const std::string& name, Encoder kind,
@@ -58,7 +61,7 @@ class EncoderNet {
   std::vector<nn::Linear> dense_;
   mutable nn::PackedLhs packed_;
   mutable std::vector<nn::Matrix> dxs_;
-  mutable std::vector<nn::Matrix> dcols_;
+  mutable std::vector<nn::ConvScratch> scratch_;  // one per conv layer
 };
 
 // Per-step policy activations (B columns).

@@ -23,16 +23,16 @@ namespace {
 // The bytes of one step's activations that the policy's backward pass reads.
 std::int64_t step_cache_bytes(const PolicyCache& c) {
   std::int64_t floats = c.hidden.size();
-  for (const Matrix& m : c.enc.cols) floats += m.size();
   for (const Matrix& m : c.enc.out) floats += m.size();
   return floats * static_cast<std::int64_t>(sizeof(float));
 }
 
 // The most bytes of activations one batched backward pass gathers. The MLP's are 2 KB per env
 // and step, so a sync rollout (8 envs x 20 steps) goes in two chunks, 4-7% faster than step by
-// step; the conv encoder's are 333 KB (the im2col matrices), so it stays step by step: chunks
-// of 1-4 MB measured no faster at 16 x 1 and a whole 2 x 32 rollout (213 MB) 25% slower
-// (docs/a3c.md, "Throughput of the small networks").
+// step. The conv encoder's were 333 KB with the im2col matrices, and chunks of 1-4 MB measured
+// no faster at 16 x 1 and a whole 2 x 32 rollout (213 MB) 25% slower (docs/a3c.md, "Throughput
+// of the small networks"); with the direct conv kernels they are 78 KB (the layer outputs), so a
+// feed-forward conv policy goes 3 env-steps at a time.
 constexpr std::int64_t kBackwardChunkBytes = 256 << 10;
 
 }  // namespace

@@ -36,6 +36,11 @@ class Conv2d {
   ImageShape out_shape() const { return out_; }
   const TensorInfo& weight() const { return w_; }
   const TensorInfo& bias() const { return b_; }
+  std::int64_t kernel() const { return kernel_; }
+  std::int64_t stride() const { return stride_; }
+  // SAME padding before the first row and column (the rest of the total pads after the last).
+  std::int64_t pad_top() const { return pad_top_; }
+  std::int64_t pad_left() const { return pad_left_; }
 
   // The im2col matrix of x (in.size() x B): (kernel*kernel*in_channels) x (out_h*out_w*B),
   // resized. InvalidArgument when x has the wrong number of rows.
