@@ -3,13 +3,15 @@
 //
 // Each sample is first copied into a zero-padded image, so that every kernel tap of every output
 // pixel is inside it and the loops need no bounds checks. Then:
-// - forward: two output pixels at a time keep out_channels accumulators each in registers while
-//   the (ky, kx, c) taps stream past; the weight's column for one tap is out_channels
-//   contiguous floats, so it is loaded once for both pixels;
-// - weight gradient: three consecutive taps of one kernel row keep their out_channels-wide
-//   gradient columns in registers over all output pixels of a sample;
+// - forward: a block of output pixels of one row keeps out_channels accumulators each in
+//   registers while the (ky, kx, c) taps stream past; the weight's column for one tap is
+//   out_channels contiguous floats, loaded once for the whole block;
+// - weight gradient: a block of consecutive taps of one kernel row keeps their
+//   out_channels-wide gradient columns in registers over all output pixels of a sample;
 // - input gradient: the weight transposed per tap (in_channels fastest) is multiplied by each
 //   pixel's output gradient and added into the padded gradient image, which is then cropped.
+// Blocks are 6 pixels or 6 taps with AVX-512 (channels a multiple of 16), 2 pixels or 3 taps
+// with AVX2.
 // With im2col the conv encoder kept 255 KB of patch matrices per sample for backward; this keeps
 // nothing beyond the layer's input.
 //
