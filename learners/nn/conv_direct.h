@@ -18,8 +18,8 @@
 // Every output element is summed in one fixed order, whatever the batch: forward starts from the
 // bias and adds the taps in (ky, kx, c) order; the weight gradient adds one sample's pixels in
 // row-major order into an accumulator started at zero, then that into the gradient, sample by
-// sample. tests/learners/nn/conv_direct_test.cpp checks both recipes bit for bit and the input
-// gradient against a scalar loop.
+// sample. tests/learners/nn/conv_direct_test.cpp checks both recipes bit for bit, and the input
+// gradient against the im2col path and finite differences.
 
 #include <cstdint>
 #include <vector>
