@@ -38,7 +38,10 @@ if(SHOAL_BUILD_GATE)
   set_tests_properties(perf_gate_fails_on_injected_learner_slowdown PROPERTIES
     ENVIRONMENT SHOAL_GATE_INJECT_SLOWDOWN=1.25)
   add_test(NAME perf_gate_comparator COMMAND python3 ${_gate} --self-test)
-  set_tests_properties(perf_gate_repeat_stable perf_gate_fails_on_injected_slowdown
-    perf_gate_passes_below_threshold perf_gate_fails_on_injected_learner_slowdown
-    PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # The timeouts only catch a hung driver: counts do not depend on time. The repeat check counts
+  # every case twice, so it gets twice the others' limit, with room for a loaded machine (beside a
+  # training run it took over 600 s).
+  set_tests_properties(perf_gate_fails_on_injected_slowdown perf_gate_passes_below_threshold
+    perf_gate_fails_on_injected_learner_slowdown PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+  set_tests_properties(perf_gate_repeat_stable PROPERTIES TIMEOUT 1800 RUN_SERIAL TRUE)
 endif()
