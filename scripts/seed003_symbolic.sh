@@ -2,7 +2,7 @@
 # The symbolic half of the curriculum paper's Tables 1 and 2 (docs/a3c.md, "Seed-scale
 # curriculum experiment") on one pair of stores, as a sequence of `shoal sweep --only` steps:
 # each expert arm's pre-training followed by the baseline (RPP's turn only) and the arm's
-# fine-tuning, five seeds at a time, RPP first. Every run is one thread (the sync schedule);
+# fine-tuning, five seeds at a time, RPP first, then +SPR and +FM in turn. Every run is one thread (the sync schedule);
 # each step runs on RANKS MPI ranks (default 2, one per core), which share the step's runs and
 # write one store.
 #   scripts/seed003_symbolic.sh main      # sweeps/seed003_table{1,2}.json, seeds 1-10
@@ -69,8 +69,10 @@ fine() { step "$t2" --only expert.arm="$1" --only seed="$2"; }
   base "$seeds"
   fine RPP "$seeds"
 done
-[ "$phase" != rpp ] && for arm in spr:+SPR fm:+FM; do
-  for seeds in $chunks; do
+# +SPR and +FM take turns seed by seed, so a lane cut short leaves the two arms with as many
+# seeds each (or one apart), not one arm complete and the other empty.
+[ "$phase" != rpp ] && for seeds in $chunks; do
+  for arm in spr:+SPR fm:+FM; do
     pre "${arm%%:*}" "$seeds"
     fine "${arm##*:}" "$seeds"
   done
