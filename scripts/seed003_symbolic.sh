@@ -2,9 +2,9 @@
 # The symbolic half of the curriculum paper's Tables 1 and 2 (docs/a3c.md, "Seed-scale
 # curriculum experiment") on one pair of stores, as a sequence of `shoal sweep --only` steps:
 # each expert arm's pre-training followed by the baseline (RPP's turn only) and the arm's
-# fine-tuning, five seeds at a time, RPP first, then +SPR and +FM in turn. Every run is one thread (the sync schedule);
-# each step runs on RANKS MPI ranks (default 2, one per core), which share the step's runs and
-# write one store.
+# fine-tuning, five seeds at a time, RPP first, then +SPR and +FM in turn. Every run is one
+# thread (the sync schedule); each step runs on RANKS MPI ranks (default 2, one per core), which
+# share the step's runs and write one store.
 #   scripts/seed003_symbolic.sh main      # sweeps/seed003_table{1,2}.json, seeds 1-10
 #   scripts/seed003_symbolic.sh rerun     # sweeps/seed003_table{1,2}_rerun.json, seeds 11-20
 #   scripts/seed003_symbolic.sh main rpp  # only the baseline and RPP (spr: +SPR and +FM)
