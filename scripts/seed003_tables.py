@@ -25,7 +25,9 @@ and 1 (inference), both with the 500-action cap.
 Verdict of an expert arm against the baseline (the paper: every ladder expert converged about
 5x faster): "reproduced" when its steps are lower with Mann-Whitney p < 0.05 (censored runs tie
 above every converged one, so the rank test is valid with censoring), "reversed" when they are
-higher with p < 0.05, otherwise "not reproduced (no significant difference)".
+higher with p < 0.05, otherwise "not reproduced (no significant difference)". An arm or a
+baseline with fewer runs than the paper's five gets "too few runs" instead: with n = 2 against 10
+the smallest Mann-Whitney p is 0.03, so two lucky seeds would already read as a reproduction.
 """
 import json
 import os
@@ -68,7 +70,17 @@ def table1(t1):
                   f"| {st['converged']} ({st['censored']}) | {PAPER_T1[arm]} |")
 
 
-def verdict(v):
+# The runs per arm the paper reports; a verdict on fewer is withheld.
+MIN_RUNS = 5
+
+
+def verdict(arm, base_n):
+    """The verdict of one expert arm (a table2.json arm entry) against a baseline of base_n runs."""
+    v = arm.get("vs_baseline")
+    if not v:
+        return "—"
+    if min(arm["n"], base_n) < MIN_RUNS:
+        return f"too few runs (n {arm['n']} and {base_n}; {MIN_RUNS} needed)"
     mw = v["mann_whitney"]  # z > 0: the baseline's steps rank above the arm's (the arm is faster)
     if mw["p"] >= 0.05:
         return "not reproduced (no significant difference)"
@@ -89,6 +101,7 @@ def table2(t2):
             paper = PAPER_T2[arm]
             ratio = (f"{base['median'] / a['median']:.2f}×" if base and a["median"] else "—")
             v = a.get("vs_baseline")
+            base_n = base["n"] if base else 0
             # A test that the report could not make (one run per arm) is absent.
             def p_of(test):
                 return f"{v[test]['p']:.2g}" if v and test in v else "—"
@@ -100,7 +113,7 @@ def table2(t2):
                   f"{m(a['mean'])} ± {m(a['std'])}{lower} | {m(a['median'])} [{m(a['q1'])}, "
                   f"{m(a['q3'])}] | [{m(a['median_ci'][0])}, {m(a['median_ci'][1])}] | "
                   f"{m(paper[0])} ± {m(paper[1])} | {ratio if arm != 'baseline' else '—'} | "
-                  f"{welch} | {mw} | {gehan} | {failed} | {verdict(v) if v else '—'} |")
+                  f"{welch} | {mw} | {gehan} | {failed} | {verdict(a, base_n)} |")
 
 
 def eval_success(shoal, ckpt, config):
@@ -167,8 +180,8 @@ def agreement(stores):
                 continue
             inside = (y["median_ci"][0] <= x["median"] <= y["median_ci"][1] and
                       x["median_ci"][0] <= y["median"] <= x["median_ci"][1])
-            vx = verdict(x["vs_baseline"]) if x.get("vs_baseline") else "—"
-            vy = verdict(y["vs_baseline"]) if y.get("vs_baseline") else "—"
+            bx, by = (s["setups"][setup].get("baseline", {}).get("n", 0) for s in (a, b))
+            vx, vy = verdict(x, bx), verdict(y, by)
             print(f"| {setup} | {arm} | {m(x['median'])} [{m(x['median_ci'][0])}, "
                   f"{m(x['median_ci'][1])}] (n {x['n']}) | {m(y['median'])} "
                   f"[{m(y['median_ci'][0])}, {m(y['median_ci'][1])}] (n {y['n']}) | "
