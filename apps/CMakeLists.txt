@@ -3,7 +3,7 @@
 find_package(CLI11 REQUIRED)
 add_executable(shoal shoal.cpp cmd_bench.cpp cmd_mnist.cpp cmd_nexting.cpp cmd_render.cpp
   cmd_trace.cpp render_mnist.cpp render_monster_kong.cpp cmd_sweep.cpp
-  cmd_a3c.cpp)
+  cmd_a3c.cpp cmd_levels.cpp)
 target_link_libraries(shoal PRIVATE shoal_bench_harness shoal_envs CLI11::CLI11 shoal_options)
 target_link_libraries(shoal PRIVATE shoal_nexting_bench)
 target_link_libraries(shoal PRIVATE shoal_sweep)

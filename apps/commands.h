@@ -16,6 +16,7 @@ void add_mnist_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
 void add_worldmodel_command(CLI::App& app);
 void add_a3c_command(CLI::App& app);
+void add_levels_command(CLI::App& app);
 
 // Parses a JSON command-line value; InvalidArgument naming the option and the text on error.
 nlohmann::json parse_json_option(const std::string& option, const std::string& text);

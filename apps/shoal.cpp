@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   shoal::cli::add_sweep_command(app);
   shoal::cli::add_worldmodel_command(app);
   shoal::cli::add_a3c_command(app);
+  shoal::cli::add_levels_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

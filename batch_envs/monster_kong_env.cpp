@@ -4,8 +4,10 @@
 
 #include "batch_envs/config.h"
 #include "batch_envs/vector_env.h"
+#include "envs/monster_kong/levels.h"
 #include "io/text_file.h"
 #include "kernels/error.h"
+#include "kernels/parallel_for.h"
 
 namespace shoal {
 namespace {
@@ -21,6 +23,7 @@ nlohmann::json defaults(const std::string& preset) {
   nlohmann::json d = {{"preset", "reference"},
                       {"maps", nlohmann::json::array({"monster_kong/target.csv"})},
                       {"map_weights", nlohmann::json::array()},
+                      {"levels", nlohmann::json::object()},
                       {"obs", "pixels"},
                       {"obs_size", 42},
                       {"frame_stack", 4},
@@ -79,9 +82,15 @@ EnvSpec monster_kong_spec(const nlohmann::json& user_config) {
                         user_config["preset"].dump() + " must be \"reference\" or \"ple\"");
     preset = user_config["preset"].get<std::string>();
   }
+  // A level range replaces the map set; both at once would leave one of them unused.
+  if (user_config.is_object() && user_config.contains("levels") && user_config.contains("maps") &&
+      !(user_config["levels"].is_object() && user_config["levels"].empty()))
+    throw ConfigError(std::string(kId) +
+                      ": config keys 'levels' and 'maps' are both given; a batch plays either a "
+                      "level range or a map set");
   EnvSpec spec = common_env_spec(kId, defaults(preset), 2000, user_config);
   set_discrete_actions(spec, kKongNumActions);
-  spec.info_keys = {"map", "cause"};
+  spec.info_keys = {"map", "cause", "level"};
   // The observation's shape needs the maps; make_monster_kong fills it in.
   return spec;
 }
@@ -217,6 +226,40 @@ std::vector<uint64_t> map_draw_cdf(const nlohmann::json& weights, std::size_t n)
   return cdf;
 }
 
+// A finite level range, every level generated and proven solvable here (kong_level), on two
+// threads; the layouts are those of a map set of its levels in id order.
+void load_level_range(const KongLevelRange& r, MonsterKongModel& m) {
+  if (r.count == 0)
+    throw ConfigError(std::string(kId) +
+                      ": config key 'levels.count' = 0 (unlimited) is not supported yet; give a "
+                      "count of at most " + std::to_string(kKongMaxLevelSet));
+  if (r.count > kKongMaxLevelSet)
+    throw ConfigError(std::string(kId) + ": config key 'levels.count' = " +
+                      std::to_string(r.count) + " is above the " +
+                      std::to_string(kKongMaxLevelSet) + " levels a batch keeps");
+  std::vector<std::shared_ptr<const KongLevel>> levels(static_cast<std::size_t>(r.count));
+  std::vector<std::string> errors(levels.size());
+  parallel_for(r.count, ParallelConfig{2, 0, false}, [&](int64_t begin, int64_t end) {
+    for (int64_t k = begin; k < end; ++k) {
+      try {
+        levels[k] = kong_level(r.knobs, m.params, r.start + k);
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+      }
+    }
+  });
+  for (const auto& e : errors)
+    if (!e.empty()) throw ConfigError(e);
+  m.rows = r.knobs.rows;
+  m.cols = r.knobs.cols;
+  m.level_start = static_cast<int32_t>(r.start);
+  for (const auto& level : levels) {
+    m.layouts.push_back(build_kong_layout(level->map, false));
+    m.layouts.push_back(build_kong_layout(level->map, true));
+  }
+  m.map_cdf = map_draw_cdf(nlohmann::json::array(), levels.size());
+}
+
 }  // namespace
 
 MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
@@ -228,9 +271,17 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
   m.rpp = c.at("rpp").get<bool>();
   m.spr = c.at("spr").get<bool>();
   m.fm = c.at("fm").get<bool>();
-  load_map_set(c.at("maps"), m);
+  if (c.at("levels").is_object() && !c.at("levels").empty()) {
+    if (!c.at("map_weights").empty())
+      throw ConfigError(std::string(kId) +
+                        ": config key 'map_weights' needs a map set; a level range draws its "
+                        "levels uniformly");
+    load_level_range(parse_kong_levels(c.at("levels")), m);
+  } else {
+    load_map_set(c.at("maps"), m);
+    m.map_cdf = map_draw_cdf(c.at("map_weights"), c.at("maps").size());
+  }
   m.span = kong_span_table(m.layouts);
-  m.map_cdf = map_draw_cdf(c.at("map_weights"), c.at("maps").size());
 
   // Pixel observations: the sampler and one static background per layout.
   if (m.obs == KongObs::Pixels) {

@@ -7,7 +7,8 @@
 // life). A batch holds a set of maps; each episode draws its map (uniformly, or by
 // `map_weights`), and with the switches on a random start on the bottom level (RPP), a swap of
 // player and princess (SPR) and a mirror image (FM). Info "map": the map index of the episode;
-// "cause": how it ended (KongCause: 0 running / time limit, 1 win, 2 fire, 3 monster).
+// "cause": how it ended (KongCause: 0 running / time limit, 1 win, 2 fire, 3 monster); "level":
+// the generated level's id with a level range ("levels", envs/monster_kong/levels.h), else -1.
 
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -41,7 +42,7 @@ struct MonsterKongEnv {
     return reinterpret_cast<const std::byte*>(s.obs.data());
   }
   static const int32_t* info(const State& s, std::size_t key) {
-    return key == 0 ? s.map.data() : s.cause.data();
+    return key == 0 ? s.map.data() : key == 1 ? s.cause.data() : s.level.data();
   }
 };
 
@@ -56,7 +57,10 @@ KongParams kong_params_from_config(const nlohmann::json& config);
 // more than 32 monsters.
 KongLayout build_kong_layout(const KongMap& map, bool mirror);
 
-// The model of a merged config (loads its maps). ConfigError / FileError on bad values or maps.
+// The most levels a batch keeps (each costs about 12 KB of layouts and backgrounds).
+inline constexpr int64_t kKongMaxLevelSet = 65536;
+
+// The model of a merged config (loads its maps, or generates its levels). ConfigError / FileError on bad values or maps.
 MonsterKongModel build_monster_kong_model(const EnvSpec& spec);
 
 std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, int64_t num_envs,

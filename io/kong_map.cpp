@@ -141,4 +141,22 @@ KongMap load_kong_map(const std::string& path, const KongMapCheck& check) {
   return parse_kong_map(read_text_file(path), path, check);
 }
 
+std::string format_kong_map(const KongMap& map, const std::string& comment) {
+  std::string out;
+  std::size_t from = 0;
+  while (from <= comment.size() && !comment.empty()) {
+    const std::size_t end = std::min(comment.find('\n', from), comment.size());
+    out += "# " + comment.substr(from, end - from) + "\n";
+    from = end + 1;
+  }
+  for (int32_t r = 0; r < map.rows; ++r) {
+    for (int32_t c = 0; c < map.cols; ++c) {
+      if (c > 0) out += ',';
+      out += std::to_string(map.at(r, c));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
 }  // namespace shoal

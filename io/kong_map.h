@@ -36,4 +36,8 @@ KongMap parse_kong_map(std::string_view text, const std::string& source,
                        const KongMapCheck& check = {});
 KongMap load_kong_map(const std::string& path, const KongMapCheck& check = {});
 
+// The map file text of a map: '#' comment lines (each line of `comment`), then one line of
+// comma-separated codes per row. parse_kong_map of the text gives the same codes back.
+std::string format_kong_map(const KongMap& map, const std::string& comment);
+
 }  // namespace shoal

@@ -3,6 +3,7 @@
 // constants, observation kind, randomization switches) and the SoA state columns, with the
 // per-env reset and the chunk stepper that VectorEnv fuses into its block loop.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -31,6 +32,7 @@ struct MonsterKongModel {
   std::vector<std::vector<uint8_t>> backgrounds;  // (layouts) static S x S frames (Pixels)
   std::vector<uint64_t> map_cdf;  // (maps) cumulative draw thresholds in [0, 2^32], last = 2^32
   int32_t rows = 0, cols = 0;     // every map of a set has this size
+  int32_t level_start = -1;       // a level range: the id of map 0 (map k is level start + k)
   bool rpp = false, spr = false, fm = false;
   KongObs obs = KongObs::Pixels;
   int32_t frame_stack = 4;
@@ -64,6 +66,7 @@ struct MonsterKongState {
             layout(n),
         map(n),
         cause(n),
+        level(n),
         row_bytes(m.obs_row_bytes()),
         obs(static_cast<std::size_t>(n) * row_bytes),
         history(m.obs == KongObs::Pixels ? m.frame_stack - 1 : 0),
@@ -78,6 +81,7 @@ struct MonsterKongState {
   AlignedBuffer<int32_t> layout;  // (N) index into model.layouts
   AlignedBuffer<int32_t> map;     // (N) info "map": the episode's map in the set
   AlignedBuffer<int32_t> cause;   // (N) info "cause": KongCause of the episode's end
+  AlignedBuffer<int32_t> level;   // (N) info "level": the episode's level id, -1 for a map set
   std::size_t row_bytes;          // observation bytes per env
   AlignedBuffer<uint8_t> obs;     // (N x row_bytes) observations
   // Pixels: what the older frames of the stack show (oldest first), so that a step renders
@@ -153,8 +157,9 @@ inline void kong_write_full_obs(const MonsterKongModel& m, const KongLayout& l, 
 inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, int64_t i,
                                CounterRng& rng) {
   const auto w = rng.next4();
-  int32_t map = 0;
-  while (map + 1 < m.num_maps() && w[0] >= m.map_cdf[map]) ++map;
+  // The first map whose threshold lies above the draw (the last threshold is 2^32).
+  const auto map = static_cast<int32_t>(
+      std::upper_bound(m.map_cdf.begin(), m.map_cdf.end(), uint64_t{w[0]}) - m.map_cdf.begin());
   const int32_t layout = 2 * map + (m.fm ? static_cast<int32_t>(w[1] & 1u) : 0);
   const KongLayout& l = m.layouts[layout];
   int32_t start = l.player_cell, princess = l.princess_cell;
@@ -174,6 +179,7 @@ inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, i
   s.set_body(i, b);
   s.layout[i] = layout;
   s.map[i] = map;
+  s.level[i] = m.level_start < 0 ? -1 : m.level_start + map;
   s.cause[i] = kKongRunning;
   kong_write_full_obs(m, l, layout, b, s.obs.data() + i * s.row_bytes);
   for (int32_t k = 0; k < s.history; ++k) {

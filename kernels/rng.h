@@ -14,7 +14,8 @@ namespace shoal {
 
 // Independent streams under one seed, so that env dynamics and a policy's tie-breaks never
 // share numbers.
-enum class RngStream : std::uint32_t { Env = 0, Policy = 1, Bench = 2, Init = 3 };
+// Level: the Monster Kong level generator (envs/monster_kong/level_generator.h).
+enum class RngStream : std::uint32_t { Env = 0, Policy = 1, Bench = 2, Init = 3, Level = 4 };
 
 class CounterRng {
  public:

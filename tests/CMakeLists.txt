@@ -65,6 +65,7 @@ add_executable(shoal_tests
   batch_envs/monster_kong_test.cpp
   batch_envs/monster_kong_scenario_test.cpp
   batch_envs/monster_kong_maps_test.cpp
+  envs/monster_kong_levels_test.cpp
   batch_envs/monster_kong_render_test.cpp
   batch_envs/monster_kong_symbolic_test.cpp
   batch_envs/monster_kong_lanes_test.cpp
