@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "kernels/error.h"
+#include "sweep/a3c_generalize_runner.h"
 #include "sweep/a3c_runner.h"
 #include "sweep/bench_runner.h"
 #include "sweep/nexting_runner.h"
@@ -23,6 +24,7 @@ struct Registry {
       {"worldmodel", worldmodel_runner()},
       {"a3c_pretrain", a3c_pretrain_runner()},
       {"a3c_finetune", a3c_finetune_runner()},
+      {"a3c_generalize", a3c_generalize_runner()},
       {"bench", bench_runner()},
   };
 };

@@ -21,6 +21,21 @@ nlohmann::json eval_env_config(const A3cConfig& cfg) {
 
 EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
                            std::int64_t episodes, std::uint64_t seed) {
+  const auto outcomes = evaluate_episodes(cfg, params, eval_env_config(cfg), episodes, seed);
+  EvalResult r;
+  r.episodes = episodes;
+  double lengths = 0;
+  for (const auto& o : outcomes) {
+    r.successes += o.success;
+    lengths += o.length;
+  }
+  r.mean_length = lengths / static_cast<double>(episodes);
+  return r;
+}
+
+std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<const float> params,
+                                              const nlohmann::json& env_config,
+                                              std::int64_t episodes, std::uint64_t seed) {
   auto model = make_model(cfg);
   if (static_cast<std::int64_t>(params.size()) != model->layout().size())
     throw InvalidArgument("evaluate_policy: " + std::to_string(params.size()) +
@@ -28,18 +43,22 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
   MakeOptions opt;
   opt.num_envs = episodes;
   opt.autoreset = AutoresetMode::SameStep;  // ended envs go on; only their first episode counts
-  opt.config = eval_env_config(cfg);
+  opt.config = env_config;
   auto env = make_env(cfg.env_id, opt);
   env->reset(seed);
+  // Which level (or map) each env's first episode plays, read before any autoreset.
+  std::vector<EpisodeOutcome> out(static_cast<std::size_t>(episodes));
+  const bool kong = cfg.env_id == "MonsterKong-v0";
+  for (std::int64_t b = 0; b < episodes && kong; ++b) {
+    const std::int32_t level = env->info("level")[b];
+    out[b].group = level >= 0 ? level : env->info("map")[b];
+  }
   const std::size_t row = model->obs_row_bytes();
   nn::Matrix x(model->input_size(), episodes);
   nn::Matrix h = nn::Matrix::Zero(model->policy().hidden(), episodes), c = h;
   PolicyCache cache;
   std::vector<std::uint8_t> finished(static_cast<std::size_t>(episodes), 0);
   std::vector<std::int32_t> actions(static_cast<std::size_t>(episodes), 0);
-  EvalResult r;
-  r.episodes = episodes;
-  double lengths = 0;
   std::int64_t left = episodes;
   for (std::uint32_t t = 0; left > 0; ++t) {
     const std::byte* obs = env->observation_bytes().data();
@@ -74,12 +93,11 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
       if (finished[b] || !(term[b] || trunc[b])) continue;
       finished[b] = 1;
       --left;
-      r.successes += term[b] && rew[b] > 0;
-      lengths += env->episode_length()[b];
+      out[b].success = term[b] && rew[b] > 0;
+      out[b].length = env->episode_length()[b];
     }
   }
-  r.mean_length = lengths / static_cast<double>(episodes);
-  return r;
+  return out;
 }
 
 HeatMap action_heat_map(const A3cConfig& cfg, std::span<const float> params) {

@@ -30,6 +30,20 @@ nlohmann::json eval_env_config(const A3cConfig& cfg);
 EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
                            std::int64_t episodes, std::uint64_t seed);
 
+// One evaluation episode: the level id it played (info "level"; the map index for a map set;
+// 0 for other envs), whether it was a success, and its length in agent steps.
+struct EpisodeOutcome {
+  std::int32_t group = 0;
+  bool success = false;
+  std::int64_t length = 0;
+};
+
+// evaluate_policy's episodes on any env config of cfg.env_id (e.g. a level range or a map that
+// the policy was not trained on), one outcome per episode in env order.
+std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<const float> params,
+                                              const nlohmann::json& env_config,
+                                              std::int64_t episodes, std::uint64_t seed);
+
 // Action probabilities with the player centred in every free cell of map 0 of cfg.env (monsters
 // alive, princess at its start): probs[cell * 6 + action], -1 where the cell is not free.
 struct HeatMap {

@@ -14,7 +14,10 @@ namespace {
 
 // The curve so far and where it stands, kept in the resume checkpoint's `extra`.
 nlohmann::json curve_json(const RunResult& r) {
-  return {{"curve_steps", r.curve_steps}, {"curve_success", r.curve_success}};
+  return {{"curve_steps", r.curve_steps},
+          {"curve_success", r.curve_success},
+          {"probe_steps", r.probe_steps},
+          {"probe_values", r.probe_values}};
 }
 
 void sample_curve(const Trainer& t, RunResult& r) {
@@ -23,17 +26,32 @@ void sample_curve(const Trainer& t, RunResult& r) {
   r.curve_success.push_back(p.running_success);
 }
 
+// The probe at step 0 and at the first sample past each multiple of probe_every.
+void maybe_probe(const Trainer& t, const RunSpec& spec, RunResult& r) {
+  if (!spec.probe || spec.probe_every <= 0) return;
+  const std::int64_t steps = t.progress().steps;
+  if (!r.probe_steps.empty() && steps / spec.probe_every == r.probe_steps.back() / spec.probe_every)
+    return;
+  r.probe_steps.push_back(steps);
+  r.probe_values.push_back(spec.probe(t.params()));
+}
+
 // Resumes from spec.resume_path when it exists, else starts from spec.init_params or scratch.
 void start(Trainer& t, const RunSpec& spec, RunResult& r) {
   if (!spec.resume_path.empty() && std::filesystem::exists(spec.resume_path)) {
     const nlohmann::json extra = t.load(spec.resume_path);
     r.curve_steps = extra.at("curve_steps").get<std::vector<std::int64_t>>();
     r.curve_success = extra.at("curve_success").get<std::vector<double>>();
+    if (extra.contains("probe_steps")) {
+      r.probe_steps = extra.at("probe_steps").get<std::vector<std::int64_t>>();
+      r.probe_values = extra.at("probe_values").get<std::vector<double>>();
+    }
     r.resumed = true;
     return;
   }
   if (!spec.init_params.empty()) t.set_params(load_params(spec.init_params, t.config()));
   sample_curve(t, r);  // the curve starts at step 0
+  maybe_probe(t, spec, r);
 }
 
 }  // namespace
@@ -111,12 +129,18 @@ RunResult train_run(const RunSpec& spec) {
     t.train(std::min(spec.max_steps, (p.steps / chunk + 1) * chunk), stop, write_log,
             spec.progress);
     sample_curve(t, r);
+    maybe_probe(t, spec, r);
     const std::int64_t now = t.progress().steps;
     if (spec.checkpoint_every > 0 && !spec.resume_path.empty() &&
         now - last_checkpoint >= spec.checkpoint_every) {
       t.save(spec.resume_path, curve_json(r));
       last_checkpoint = now;
     }
+  }
+  if (spec.probe && spec.probe_every > 0 &&
+      (r.probe_steps.empty() || r.probe_steps.back() != t.progress().steps)) {
+    r.probe_steps.push_back(t.progress().steps);
+    r.probe_values.push_back(spec.probe(t.params()));
   }
   const TrainProgress p = t.progress();
   r.steps = p.steps;

@@ -14,6 +14,7 @@
 // `a3c_finetune` (sweep/a3c_runner.h) and `shoal a3c curriculum` are built on these.
 
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <string>
@@ -35,6 +36,10 @@ struct RunSpec {
   std::string init_params;   // a parameter checkpoint to start from ("" = from scratch)
   std::string final_params;  // where to write the final parameters ("" = nowhere)
   bool progress = false;
+  // Optional: a score of the parameters (e.g. success on held-out levels) taken every
+  // `probe_every` steps, at the first curve sample past each multiple.
+  std::function<double(std::span<const float>)> probe;
+  std::int64_t probe_every = 0;
 };
 
 struct RunResult {
@@ -43,6 +48,8 @@ struct RunResult {
   double final_success = 0;        // running success at the end
   std::vector<std::int64_t> curve_steps;
   std::vector<double> curve_success;
+  std::vector<std::int64_t> probe_steps;  // where the probe ran, and what it gave
+  std::vector<double> probe_values;
   bool resumed = false;  // continued from a resume checkpoint
   double seconds = 0, steps_per_s = 0;
   std::vector<float> params;

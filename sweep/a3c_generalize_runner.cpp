@@ -1,0 +1,171 @@
+#include "sweep/a3c_generalize_runner.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "batch_envs/config.h"
+#include "kernels/error.h"
+#include "learners/a3c/experiment.h"
+#include "learners/a3c/generalization.h"
+#include "sweep/grid.h"
+
+#ifndef SHOAL_BUILD_COMMIT
+#define SHOAL_BUILD_COMMIT "unknown"
+#endif
+
+namespace shoal::sweep {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+const char* const kKind = "a3c_generalize";
+constexpr std::uint64_t kSeedMask = 0x7FFF'FFFF'FFFF'FFFFull;
+// Evaluation episodes start here, apart from every training env's seed (as a3c_runner's).
+constexpr std::uint64_t kEvalSeed = 3'000'000'000ull;
+
+json train_levels(const json& p) {
+  return {{"family", config_string(kKind, p, "family")},
+          {"start", p.at("train_start")},
+          {"count", p.at("train_count")}};
+}
+json test_levels(const json& p) {
+  return {{"family", config_string(kKind, p, "family")},
+          {"start", p.at("test_start")},
+          {"count", p.at("test_count")}};
+}
+
+// The A3C config: the preset under `config`, the training range as the env's levels.
+json run_config(const json& p, std::uint64_t seed) {
+  json j = a3c::run_config(config_string(kKind, p, "preset"), p.at("config"), {}, false, false,
+                           false, seed);
+  j["env"].erase("maps");
+  j["env"]["levels"] = train_levels(p);
+  return j;
+}
+
+void validate(const json& p) {
+  const json& c = p.at("config");
+  for (const char* key : {"seed", "max_steps"})
+    if (c.contains(key))
+      throw ConfigError(std::string(kKind) + ": config key 'config." + key +
+                        "' is set by the run (the sweep seed, 'steps'), not by 'config'");
+  if (c.contains("env") && c["env"].is_object())
+    for (const char* key : {"maps", "levels"})
+      if (c["env"].contains(key))
+        throw ConfigError(std::string(kKind) + ": config key 'config.env." + key +
+                          "' is set by the run (family, train_start, train_count)");
+  config_int(kKind, p, "steps", 1, std::int64_t{1} << 50);
+  config_int(kKind, p, "train_start", 0, (std::int64_t{1} << 31) - 1);
+  config_int(kKind, p, "train_count", 1, std::int64_t{1} << 16);
+  config_int(kKind, p, "test_start", 0, (std::int64_t{1} << 31) - 1);
+  config_int(kKind, p, "test_count", 1, std::int64_t{1} << 16);
+  config_int(kKind, p, "eval_episodes", 1, 1 << 20);
+  config_int(kKind, p, "probe_episodes", 1, 1 << 20);
+  config_int(kKind, p, "probe_every", 0, std::int64_t{1} << 50);
+  config_int(kKind, p, "curve_points", 1, 100000);
+  config_int(kKind, p, "checkpoint_every", -1, std::int64_t{1} << 50);
+  const auto a0 = p.at("train_start").get<std::int64_t>(), a1 = a0 + p.at("train_count").get<std::int64_t>();
+  const auto b0 = p.at("test_start").get<std::int64_t>(), b1 = b0 + p.at("test_count").get<std::int64_t>();
+  if (a0 < b1 && b0 < a1)
+    throw ConfigError(std::string(kKind) + ": the test levels [" + std::to_string(b0) + ", " +
+                      std::to_string(b1) + ") overlap the training levels [" + std::to_string(a0) +
+                      ", " + std::to_string(a1) + "); they must be disjoint");
+  a3c::parse_a3c_config(run_config(p, 0));
+}
+
+RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
+  validate(p);
+  const json config = run_config(p, mix_seed(seed) & kSeedMask);
+  const a3c::A3cConfig cfg = a3c::parse_a3c_config(config);
+  const auto sets = a3c::generalization_sets(train_levels(p), test_levels(p));
+
+  a3c::RunSpec spec;
+  spec.config = config;
+  spec.max_steps = p.at("steps").get<std::int64_t>();
+  spec.stop_at_threshold = false;  // a fixed budget
+  spec.curve_points = p.at("curve_points").get<std::int64_t>();
+  const auto every = p.at("checkpoint_every").get<std::int64_t>();
+  spec.checkpoint_every =
+      every == 0 ? std::max<std::int64_t>(1, spec.max_steps / 10) : std::max<std::int64_t>(0, every);
+  std::string final_rel;
+  if (!ctx.out_dir.empty() && !ctx.run_id.empty()) {
+    const fs::path dir = fs::path(ctx.out_dir) / "artifacts" / ctx.run_id;
+    fs::create_directories(dir);
+    fs::create_directories(fs::path(ctx.out_dir) / "logs");
+    spec.resume_path = (dir / "resume.ckpt").string();
+    spec.final_params = (dir / "final.ckpt").string();
+    spec.log_path = (fs::path(ctx.out_dir) / "logs" / (ctx.run_id + ".jsonl")).string();
+    final_rel = "artifacts/" + ctx.run_id + "/final.ckpt";
+  }
+  // The test curve: success on the test levels at the training repeat.
+  const std::int64_t probe_episodes = p.at("probe_episodes").get<std::int64_t>();
+  spec.probe_every = p.at("probe_every").get<std::int64_t>();
+  spec.probe = [&](std::span<const float> params) {
+    return a3c::score_set(cfg, params, sets[1], 4, probe_episodes, kEvalSeed + 7 + seed).success();
+  };
+  const a3c::RunResult r = a3c::train_run(spec);
+
+  RunOutput out;
+  auto& m = out.metrics;
+  const std::int64_t episodes = p.at("eval_episodes").get<std::int64_t>();
+  std::vector<a3c::SetScore> scores;
+  json success = json::object();
+  double shipped[2] = {0, 0};
+  int shipped_maps = 0;
+  for (const auto& set : sets) {
+    const bool map = set.name.rfind("map:", 0) == 0;
+    shipped_maps += map ? 1 : 0;
+    for (const std::int32_t repeat : {4, 1}) {
+      scores.push_back(a3c::score_set(cfg, r.params, set, repeat, episodes, kEvalSeed + seed));
+      const double v = scores.back().success();
+      success[set.name]["r" + std::to_string(repeat)] = v;
+      if (map) shipped[repeat == 4 ? 0 : 1] += v;
+    }
+  }
+  success["shipped"] = {{"r4", shipped[0] / shipped_maps}, {"r1", shipped[1] / shipped_maps}};
+  m["success"] = success;
+  m["gap_r4"] = success["train"]["r4"].get<double>() - success["test"]["r4"].get<double>();
+  m["train_levels"] = train_levels(p);
+  m["test_levels"] = test_levels(p);
+  m["setup"] = config_string(kKind, p, "preset");
+  m["steps"] = r.steps;
+  m["episodes"] = r.episodes;
+  m["final_success"] = r.final_success;
+  m["curve"] = {{"steps", r.curve_steps}, {"success", r.curve_success}};
+  m["test_curve"] = {{"steps", r.probe_steps}, {"success", r.probe_values}};
+  m["params_hash"] = stable_hash(
+      std::string(reinterpret_cast<const char*>(r.params.data()), r.params.size() * sizeof(float)));
+  m["config"] = config;
+  m["checkpoint"] = final_rel;
+  if (!ctx.out_dir.empty() && !ctx.run_id.empty()) {
+    const fs::path csv = fs::path(ctx.out_dir) / "per_level" / (ctx.run_id + ".csv");
+    fs::create_directories(csv.parent_path());
+    std::ofstream(csv) << a3c::per_level_csv(scores);
+    m["per_level"] = "per_level/" + ctx.run_id + ".csv";
+  }
+  out.timing["train_seconds"] = r.seconds;
+  out.timing["steps_per_s"] = r.steps_per_s;
+  out.timing["resumed"] = r.resumed;
+  out.timing["commit"] = SHOAL_BUILD_COMMIT;
+  out.deterministic = cfg.workers == 1 && !r.resumed;
+  return out;
+}
+
+}  // namespace
+
+RunnerKind a3c_generalize_runner() {
+  const json d = {{"preset", "symbolic,sync"}, {"config", json::object()},
+                  {"family", "target"},        {"train_start", 0},
+                  {"train_count", 16},         {"test_start", 1000000},
+                  {"test_count", 500},         {"steps", 5000000},
+                  {"eval_episodes", 500},      {"probe_episodes", 200},
+                  {"probe_every", 500000},     {"curve_points", 100},
+                  {"checkpoint_every", 0}};
+  RunnerKind k{"A3C + ICM on a range of generated Monster Kong levels, scored on unseen ones "
+               "(docs/generalization.md)",
+               d, run, validate, {}};
+  k.deterministic = false;
+  return k;
+}
+
+}  // namespace shoal::sweep
