@@ -22,7 +22,7 @@ struct BenchArgs {
   int load = 0;
   bool fixed_threads = false;
   bool json = false;
-  std::string config;
+  std::vector<std::string> configs;  // one row per config, in the same run ("" = defaults)
 };
 
 void run_bench(BenchArgs args) {
@@ -31,29 +31,37 @@ void run_bench(BenchArgs args) {
   const BusyLoad load(args.load);
   std::map<int, double> membw;
   for (int t : args.threads) membw[t] = measure_copy_bandwidth_gbs(t);
+  if (args.configs.empty()) args.configs.push_back("");
+  const bool several = args.configs.size() > 1;
   if (!args.json)
-    std::printf("%-16s %9s %7s %14s %10s %10s %9s %8s\n", "env", "num_envs", "threads", "steps/s",
-                "bytes/step", "membw GB/s", "bw frac", "on >1 t");
+    std::printf("%-16s %9s %7s %14s %10s %10s %9s %8s%s\n", "env", "num_envs", "threads",
+                "steps/s", "bytes/step", "membw GB/s", "bw frac", "on >1 t",
+                several ? "  config" : "");
   for (const auto& env : args.envs) {
     for (int64_t n : args.num_envs) {
       for (int t : args.threads) {
-        BenchOptions options;
-        options.env = env;
-        options.num_envs = n;
-        options.threads = t;
-        options.adaptive = !args.fixed_threads;
-        options.seconds = args.seconds;
-        options.repetitions = args.repetitions;
-        if (!args.config.empty()) options.config = parse_json_option("--config", args.config);
-        auto r = bench_env(options, membw[t]);
-        r.load = args.load;
-        if (args.json) {
-          std::cout << r.to_json().dump() << std::endl;
-        } else {
-          std::printf("%-16s %9lld %7d %14.4g %10.1f %10.1f %9.3f %8.2f\n", env.c_str(),
-                      static_cast<long long>(n), t, r.steps_per_s, r.bytes_per_step, r.membw_gbs,
-                      r.bw_fraction, r.several_share);
-          std::fflush(stdout);
+        for (const auto& config : args.configs) {
+          BenchOptions options;
+          options.env = env;
+          options.num_envs = n;
+          options.threads = t;
+          options.adaptive = !args.fixed_threads;
+          options.seconds = args.seconds;
+          options.repetitions = args.repetitions;
+          if (!config.empty()) options.config = parse_json_option("--config", config);
+          auto r = bench_env(options, membw[t]);
+          r.load = args.load;
+          if (args.json) {
+            nlohmann::json j = r.to_json();
+            if (!config.empty()) j["config"] = options.config;
+            std::cout << j.dump() << std::endl;
+          } else {
+            std::printf("%-16s %9lld %7d %14.4g %10.1f %10.1f %9.3f %8.2f%s%s\n", env.c_str(),
+                        static_cast<long long>(n), t, r.steps_per_s, r.bytes_per_step,
+                        r.membw_gbs, r.bw_fraction, r.several_share, several ? "  " : "",
+                        several ? config.c_str() : "");
+            std::fflush(stdout);
+          }
         }
       }
     }
@@ -77,8 +85,9 @@ void add_bench_command(CLI::App& app) {
   cmd->add_flag("--fixed-threads", args->fixed_threads,
                 "Step on exactly --threads threads (default: one thread while that is faster)");
   cmd->add_flag("--json", args->json, "One JSON object per line instead of a table");
-  cmd->add_option("--config", args->config,
-                  "Env config overrides as a JSON object, e.g. '{\"obs\": \"pixels\"}'");
+  cmd->add_option("--config", args->configs,
+                  "Env config overrides as a JSON object, e.g. '{\"obs\": \"pixels\"}'; "
+                  "repeat for one row each in the same run");
   cmd->callback([args] { run_bench(*args); });
 }
 

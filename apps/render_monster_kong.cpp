@@ -1,8 +1,10 @@
 // `shoal render MonsterKong-v0 --map FILE --actions SCRIPT --out FILE.png`: replays the script
 // one action per frame and draws a strip of full-resolution RGB frames (evenly spaced over the
 // episode, first and last included) above the 42 x 42 grayscale observation of each, scaled up.
-// With --gif every frame is written as FILE_0000.png, FILE_0001.png, ...
+// With --gif every frame is written as FILE_0000.png, FILE_0001.png, ... With a level range in
+// --config and no --map or --actions: a contact sheet of --num-envs generated levels.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -63,9 +65,18 @@ std::vector<int32_t> parse_kong_actions(const std::string& script) {
 
 std::unique_ptr<BatchEnv> make_kong_replay(const std::string& map, nlohmann::json config,
                                            uint64_t seed) {
-  if (map.empty()) throw InvalidArgument("MonsterKong-v0 needs --map FILE");
   if (!config.is_object()) config = nlohmann::json::object();
-  config["maps"] = {map};
+  const bool levels = config.contains("levels") && !map.empty();
+  if (map.empty() && !config.contains("levels"))
+    throw InvalidArgument("MonsterKong-v0 needs --map FILE or a level range in --config "
+                          "('{\"levels\": {\"family\": \"target\", \"start\": 7}}')");
+  if (levels)
+    throw InvalidArgument("MonsterKong-v0: give --map FILE or a level range in --config, not both");
+  // A level range replays its first level.
+  if (map.empty())
+    config["levels"]["count"] = 1;
+  else
+    config["maps"] = {map};
   config["action_repeat"] = 1;
   config["obs"] = "grid";
   auto env = make_monster_kong(config, 1, AutoresetMode::Disabled);
@@ -73,7 +84,53 @@ std::unique_ptr<BatchEnv> make_kong_replay(const std::string& map, nlohmann::jso
   return env;
 }
 
+namespace {
+
+// A contact sheet of the first --num-envs levels of the config's level range: each level's start
+// frame at half resolution, in rows of ceil(sqrt(n)), reading order by id.
+void render_level_sheet(const RenderArgs& args) {
+  nlohmann::json config = args.config;
+  const auto n = static_cast<int32_t>(std::clamp<int64_t>(args.num_envs, 1, 1024));
+  config["levels"]["count"] = n;
+  config["obs"] = "grid";
+  auto env = make_monster_kong(config, 1, AutoresetMode::Disabled);
+  const auto& m = dynamic_cast<const VectorEnv<MonsterKongEnv>&>(*env).model();
+  const int32_t w = kong_screen_width(m.cols), h = kong_screen_height(m.rows);
+  const int32_t per_row = static_cast<int32_t>(std::ceil(std::sqrt(static_cast<double>(n))));
+  const int32_t rows = (n + per_row - 1) / per_row, cw = w / 2, ch = h / 2;
+  Image sheet(per_row * cw + (per_row + 1) * kGap, rows * ch + (rows + 1) * kGap, 3, 255);
+  Image frame(w, h, 3);
+  for (int32_t k = 0; k < n; ++k) {
+    const KongLayout& l = m.layouts[2 * k];
+    KongBody b;
+    b.x = kong_cell_centre(l.player_cell % l.cols);
+    b.y = kong_cell_centre(l.player_cell / l.cols);
+    b.alive = l.monster_cells.size() >= 32 ? ~0u : (1u << l.monster_cells.size()) - 1u;
+    b.princess_left = kong_box_origin(kong_cell_centre(l.princess_cell % l.cols), m.params.princess_w);
+    b.princess_top = kong_box_origin(kong_cell_centre(l.princess_cell / l.cols), m.params.princess_h);
+    kong_render_rgb(l, m.params, b, frame.pixels.data());
+    const int32_t x0 = kGap + (k % per_row) * (cw + kGap), y0 = kGap + (k / per_row) * (ch + kGap);
+    // 2 x 2 box filter.
+    for (int32_t y = 0; y < ch; ++y)
+      for (int32_t x = 0; x < cw; ++x)
+        for (int32_t c = 0; c < 3; ++c) {
+          const int sum = frame.at(2 * x, 2 * y)[c] + frame.at(2 * x + 1, 2 * y)[c] +
+                          frame.at(2 * x, 2 * y + 1)[c] + frame.at(2 * x + 1, 2 * y + 1)[c];
+          sheet.at(x0 + x, y0 + y)[c] = static_cast<uint8_t>((sum + 2) / 4);
+        }
+  }
+  write_png(args.out, sheet);
+  std::printf("contact sheet of %d levels from id %d\n", n, m.level_start);
+}
+
+}  // namespace
+
 void render_monster_kong(const RenderArgs& args) {
+  if (args.map.empty() && args.config.is_object() && args.config.contains("levels") &&
+      args.actions.empty()) {
+    render_level_sheet(args);
+    return;
+  }
   auto env = make_kong_replay(args.map, args.config, args.seed);
   const auto& venv = dynamic_cast<const VectorEnv<MonsterKongEnv>&>(*env);
   const auto& m = venv.model();

@@ -193,6 +193,23 @@ void load_map_set(const nlohmann::json& names, MonsterKongModel& m) {
   }
 }
 
+// An unlimited level range: one layout per env, each placeholder level `start` until the env's
+// first reset draws its own. Levels are the generator's first completed attempt
+// (kong_unverified_level): proving each by search at every reset would cost milliseconds; the
+// level tests prove the first attempts of thousands of ids per family instead.
+void load_unlimited_range(const KongLevelRange& r, int64_t num_envs, MonsterKongModel& m) {
+  const KongLevelKnobs knobs = r.knobs;
+  m.make_level = [knobs](int64_t id, bool mirror, KongLayout& out) {
+    out = build_kong_layout(kong_unverified_level(knobs, id), mirror);
+  };
+  m.level_count = r.size();
+  m.level_start = static_cast<int32_t>(r.start);
+  m.rows = knobs.rows;
+  m.cols = knobs.cols;
+  const KongLayout first = build_kong_layout(kong_unverified_level(knobs, r.start), false);
+  m.layouts.assign(static_cast<std::size_t>(std::max<int64_t>(1, num_envs)), first);
+}
+
 // Map draw thresholds from the weights of n maps (uniform when none are given).
 std::vector<uint64_t> map_draw_cdf(const nlohmann::json& weights, std::size_t n) {
   if (!weights.empty() && weights.size() != n)
@@ -229,10 +246,6 @@ std::vector<uint64_t> map_draw_cdf(const nlohmann::json& weights, std::size_t n)
 // A finite level range, every level generated and proven solvable here (kong_level), on two
 // threads; the layouts are those of a map set of its levels in id order.
 void load_level_range(const KongLevelRange& r, MonsterKongModel& m) {
-  if (r.count == 0)
-    throw ConfigError(std::string(kId) +
-                      ": config key 'levels.count' = 0 (unlimited) is not supported yet; give a "
-                      "count of at most " + std::to_string(kKongMaxLevelSet));
   if (r.count > kKongMaxLevelSet)
     throw ConfigError(std::string(kId) + ": config key 'levels.count' = " +
                       std::to_string(r.count) + " is above the " +
@@ -262,7 +275,7 @@ void load_level_range(const KongLevelRange& r, MonsterKongModel& m) {
 
 }  // namespace
 
-MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
+MonsterKongModel build_monster_kong_model(const EnvSpec& spec, int64_t num_envs) {
   const auto& c = spec.config;
   MonsterKongModel m;
   m.params = kong_params_from_config(c);
@@ -276,7 +289,11 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
       throw ConfigError(std::string(kId) +
                         ": config key 'map_weights' needs a map set; a level range draws its "
                         "levels uniformly");
-    load_level_range(parse_kong_levels(c.at("levels")), m);
+    const KongLevelRange range = parse_kong_levels(c.at("levels"));
+    if (range.count == 0)
+      load_unlimited_range(range, num_envs, m);
+    else
+      load_level_range(range, m);
   } else {
     load_map_set(c.at("maps"), m);
     m.map_cdf = map_draw_cdf(c.at("map_weights"), c.at("maps").size());
@@ -295,7 +312,7 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec) {
 std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, int64_t num_envs,
                                             AutoresetMode mode) {
   EnvSpec spec = monster_kong_spec(user_config);
-  auto model = build_monster_kong_model(spec);
+  auto model = build_monster_kong_model(spec, num_envs);
 
   // Observation shape and the bytes one agent step moves (runner 27 B; state 26 B read and
   // written + layout 4 B; the observation bytes touched).

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <vector>
 
 #include "kernels/aligned_buffer.h"
@@ -27,17 +28,24 @@ enum class KongObs : uint8_t {
 
 struct MonsterKongModel {
   KongParams params;
-  // Layout 2 m is map m as drawn, 2 m + 1 its mirror image (used when FM is on).
-  std::vector<KongLayout> layouts;
-  std::vector<std::vector<uint8_t>> backgrounds;  // (layouts) static S x S frames (Pixels)
+  // Layout 2 m is map m as drawn, 2 m + 1 its mirror image (used when FM is on). With an
+  // unlimited level range (make_level set) layout i is env i's own, and the layouts, their span
+  // planes and backgrounds are mutable: env i's reset rewrites entry i, on the thread that steps
+  // env i, and nothing else reads entry i.
+  mutable std::vector<KongLayout> layouts;
+  mutable std::vector<std::vector<uint8_t>> backgrounds;  // (layouts) static S x S frames (Pixels)
   std::vector<uint64_t> map_cdf;  // (maps) cumulative draw thresholds in [0, 2^32], last = 2^32
   int32_t rows = 0, cols = 0;     // every map of a set has this size
   int32_t level_start = -1;       // a level range: the id of map 0 (map k is level start + k)
+  // An unlimited level range (envs/monster_kong/levels.h): writes level `id` (mirrored or not)
+  // into a layout; each reset draws an id from [level_start, level_start + level_count).
+  std::function<void(int64_t id, bool mirror, KongLayout& out)> make_level;
+  int64_t level_count = 0;
   bool rpp = false, spr = false, fm = false;
   KongObs obs = KongObs::Pixels;
   int32_t frame_stack = 4;
   KongSampler sampler;  // Pixels only
-  KongSpanTable span;   // box lookups of the 16-lane frame (kong_span_table of the layouts)
+  mutable KongSpanTable span;  // box lookups of the 16-lane frame (kong_span_table of the layouts)
 
   int32_t num_maps() const { return static_cast<int32_t>(map_cdf.size()); }
   std::size_t obs_row_bytes() const {
@@ -152,15 +160,34 @@ inline void kong_write_full_obs(const MonsterKongModel& m, const KongLayout& l, 
   }
 }
 
-// Starts env i's episode: draws the map, mirror, start cell and swap from its generator (one
-// draw of four words), and sets every dynamic column and the whole observation row.
+// An unlimited range's reset: level start + floor(w0 * count / 2^32), mirrored by FM, into
+// env i's own layout, span planes and background. Returns the level's index in the range.
+inline int32_t kong_draw_level(const MonsterKongModel& m, int64_t i, uint32_t w0, bool mirror) {
+  const auto k = static_cast<int64_t>((uint64_t{w0} * static_cast<uint64_t>(m.level_count)) >> 32);
+  KongLayout& l = m.layouts[i];
+  m.make_level(m.level_start + k, mirror, l);
+  if (!m.span.empty()) kong_span_planes(m.span, static_cast<int32_t>(i), l);
+  if (m.obs == KongObs::Pixels) kong_background_into(l, m.sampler, m.backgrounds[i].data());
+  return static_cast<int32_t>(k);
+}
+
+// Starts env i's episode: draws the map (or level), mirror, start cell and swap from its
+// generator (one draw of four words), and sets every dynamic column and the whole observation
+// row.
 inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, int64_t i,
                                CounterRng& rng) {
   const auto w = rng.next4();
-  // The first map whose threshold lies above the draw (the last threshold is 2^32).
-  const auto map = static_cast<int32_t>(
-      std::upper_bound(m.map_cdf.begin(), m.map_cdf.end(), uint64_t{w[0]}) - m.map_cdf.begin());
-  const int32_t layout = 2 * map + (m.fm ? static_cast<int32_t>(w[1] & 1u) : 0);
+  const bool mirror = m.fm && (w[1] & 1u);
+  int32_t map = 0, layout = 0;
+  if (m.make_level) {
+    map = kong_draw_level(m, i, w[0], mirror);
+    layout = static_cast<int32_t>(i);
+  } else {
+    // The first map whose threshold lies above the draw (the last threshold is 2^32).
+    map = static_cast<int32_t>(std::upper_bound(m.map_cdf.begin(), m.map_cdf.end(), uint64_t{w[0]}) -
+                               m.map_cdf.begin());
+    layout = 2 * map + (mirror ? 1 : 0);
+  }
   const KongLayout& l = m.layouts[layout];
   int32_t start = l.player_cell, princess = l.princess_cell;
   if (m.rpp) {

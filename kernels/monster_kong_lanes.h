@@ -50,6 +50,25 @@ struct KongSpanTable {
   }
 };
 
+// Fills layout k's four planes of t (t sized for it) from the layout's flags.
+inline void kong_span_planes(KongSpanTable& t, int32_t k, const KongLayout& l) {
+  const int32_t rows = l.rows + 2;
+  const uint8_t* f = l.flags.data();
+  uint8_t* out = t.flags.data() + t.layout_base(k);
+  for (int32_t r = 0; r < rows; ++r)
+    for (int32_t c = 0; c < t.stride; ++c) {
+      const auto at = [&](int32_t dr, int32_t dc) -> uint8_t {
+        const int32_t rr = r + dr, cc = c + dc;
+        return rr < rows && cc < t.stride ? f[rr * t.stride + cc] : 0;
+      };
+      const int32_t cell = r * t.stride + c;
+      out[cell] = at(0, 0);
+      out[t.plane + cell] = at(0, 0) | at(0, 1);
+      out[2 * t.plane + cell] = at(0, 0) | at(1, 0);
+      out[3 * t.plane + cell] = at(0, 0) | at(0, 1) | at(1, 0) | at(1, 1);
+    }
+}
+
 inline KongSpanTable kong_span_table(const std::vector<KongLayout>& layouts) {
   KongSpanTable t;
   if (layouts.empty()) return t;
@@ -57,22 +76,8 @@ inline KongSpanTable kong_span_table(const std::vector<KongLayout>& layouts) {
   t.stride = layouts[0].cols + 2;
   t.plane = rows * t.stride;
   t.flags.assign(layouts.size() * 4 * static_cast<std::size_t>(t.plane) + 3, 0);
-  for (std::size_t k = 0; k < layouts.size(); ++k) {
-    const uint8_t* f = layouts[k].flags.data();
-    uint8_t* out = t.flags.data() + t.layout_base(static_cast<int32_t>(k));
-    for (int32_t r = 0; r < rows; ++r)
-      for (int32_t c = 0; c < t.stride; ++c) {
-        const auto at = [&](int32_t dr, int32_t dc) -> uint8_t {
-          const int32_t rr = r + dr, cc = c + dc;
-          return rr < rows && cc < t.stride ? f[rr * t.stride + cc] : 0;
-        };
-        const int32_t cell = r * t.stride + c;
-        out[cell] = at(0, 0);
-        out[t.plane + cell] = at(0, 0) | at(0, 1);
-        out[2 * t.plane + cell] = at(0, 0) | at(1, 0);
-        out[3 * t.plane + cell] = at(0, 0) | at(0, 1) | at(1, 0) | at(1, 1);
-      }
-  }
+  for (std::size_t k = 0; k < layouts.size(); ++k)
+    kong_span_planes(t, static_cast<int32_t>(k), layouts[k]);
   return t;
 }
 

@@ -90,13 +90,17 @@ inline uint8_t kong_tile_gray(uint8_t code) {
   return kKongGrayEmpty;
 }
 
-// The static part of a layout's frame (S x S).
-inline std::vector<uint8_t> kong_background(const KongLayout& l, const KongSampler& s) {
-  std::vector<uint8_t> bg(static_cast<std::size_t>(s.size) * s.size);
+// The static part of a layout's frame (S x S) into bg (S * S bytes).
+inline void kong_background_into(const KongLayout& l, const KongSampler& s, uint8_t* bg) {
   for (int32_t v = 0; v < s.size; ++v)
     for (int32_t u = 0; u < s.size; ++u)
       bg[v * s.size + u] =
           kong_tile_gray(l.codes[(s.sy[v] / kKongCell) * l.cols + s.sx[u] / kKongCell]);
+}
+
+inline std::vector<uint8_t> kong_background(const KongLayout& l, const KongSampler& s) {
+  std::vector<uint8_t> bg(static_cast<std::size_t>(s.size) * s.size);
+  kong_background_into(l, s, bg.data());
   return bg;
 }
 

@@ -29,6 +29,7 @@ nlohmann::json to_json(const A3cConfig& c) {
   return {{"env_id", c.env_id},
           {"env", c.env},
           {"encoder", c.encoder == Encoder::Conv ? "conv" : "mlp"},
+          {"view", c.egocentric ? "egocentric" : "map"},
           {"core", c.lstm ? "lstm" : "ff"},
           {"hidden", c.hidden},
           {"mlp_hidden", c.mlp_hidden},
@@ -82,6 +83,12 @@ A3cConfig parse_a3c_config(const nlohmann::json& user) {
     throw ConfigError(std::string(kWhat) + ": config key 'encoder' = \"" + enc +
                       "\" must be \"conv\" (pixels) or \"mlp\" (grid)");
   a.encoder = enc == "conv" ? Encoder::Conv : Encoder::Mlp;
+  const std::string view = config_string(kWhat, c, "view");
+  if (view != "map" && view != "egocentric")
+    throw ConfigError(std::string(kWhat) + ": config key 'view' = \"" + view +
+                      "\" must be \"map\" (the whole symbolic map) or \"egocentric\" (re-centred "
+                      "on the player)");
+  a.egocentric = view == "egocentric";
   const std::string core = config_string(kWhat, c, "core");
   if (core != "ff" && core != "lstm")
     throw ConfigError(std::string(kWhat) + ": config key 'core' = \"" + core +
@@ -140,6 +147,12 @@ nlohmann::json network_preset(const std::string& name) {
             {"env", {{"obs", "grid"}, {"max_episode_steps", 500}}}};
   if (name == "symbolic")
     return {{"encoder", "mlp"},
+            {"envs_per_worker", 16},
+            {"env", {{"obs", "symbolic"}, {"max_episode_steps", 500}}}};
+  // "symbolic" seen from the player (docs/generalization.md).
+  if (name == "egocentric")
+    return {{"encoder", "mlp"},
+            {"view", "egocentric"},
             {"envs_per_worker", 16},
             {"env", {{"obs", "symbolic"}, {"max_episode_steps", 500}}}};
   return nullptr;
@@ -230,7 +243,7 @@ nlohmann::json a3c_preset(const std::string& names, const nlohmann::json& overri
     const nlohmann::json s = schedule_preset(n);
     if (s.is_null())
       throw ConfigError("a3c: preset '" + n +
-                        "' must be one of \"conv\", \"mlp\", \"symbolic\" (network) or "
+                        "' must be one of \"conv\", \"mlp\", \"symbolic\", \"egocentric\" (network) or "
                         "\"reference\", \"fast\", \"sync\" (schedule)");
     j.merge_patch(s);
   }

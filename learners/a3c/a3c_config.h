@@ -18,6 +18,9 @@ struct A3cConfig {
   nlohmann::json env = nlohmann::json::object();
   // Network.
   Encoder encoder = Encoder::Conv;
+  // Mlp on the symbolic observation: the whole map (false) or the map re-centred on the player
+  // (config "view": "egocentric"; egocentric_features in networks.h).
+  bool egocentric = false;
   bool lstm = false;              // policy core: LSTM (reference) or linear + ELU (frame stack)
   std::int64_t hidden = 256;      // policy core width
   std::int64_t mlp_hidden = 256;  // Mlp encoder width (its feature size)

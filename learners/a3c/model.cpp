@@ -26,9 +26,14 @@ A3cModel::A3cModel(const A3cConfig& cfg, const EnvSpec& spec, std::int64_t rows,
       throw ConfigError("a3c: encoder \"mlp\" on the symbolic observation needs rows*cols + " +
                         std::to_string(kKongSymbolicTail) + " bytes; env " + spec.id + " gives " +
                         std::to_string(shape.empty() ? 0 : shape[0]));
-    input_ = Input::Symbolic;
-    input_size_ = symbolic_feature_size(rows, cols);
+    input_ = cfg.egocentric ? Input::Egocentric : Input::Symbolic;
+    input_size_ = cfg.egocentric ? egocentric_feature_size(rows, cols)
+                                 : symbolic_feature_size(rows, cols);
   } else {
+    if (cfg.egocentric)
+      throw ConfigError("a3c: config key 'view' = \"egocentric\" needs the symbolic observation "
+                        "(env \"obs\": \"symbolic\"); env " + spec.id + " gives '" +
+                        spec.observation.name + "'");
     if (shape.size() != 1 || shape[0] != rows * cols + 2)
       throw ConfigError("a3c: encoder \"mlp\" needs the grid observation (rows*cols + 2 = " +
                         std::to_string(rows * cols + 2) + " codes) or the symbolic one; env " +
@@ -60,6 +65,9 @@ void A3cModel::encode(const std::byte* row, float* column) const {
       break;
     case Input::Symbolic:
       symbolic_features(u8, rows_, cols_, column);
+      break;
+    case Input::Egocentric:
+      egocentric_features(u8, rows_, cols_, column);
       break;
   }
 }

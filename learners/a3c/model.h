@@ -39,7 +39,7 @@ class A3cModel {
 
  private:
   nn::ParamLayout layout_;
-  enum class Input { Pixels, Grid, Symbolic } input_ = Input::Pixels;
+  enum class Input { Pixels, Grid, Symbolic, Egocentric } input_ = Input::Pixels;
   nn::ImageShape image_;
   std::int64_t rows_ = 0, cols_ = 0, input_size_ = 0, num_actions_ = 0, policy_size_ = 0;
   std::size_t row_bytes_ = 0;

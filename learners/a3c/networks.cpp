@@ -327,6 +327,44 @@ void symbolic_features(const std::uint8_t* row, std::int64_t rows, std::int64_t 
   s[4] = tail[6];
 }
 
+void egocentric_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols,
+                         float* out) {
+  const std::int64_t wr = 2 * kKongEgoHalfRows + 1, wc = 2 * cols - 1, plane = wr * wc;
+  std::fill(out, out + egocentric_feature_size(rows, cols), 0.0f);
+  const std::uint8_t* tail = row + rows * cols;
+  const std::int64_t pr = std::min<std::int64_t>(tail[0], rows - 1);
+  const std::int64_t pc = std::min<std::int64_t>(tail[1], cols - 1);
+  std::int64_t princess = -1;
+  for (std::int64_t v = 0; v < wr; ++v)
+    for (std::int64_t u = 0; u < wc; ++u) {
+      const std::int64_t r = pr + v - kKongEgoHalfRows, c = pc + u - (cols - 1);
+      const std::int64_t at = v * wc + u;
+      if (r < 0 || c < 0 || r >= rows || c >= cols) {
+        out[at] = 1;  // off the map: wall
+        continue;
+      }
+      const std::uint8_t code = row[r * cols + c];
+      if (kong_is_wall_code(code)) out[at] = 1;
+      if (code == kKongLadder) out[plane + at] = 1;
+      if (code == kKongFire) out[2 * plane + at] = 1;
+      if (code == kKongMonster) out[3 * plane + at] = 1;
+      if (code == kKongPrincess) out[4 * plane + at] = 1;
+    }
+  for (std::int64_t c = 0; c < rows * cols && princess < 0; ++c)
+    if (row[c] == kKongPrincess) princess = c;
+  float* s = out + 5 * plane;
+  constexpr float kHalfPx = 1.0f / (2 * 15);
+  s[0] = tail[2] * kHalfPx;
+  s[1] = tail[3] * kHalfPx;
+  s[2] = (static_cast<float>(tail[4]) - 128.0f) / 128.0f;
+  s[3] = tail[5];
+  s[4] = tail[6];
+  if (princess >= 0) {
+    s[5] = static_cast<float>(princess / cols - pr) / static_cast<float>(rows);
+    s[6] = static_cast<float>(princess % cols - pc) / static_cast<float>(cols);
+  }
+}
+
 void pixels_to_hwc(const std::uint8_t* chw, nn::ImageShape s, float* hwc) {
   const std::int64_t plane = s.height * s.width;
   constexpr float kScale = 1.0f / 255.0f;

@@ -166,6 +166,20 @@ inline std::int64_t symbolic_feature_size(std::int64_t rows, std::int64_t cols) 
   return grid_feature_size(rows, cols) + 5;
 }
 
+// Egocentric features of a MonsterKong `symbolic` row (docs/generalization.md): the map
+// re-centred on the player's cell, so that a feature means "a ladder two cells to my right"
+// on every level rather than "a ladder at column 11" on one. 5 planes (wall, ladder, fire,
+// monster, princess) over a window of kKongEgoRows x (2 cols - 1) cells, the player at its
+// centre, cells off the map reading as wall; then symbolic_features' 5 scalars and the
+// princess's offset from the player (rows / rows, columns / cols), which stays visible when
+// she is outside the window.
+inline constexpr std::int64_t kKongEgoHalfRows = 8;
+void egocentric_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols,
+                         float* out);
+inline std::int64_t egocentric_feature_size(std::int64_t /*rows*/, std::int64_t cols) {
+  return 5 * (2 * kKongEgoHalfRows + 1) * (2 * cols - 1) + 7;
+}
+
 // Pixels (uint8 CHW stack) -> one HWC float column in [0, 1].
 void pixels_to_hwc(const std::uint8_t* chw, nn::ImageShape shape, float* hwc);
 

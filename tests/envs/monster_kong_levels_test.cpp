@@ -223,3 +223,59 @@ TEST(MonsterKongLevels, BadRangesAreConfigErrors) {
 
 }  // namespace
 }  // namespace shoal
+
+namespace shoal {
+namespace {
+
+using namespace shoal::testing;
+using nlohmann::json;
+
+// An unlimited range (count 0) draws each episode's level into the env's own layout: its ids
+// spread over the whole range, it is bit-identical across thread counts and chunkings, and an
+// env plays what a one-level range of the id it drew plays (same seed, same actions).
+TEST(MonsterKongLevels, UnlimitedRangesPlayTheirLevels) {
+  for (const char* obs : {"symbolic", "pixels"}) {
+    SCOPED_TRACE(obs);
+    const json config = {{"levels", {{"start", 100}, {"count", 0}}}, {"obs", obs},
+                         {"fm", true}, {"rpp", true}, {"max_episode_frames", 120}};
+    auto one = make_kong(48, config, {1, 0});
+    auto two = make_kong(48, config, {2, 16});
+    one->reset(uint64_t{5});
+    two->reset(uint64_t{5});
+    std::vector<int32_t> first(48);
+    for (int64_t i = 0; i < 48; ++i) first[i] = one->info("level")[i];
+    std::set<int32_t> ids(first.begin(), first.end());
+    EXPECT_EQ(ids.size(), 48u);
+    EXPECT_GT(*ids.rbegin(), 1 << 24);  // the range reaches far past its start
+
+    // The first episode of each env against a one-level range of the id it drew.
+    std::vector<std::unique_ptr<BatchEnv>> single;
+    for (int64_t i = 0; i < 48; ++i) {
+      json c = config;
+      c["levels"] = {{"start", first[i]}, {"count", 1}};
+      single.push_back(make_kong(1, c));
+      single.back()->reset(uint64_t{5} + static_cast<uint64_t>(i));
+    }
+    std::vector<uint8_t> ended(48, 0);
+    std::vector<int32_t> actions(48);
+    const std::size_t row = one->observation_bytes().size() / 48;
+    for (int t = 0; t < 60; ++t) {
+      for (int64_t i = 0; i < 48; ++i) actions[i] = static_cast<int32_t>((i * 5 + t) % 6);
+      one->step(actions);
+      two->step(actions);
+      const auto a = one->observation_bytes(), b = two->observation_bytes();
+      ASSERT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << "step " << t;
+      for (int64_t i = 0; i < 48; ++i) {
+        if (ended[i]) continue;
+        single[i]->step(std::vector<int32_t>{actions[i]});
+        const auto s = single[i]->observation_bytes();
+        ASSERT_TRUE(std::equal(s.begin(), s.end(), a.begin() + i * row)) << "env " << i << " step " << t;
+        ended[i] = one->terminated()[i] || one->truncated()[i];
+      }
+    }
+    for (int64_t i = 0; i < 48; ++i) EXPECT_EQ(one->info("level")[i], two->info("level")[i]);
+  }
+}
+
+}  // namespace
+}  // namespace shoal
