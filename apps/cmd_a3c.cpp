@@ -1,6 +1,7 @@
 // `shoal a3c train|eval|curriculum|bench`: A3C + ICM on Monster Kong (learners/a3c, docs/a3c.md).
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <iostream>
 #include <memory>
 
@@ -173,6 +174,7 @@ struct EvalArgs {
   std::string config;  // JSON merged into the checkpoint's config (or @file)
   std::int64_t episodes = 200;
   std::uint64_t seed = 3'000'000'000ull;  // the sweeps' evaluation seeds start here
+  std::string per_level;                  // CSV of each level's (or map's) episodes and wins
 };
 
 // A trained checkpoint (either format) under the evaluation protocol, or another one: the config
@@ -183,22 +185,51 @@ void run_eval(const EvalArgs& a) {
   if (!ck.meta.contains("config") || !ck.meta["config"].is_object())
     throw FileError(a.checkpoint + ": not an A3C checkpoint (its meta has no 'config')");
   nlohmann::json config = ck.meta["config"];
-  if (!a.config.empty())
-    config.merge_patch(parse_json_option(
-        "--config", a.config[0] == '@' ? read_text_file(a.config.substr(1)) : a.config));
+  if (!a.config.empty()) {
+    const nlohmann::json user = parse_json_option(
+        "--config", a.config[0] == '@' ? read_text_file(a.config.substr(1)) : a.config);
+    // Maps or levels given here replace the checkpoint's own (a batch plays one or the other).
+    if (user.is_object() && user.contains("env") && user["env"].is_object() &&
+        config.contains("env") && config["env"].is_object())
+      for (const char* key : {"maps", "levels"})
+        if (user["env"].contains(key)) {
+          config["env"].erase("maps");
+          config["env"].erase("levels");
+          config["env"].erase("map_weights");
+        }
+    config.merge_patch(user);
+  }
   const a3c::A3cConfig cfg = a3c::parse_a3c_config(config);
   if (a.episodes < 1)
     throw ConfigError("a3c eval: --episodes = " + std::to_string(a.episodes) + " must be >= 1");
   const auto params = a3c::load_params(a.checkpoint, cfg);
-  const auto r = a3c::evaluate_policy(cfg, params, a.episodes, a.seed);
   const nlohmann::json env = a3c::eval_env_config(cfg);
+  const auto outcomes = a3c::evaluate_episodes(cfg, params, env, a.episodes, a.seed);
+  a3c::EvalResult r;
+  r.episodes = a.episodes;
+  double lengths = 0;
+  std::map<std::int32_t, std::pair<std::int64_t, std::int64_t>> groups;
+  for (const auto& o : outcomes) {
+    r.successes += o.success;
+    lengths += static_cast<double>(o.length);
+    ++groups[o.group].first;
+    groups[o.group].second += o.success;
+  }
+  r.mean_length = lengths / static_cast<double>(a.episodes);
+  if (!a.per_level.empty()) {
+    std::ofstream csv(a.per_level);
+    csv << (env.contains("levels") ? "level" : "map") << ",episodes,successes\n";
+    for (const auto& [g, c] : groups) csv << g << ',' << c.first << ',' << c.second << '\n';
+    if (!csv) throw FileError(a.per_level + ": cannot write the per-level CSV");
+  }
   std::printf(
       "%lld of %lld episodes won (%.3f), mean length %.1f actions; action_repeat %s, "
-      "max_episode_steps %s, maps %s\n",
+      "max_episode_steps %s, %s %s\n",
       static_cast<long long>(r.successes), static_cast<long long>(r.episodes), r.success_rate(),
       r.mean_length, env.value("action_repeat", nlohmann::json()).dump().c_str(),
       env.value("max_episode_steps", nlohmann::json()).dump().c_str(),
-      env.value("maps", nlohmann::json()).dump().c_str());
+      env.contains("levels") ? "levels" : "maps",
+      env.value(env.contains("levels") ? "levels" : "maps", nlohmann::json()).dump().c_str());
 }
 
 }  // namespace
@@ -231,6 +262,8 @@ void add_a3c_command(CLI::App& app) {
                 "{\"eval_max_episode_steps\": 2000}");
   e->add_option("--episodes", ev->episodes, "Episodes (one per env)")->capture_default_str();
   e->add_option("--seed", ev->seed, "Seed of the first episode")->capture_default_str();
+  e->add_option("--per-level", ev->per_level,
+                "Write each level's (or map's) episodes and successes to this CSV");
   e->callback([ev] { run_eval(*ev); });
 
   auto cur = std::make_shared<CurriculumArgs>();

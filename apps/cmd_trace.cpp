@@ -75,7 +75,9 @@ void add_trace_command(CLI::App& app) {
   auto args = std::make_shared<TraceArgs>();
   auto* cmd = app.add_subcommand("trace", "Replay an action script frame by frame to JSON");
   cmd->add_option("env", args->env, "Env id (MonsterKong-v0)")->required();
-  cmd->add_option("--map", args->map, "Map file or shipped map name")->required();
+  cmd->add_option("--map", args->map,
+                  "Map file or shipped map name (or a level range's first level: --config "
+                  "'{\"levels\": {\"family\": \"target\", \"start\": 7}}')");
   cmd->add_option("--actions", args->actions, "Action script, e.g. \"right*7,jump,right*8\"")
       ->required();
   cmd->add_option("--out", args->out, "Output JSON file")->required();

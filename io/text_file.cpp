@@ -11,6 +11,9 @@
 namespace shoal {
 
 std::string read_text_file(const std::string& path) {
+  // A folder opens as a stream on Linux and fails only on the first read.
+  if (std::filesystem::is_directory(path))
+    throw FileError(path + ": is a directory; expected a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path + ": cannot open file for reading");
   std::ostringstream out;

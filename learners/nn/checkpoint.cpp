@@ -245,6 +245,9 @@ void save_checkpoint(const std::string& path, const Checkpoint& ckpt) {
 }
 
 Checkpoint load_checkpoint(const std::string& path) {
+  // A folder opens as a stream on Linux and fails only on the first read.
+  if (std::filesystem::is_directory(path))
+    throw FileError(path + ": is a directory; expected a checkpoint file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path + ": cannot open checkpoint");
   std::vector<char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
