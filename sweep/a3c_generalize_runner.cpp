@@ -43,6 +43,38 @@ json run_config(const json& p, std::uint64_t seed) {
   return j;
 }
 
+// An expert: {} (from scratch) or {"store": folder, "params": {...}, "seed": n} naming the
+// a3c_generalize run (e.g. a pre-training on "concepts" levels) whose parameters start this one.
+void check_expert(const json& e) {
+  if (!e.is_object())
+    throw ConfigError(std::string(kKind) + ": config key 'expert' = " + e.dump() +
+                      " must be {} or {\"store\": ..., \"params\": {...}}");
+  for (const auto& [key, value] : e.items())
+    if (key != "store" && key != "params" && key != "seed" && key != "arm")
+      throw ConfigError(std::string(kKind) + ": config key 'expert." + key +
+                        "' is unknown; valid keys: store, params, seed, arm");
+  if (!e.empty() && (!e.contains("store") || !e["store"].is_string() || !e.contains("params") ||
+                     !e["params"].is_object()))
+    throw ConfigError(std::string(kKind) +
+                      ": config key 'expert' needs 'store' (the pre-training sweep's folder) and "
+                      "'params' (its run's parameters)");
+}
+
+// The expert's checkpoint: the kept copy in <store>/experts/, or its artifacts' final.ckpt.
+std::string expert_checkpoint(const json& e, std::uint64_t seed, std::string& id) {
+  const auto s = e.value("seed", seed);
+  json params = e.at("params");
+  id = run_id(kKind, params, s);  // as its sweep wrote them (sweep/grid.h)
+  const fs::path store = e.at("store").get<std::string>();
+  if (!fs::exists(store / "runs" / (id + ".json")))
+    throw FileError("expert not found: " + (store / "runs" / (id + ".json")).string() +
+                    " (run its pre-training sweep into " + store.string() + " first)");
+  for (const fs::path c : {store / "experts" / (id + ".ckpt"), store / "artifacts" / id / "final.ckpt"})
+    if (fs::exists(c)) return c.string();
+  throw FileError("expert " + id + " has a record in " + store.string() +
+                  " but no checkpoint (experts/" + id + ".ckpt)");
+}
+
 void validate(const json& p) {
   const json& c = p.at("config");
   for (const char* key : {"seed", "max_steps"})
@@ -56,7 +88,7 @@ void validate(const json& p) {
                           "' is set by the run (family, train_start, train_count)");
   config_int(kKind, p, "steps", 1, std::int64_t{1} << 50);
   config_int(kKind, p, "train_start", 0, (std::int64_t{1} << 31) - 1);
-  config_int(kKind, p, "train_count", 1, std::int64_t{1} << 16);
+  config_int(kKind, p, "train_count", 0, std::int64_t{1} << 16);  // 0: unlimited
   config_int(kKind, p, "test_start", 0, (std::int64_t{1} << 31) - 1);
   config_int(kKind, p, "test_count", 1, std::int64_t{1} << 16);
   config_int(kKind, p, "eval_episodes", 1, 1 << 20);
@@ -64,7 +96,15 @@ void validate(const json& p) {
   config_int(kKind, p, "probe_every", 0, std::int64_t{1} << 50);
   config_int(kKind, p, "curve_points", 1, 100000);
   config_int(kKind, p, "checkpoint_every", -1, std::int64_t{1} << 50);
-  const auto a0 = p.at("train_start").get<std::int64_t>(), a1 = a0 + p.at("train_count").get<std::int64_t>();
+  const double stop = config_double(kKind, p, "stop_at_test");
+  if (!(stop >= 0 && stop <= 1))
+    throw ConfigError(std::string(kKind) + ": config key 'stop_at_test' = " + std::to_string(stop) +
+                      " must be in [0, 1] (0: train for all 'steps')");
+  check_expert(p.at("expert"));
+  const auto a0 = p.at("train_start").get<std::int64_t>();
+  const auto a1 = p.at("train_count").get<std::int64_t>() == 0
+                      ? (std::int64_t{1} << 31)
+                      : a0 + p.at("train_count").get<std::int64_t>();
   const auto b0 = p.at("test_start").get<std::int64_t>(), b1 = b0 + p.at("test_count").get<std::int64_t>();
   if (a0 < b1 && b0 < a1)
     throw ConfigError(std::string(kKind) + ": the test levels [" + std::to_string(b0) + ", " +
@@ -103,6 +143,9 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   spec.probe = [&](std::span<const float> params) {
     return a3c::score_set(cfg, params, sets[1], 4, probe_episodes, kEvalSeed + 7 + seed).success();
   };
+  spec.probe_stop = p.at("stop_at_test").get<double>();
+  std::string expert_id;
+  if (!p.at("expert").empty()) spec.init_params = expert_checkpoint(p.at("expert"), seed, expert_id);
   const a3c::RunResult r = a3c::train_run(spec);
 
   RunOutput out;
@@ -137,6 +180,21 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
       std::string(reinterpret_cast<const char*>(r.params.data()), r.params.size() * sizeof(float)));
   m["config"] = config;
   m["checkpoint"] = final_rel;
+  m["test_steps_to_threshold"] =
+      r.probe_converged_at >= 0 ? json(r.probe_converged_at) : json(nullptr);
+  m["censored_at"] = spec.probe_stop > 0 && r.probe_converged_at < 0 ? json(spec.max_steps)
+                                                                     : json(nullptr);
+  m["arm"] = p.at("expert").empty() ? std::string("scratch")
+                                    : p.at("expert").value("arm", std::string("expert"));
+  m["expert"] = expert_id.empty() ? json(nullptr) : json(expert_id);
+  // The final parameters are kept beside the records (committed), so that a fine-tuning or an
+  // evaluation on another machine finds them.
+  if (!spec.final_params.empty() && p.at("keep_checkpoint").get<bool>()) {
+    const fs::path kept = fs::path(ctx.out_dir) / "experts" / (ctx.run_id + ".ckpt");
+    fs::create_directories(kept.parent_path());
+    fs::copy_file(spec.final_params, kept, fs::copy_options::overwrite_existing);
+    m["kept_checkpoint"] = "experts/" + ctx.run_id + ".ckpt";
+  }
   if (!ctx.out_dir.empty() && !ctx.run_id.empty()) {
     const fs::path csv = fs::path(ctx.out_dir) / "per_level" / (ctx.run_id + ".csv");
     fs::create_directories(csv.parent_path());
@@ -147,7 +205,7 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   out.timing["steps_per_s"] = r.steps_per_s;
   out.timing["resumed"] = r.resumed;
   out.timing["commit"] = SHOAL_BUILD_COMMIT;
-  out.deterministic = cfg.workers == 1 && !r.resumed;
+  out.deterministic = cfg.workers == 1 && !r.resumed && expert_id.empty();
   return out;
 }
 
@@ -160,7 +218,8 @@ RunnerKind a3c_generalize_runner() {
                   {"test_count", 500},         {"steps", 5000000},
                   {"eval_episodes", 500},      {"probe_episodes", 200},
                   {"probe_every", 500000},     {"curve_points", 100},
-                  {"checkpoint_every", 0}};
+                  {"checkpoint_every", 0},     {"stop_at_test", 0.0},
+                  {"expert", json::object()},  {"keep_checkpoint", false}};
   RunnerKind k{"A3C + ICM on a range of generated Monster Kong levels, scored on unseen ones "
                "(docs/generalization.md)",
                d, run, validate, {}};

@@ -269,8 +269,13 @@ KongLevelKnobs kong_family_knobs(const std::string& family) {
     k.monsters = {0, 0};
     return k;
   }
+  if (family == "concepts") {
+    k = kong_family_knobs("ladder");
+    k.family = family;
+    return k;
+  }
   throw InvalidArgument("Monster Kong level family '" + family +
-                        "' must be one of \"target\", \"ladder\", \"fire\"");
+                        "' must be one of \"target\", \"ladder\", \"fire\", \"concepts\"");
 }
 
 const std::vector<std::string>& kong_level_families() {
@@ -280,7 +285,19 @@ const std::vector<std::string>& kong_level_families() {
 
 int32_t kong_max_floors(int32_t rows) { return rows / kFloorSpacing; }
 
+KongLevelKnobs kong_concept_knobs(const KongLevelKnobs& k, uint64_t id) {
+  KongLevelKnobs sub = kong_family_knobs(id % 2 == 0 ? "ladder" : "fire");
+  sub.rows = k.rows;
+  sub.cols = k.cols;
+  return sub;
+}
+
 bool kong_generate_attempt(const KongLevelKnobs& k, uint64_t id, uint32_t attempt, KongMap& out) {
+  if (k.family == "concepts") {
+    const bool done = kong_generate_attempt(kong_concept_knobs(k, id), id, attempt, out);
+    out.source = "concepts level " + std::to_string(id);
+    return done;
+  }
   out.source = k.family + " level " + std::to_string(id);
   Builder b(k, id, attempt, out);
   return b.build();

@@ -29,7 +29,7 @@ struct KongKnob {
 // What a family's levels look like. The defaults are the "target" family's; kong_family_knobs
 // gives each family's own. Counts are per level except `ladders`, which is per pair of floors.
 struct KongLevelKnobs {
-  std::string family = "target";  // "target", "ladder" or "fire"
+  std::string family = "target";  // "target", "ladder", "fire" or "concepts"
   int32_t rows = 16, cols = 16;    // map size in cells, boundary included
   KongKnob floors{2, 4};           // floors, the bottom boundary included
   KongKnob ladders{1, 2};          // ladders joining two neighbouring floors
@@ -43,8 +43,12 @@ struct KongLevelKnobs {
 // them guarding the princess on the top floor, the start on the bottom floor), "ladder" (the
 // curriculum's ladder concept: floors and several ladders, gaps, no fire or monsters) and "fire"
 // (the fire concept: one floor with fire to jump, or two with fire-floored gaps, start and
-// princess on the top floor, no ladders or monsters). InvalidArgument for another name.
+// princess on the top floor, no ladders or monsters). "concepts" is the curriculum's mixture:
+// even ids are "ladder" levels, odd ids "fire" levels, each with its family's default knobs
+// (only the size is set). InvalidArgument for another name.
 KongLevelKnobs kong_family_knobs(const std::string& family);
+// The knobs a "concepts" level id is generated with.
+KongLevelKnobs kong_concept_knobs(const KongLevelKnobs& k, uint64_t id);
 const std::vector<std::string>& kong_level_families();
 
 // The largest number of floors a map of `rows` rows holds (each floor needs three free rows).

@@ -60,6 +60,10 @@ std::string physics_key(const KongParams& p) {
 }  // namespace
 
 void kong_check_level_knobs(const KongLevelKnobs& k, const std::string& what) {
+  if (k.family == "concepts") {
+    for (uint64_t parity : {0, 1}) kong_check_level_knobs(kong_concept_knobs(k, parity), what);
+    return;
+  }
   const int32_t most = kong_max_floors(k.rows);
   if (k.floors.lo < 1 || k.floors.hi > most)
     throw ConfigError(what + ".floors' = " + range_text(k.floors) + " leaves no room: " +
@@ -90,11 +94,11 @@ KongLevelRange parse_kong_levels(const nlohmann::json& levels) {
   std::string family = "target";
   if (levels.contains("family")) {
     const auto& f = levels["family"];
-    bool known = false;
+    bool known = f.is_string() && f == "concepts";
     for (const auto& name : kong_level_families()) known = known || (f.is_string() && f == name);
     if (!known)
       throw ConfigError(key_name("family") + " = " + f.dump() +
-                        " must be one of \"target\", \"ladder\", \"fire\"");
+                        " must be one of \"target\", \"ladder\", \"fire\", \"concepts\"");
     family = f.get<std::string>();
   }
   KongLevelRange r;
@@ -102,6 +106,10 @@ KongLevelRange parse_kong_levels(const nlohmann::json& levels) {
   KongLevelKnobs& k = r.knobs;
   for (const auto& [key, v] : levels.items()) {
     if (key == "family") continue;
+    if (family == "concepts" && key != "start" && key != "count" && key != "rows" && key != "cols")
+      throw ConfigError(key_name(key) + " is not a knob of family \"concepts\" (its ladder and "
+                        "fire levels keep their families' knobs); valid keys: family, start, count, "
+                        "rows, cols");
     if (key == "start") {
       r.start = int_value(v, key, 0, kKongMaxLevelId);
     } else if (key == "count") {

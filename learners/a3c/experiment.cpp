@@ -125,6 +125,8 @@ RunResult train_run(const RunSpec& spec) {
   for (;;) {
     const TrainProgress p = t.progress();
     if (p.steps >= spec.max_steps || (spec.stop_at_threshold && p.converged_at >= 0)) break;
+    if (spec.probe_stop > 0 && !r.probe_values.empty() && r.probe_values.back() >= spec.probe_stop)
+      break;
     // Chunk ends on multiples of `chunk`, so a resumed run samples the same steps.
     t.train(std::min(spec.max_steps, (p.steps / chunk + 1) * chunk), stop, write_log,
             spec.progress);
@@ -142,6 +144,11 @@ RunResult train_run(const RunSpec& spec) {
     r.probe_steps.push_back(t.progress().steps);
     r.probe_values.push_back(spec.probe(t.params()));
   }
+  for (std::size_t k = 0; k < r.probe_values.size() && spec.probe_stop > 0; ++k)
+    if (r.probe_values[k] >= spec.probe_stop) {
+      r.probe_converged_at = r.probe_steps[k];
+      break;
+    }
   const TrainProgress p = t.progress();
   r.steps = p.steps;
   r.episodes = p.episodes;

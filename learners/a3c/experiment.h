@@ -40,6 +40,8 @@ struct RunSpec {
   // `probe_every` steps, at the first curve sample past each multiple.
   std::function<double(std::span<const float>)> probe;
   std::int64_t probe_every = 0;
+  // > 0: stop once a probe reaches it (RunResult::probe_converged_at).
+  double probe_stop = 0;
 };
 
 struct RunResult {
@@ -50,6 +52,7 @@ struct RunResult {
   std::vector<double> curve_success;
   std::vector<std::int64_t> probe_steps;  // where the probe ran, and what it gave
   std::vector<double> probe_values;
+  std::int64_t probe_converged_at = -1;  // first probe at or above probe_stop; -1: none
   bool resumed = false;  // continued from a resume checkpoint
   double seconds = 0, steps_per_s = 0;
   std::vector<float> params;

@@ -203,6 +203,7 @@ TEST(MonsterKongLevels, BadRangesAreConfigErrors) {
     }
   };
   expect_error({{"family", "maze"}}, "'levels.family' = \"maze\" must be one of");
+  expect_error({{"family", "concepts"}, {"pits", 1}}, "is not a knob of family \"concepts\"");
   expect_error({{"start", -1}, {"count", 10}}, "'levels.start' = -1 must be an integer in [0,");
   expect_error({{"count", -5}}, "'levels.count' = -5 must be an integer in [0,");
   expect_error({{"start", 2147483000}, {"count", 1000}}, "passes the last level id 2147483647");
@@ -229,6 +230,17 @@ namespace {
 
 using namespace shoal::testing;
 using nlohmann::json;
+
+// The curriculum's mixture: even ids are ladder levels, odd ids fire levels, the same maps as
+// those families give for the ids.
+TEST(MonsterKongLevels, ConceptLevelsMixLadderAndFire) {
+  const KongLevelKnobs concepts = kong_family_knobs("concepts");
+  for (int64_t id = 0; id < 20; ++id) {
+    const auto family = id % 2 == 0 ? "ladder" : "fire";
+    EXPECT_EQ(kong_level(concepts, {}, id)->map.codes,
+              kong_level(kong_family_knobs(family), {}, id)->map.codes) << id;
+  }
+}
 
 // An unlimited range (count 0) draws each episode's level into the env's own layout: its ids
 // spread over the whole range, it is bit-identical across thread counts and chunkings, and an
