@@ -99,6 +99,7 @@ add_executable(shoal_tests
   learners/a3c/a3c_loss_test.cpp
   learners/a3c/a3c_trainer_test.cpp
   learners/a3c/a3c_schedule_test.cpp
+  learners/a3c/a3c_generalization_test.cpp
   learners/a3c/a3c_conv_learning_test.cpp
   learners/a3c/a3c_resume_test.cpp
   learners/a3c/a3c_episode_ends_test.cpp
