@@ -197,17 +197,28 @@ void load_map_set(const nlohmann::json& names, MonsterKongModel& m) {
 // first reset draws its own. Levels are the generator's first completed attempt
 // (kong_unverified_level): proving each by search at every reset would cost milliseconds; the
 // level tests prove the first attempts of thousands of ids per family instead.
+//
+// Knobs that leave no room are found here: the range's first 64 ids must generate (a
+// ConfigError otherwise). An id past them that still finds no layout in the generator's attempts
+// plays level `start` instead (a reset cannot throw), as the docs say.
 void load_unlimited_range(const KongLevelRange& r, int64_t num_envs, MonsterKongModel& m) {
   const KongLevelKnobs knobs = r.knobs;
-  m.make_level = [knobs](int64_t id, bool mirror, KongLayout& out) {
-    out = build_kong_layout(kong_unverified_level(knobs, id), mirror);
+  const KongMap first = kong_unverified_level(knobs, r.start);
+  for (int64_t id = r.start + 1; id < std::min(r.start + 64, r.start + r.size()); ++id)
+    kong_unverified_level(knobs, id);
+  m.make_level = [knobs, first](int64_t id, bool mirror, KongLayout& out) {
+    try {
+      out = build_kong_layout(kong_unverified_level(knobs, id), mirror);
+    } catch (const Error&) {
+      out = build_kong_layout(first, mirror);
+    }
   };
   m.level_count = r.size();
   m.level_start = static_cast<int32_t>(r.start);
   m.rows = knobs.rows;
   m.cols = knobs.cols;
-  const KongLayout first = build_kong_layout(kong_unverified_level(knobs, r.start), false);
-  m.layouts.assign(static_cast<std::size_t>(std::max<int64_t>(1, num_envs)), first);
+  m.layouts.assign(static_cast<std::size_t>(std::max<int64_t>(1, num_envs)),
+                   build_kong_layout(first, false));
 }
 
 // Map draw thresholds from the weights of n maps (uniform when none are given).
