@@ -1,8 +1,8 @@
 // `shoal a3c train|eval|curriculum|bench`: A3C + ICM on Monster Kong (learners/a3c, docs/a3c.md).
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "apps/commands.h"

@@ -34,9 +34,8 @@ void run_bench(BenchArgs args) {
   if (args.configs.empty()) args.configs.push_back("");
   const bool several = args.configs.size() > 1;
   if (!args.json)
-    std::printf("%-16s %9s %7s %14s %10s %10s %9s %8s%s\n", "env", "num_envs", "threads",
-                "steps/s", "bytes/step", "membw GB/s", "bw frac", "on >1 t",
-                several ? "  config" : "");
+    std::printf("%-16s %9s %7s %14s %10s %10s %9s %8s%s\n", "env", "num_envs", "threads", "steps/s",
+                "bytes/step", "membw GB/s", "bw frac", "on >1 t", several ? "  config" : "");
   for (const auto& env : args.envs) {
     for (int64_t n : args.num_envs) {
       for (int t : args.threads) {
@@ -57,8 +56,8 @@ void run_bench(BenchArgs args) {
             std::cout << j.dump() << std::endl;
           } else {
             std::printf("%-16s %9lld %7d %14.4g %10.1f %10.1f %9.3f %8.2f%s%s\n", env.c_str(),
-                        static_cast<long long>(n), t, r.steps_per_s, r.bytes_per_step,
-                        r.membw_gbs, r.bw_fraction, r.several_share, several ? "  " : "",
+                        static_cast<long long>(n), t, r.steps_per_s, r.bytes_per_step, r.membw_gbs,
+                        r.bw_fraction, r.several_share, several ? "  " : "",
                         several ? config.c_str() : "");
             std::fflush(stdout);
           }

@@ -124,13 +124,13 @@ void check_levels(const LevelArgs& a) {
           << l.attempt << '\n';
   }
   const auto n = static_cast<double>(r.count);
-  std::printf("%s levels %lld..%lld: %lld solvable within %d agent steps, %lld failed; %lld "
-              "unsolvable attempts redrawn; duplicates %.4f (%zu distinct)\n",
-              r.knobs.family.c_str(), static_cast<long long>(r.start),
-              static_cast<long long>(r.start + r.count - 1),
-              static_cast<long long>(r.count - failed), kKongLevelProofSteps,
-              static_cast<long long>(failed), static_cast<long long>(unsolvable),
-              1.0 - static_cast<double>(distinct.size()) / n, distinct.size());
+  std::printf(
+      "%s levels %lld..%lld: %lld solvable within %d agent steps, %lld failed; %lld "
+      "unsolvable attempts redrawn; duplicates %.4f (%zu distinct)\n",
+      r.knobs.family.c_str(), static_cast<long long>(r.start),
+      static_cast<long long>(r.start + r.count - 1), static_cast<long long>(r.count - failed),
+      kKongLevelProofSteps, static_cast<long long>(failed), static_cast<long long>(unsolvable),
+      1.0 - static_cast<double>(distinct.size()) / n, distinct.size());
   std::printf("generate + prove: %.1f levels/s on %d threads (%.2f s)\n", n / seconds, a.threads,
               seconds);
   print_histogram("floors", floors);

@@ -68,8 +68,9 @@ std::unique_ptr<BatchEnv> make_kong_replay(const std::string& map, nlohmann::jso
   if (!config.is_object()) config = nlohmann::json::object();
   const bool levels = config.contains("levels") && !map.empty();
   if (map.empty() && !config.contains("levels"))
-    throw InvalidArgument("MonsterKong-v0 needs --map FILE or a level range in --config "
-                          "('{\"levels\": {\"family\": \"target\", \"start\": 7}}')");
+    throw InvalidArgument(
+        "MonsterKong-v0 needs --map FILE or a level range in --config "
+        "('{\"levels\": {\"family\": \"target\", \"start\": 7}}')");
   if (levels)
     throw InvalidArgument("MonsterKong-v0: give --map FILE or a level range in --config, not both");
   // A level range replays its first level.
@@ -106,8 +107,10 @@ void render_level_sheet(const RenderArgs& args) {
     b.x = kong_cell_centre(l.player_cell % l.cols);
     b.y = kong_cell_centre(l.player_cell / l.cols);
     b.alive = l.monster_cells.size() >= 32 ? ~0u : (1u << l.monster_cells.size()) - 1u;
-    b.princess_left = kong_box_origin(kong_cell_centre(l.princess_cell % l.cols), m.params.princess_w);
-    b.princess_top = kong_box_origin(kong_cell_centre(l.princess_cell / l.cols), m.params.princess_h);
+    b.princess_left =
+        kong_box_origin(kong_cell_centre(l.princess_cell % l.cols), m.params.princess_w);
+    b.princess_top =
+        kong_box_origin(kong_cell_centre(l.princess_cell / l.cols), m.params.princess_h);
     kong_render_rgb(l, m.params, b, frame.pixels.data());
     const int32_t x0 = kGap + (k % per_row) * (cw + kGap), y0 = kGap + (k / per_row) * (ch + kGap);
     // 2 x 2 box filter.

@@ -258,9 +258,9 @@ std::vector<uint64_t> map_draw_cdf(const nlohmann::json& weights, std::size_t n)
 // threads; the layouts are those of a map set of its levels in id order.
 void load_level_range(const KongLevelRange& r, MonsterKongModel& m) {
   if (r.count > kKongMaxLevelSet)
-    throw ConfigError(std::string(kId) + ": config key 'levels.count' = " +
-                      std::to_string(r.count) + " is above the " +
-                      std::to_string(kKongMaxLevelSet) + " levels a batch keeps");
+    throw ConfigError(
+        std::string(kId) + ": config key 'levels.count' = " + std::to_string(r.count) +
+        " is above the " + std::to_string(kKongMaxLevelSet) + " levels a batch keeps");
   std::vector<std::shared_ptr<const KongLevel>> levels(static_cast<std::size_t>(r.count));
   std::vector<std::string> errors(levels.size());
   parallel_for(r.count, ParallelConfig{2, 0, false}, [&](int64_t begin, int64_t end) {

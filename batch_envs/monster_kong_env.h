@@ -60,8 +60,9 @@ KongLayout build_kong_layout(const KongMap& map, bool mirror);
 // The most levels a batch keeps (each costs about 12 KB of layouts and backgrounds).
 inline constexpr int64_t kKongMaxLevelSet = 65536;
 
-// The model of a merged config (loads its maps, or generates its levels). ConfigError / FileError on bad values or maps.
-// An unlimited level range ("levels.count" 0) keeps one layout per env: num_envs of them.
+// The model of a merged config (loads its maps, or generates its levels). ConfigError / FileError
+// on bad values or maps. An unlimited level range ("levels.count" 0) keeps one layout per env:
+// num_envs of them.
 MonsterKongModel build_monster_kong_model(const EnvSpec& spec, int64_t num_envs = 1);
 
 std::unique_ptr<BatchEnv> make_monster_kong(const nlohmann::json& user_config, int64_t num_envs,

@@ -44,7 +44,7 @@ struct MonsterKongModel {
   bool rpp = false, spr = false, fm = false;
   KongObs obs = KongObs::Pixels;
   int32_t frame_stack = 4;
-  KongSampler sampler;  // Pixels only
+  KongSampler sampler;         // Pixels only
   mutable KongSpanTable span;  // box lookups of the 16-lane frame (kong_span_table of the layouts)
 
   int32_t num_maps() const { return static_cast<int32_t>(map_cdf.size()); }
@@ -184,8 +184,8 @@ inline void monster_kong_reset(const MonsterKongModel& m, MonsterKongState& s, i
     layout = static_cast<int32_t>(i);
   } else {
     // The first map whose threshold lies above the draw (the last threshold is 2^32).
-    map = static_cast<int32_t>(std::upper_bound(m.map_cdf.begin(), m.map_cdf.end(), uint64_t{w[0]}) -
-                               m.map_cdf.begin());
+    map = static_cast<int32_t>(
+        std::upper_bound(m.map_cdf.begin(), m.map_cdf.end(), uint64_t{w[0]}) - m.map_cdf.begin());
     layout = 2 * map + (mirror ? 1 : 0);
   }
   const KongLayout& l = m.layouts[layout];

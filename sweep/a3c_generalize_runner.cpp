@@ -69,7 +69,8 @@ std::string expert_checkpoint(const json& e, std::uint64_t seed, std::string& id
   if (!fs::exists(store / "runs" / (id + ".json")))
     throw FileError("expert not found: " + (store / "runs" / (id + ".json")).string() +
                     " (run its pre-training sweep into " + store.string() + " first)");
-  for (const fs::path c : {store / "experts" / (id + ".ckpt"), store / "artifacts" / id / "final.ckpt"})
+  for (const fs::path& c :
+       {store / "experts" / (id + ".ckpt"), store / "artifacts" / id / "final.ckpt"})
     if (fs::exists(c)) return c.string();
   throw FileError("expert " + id + " has a record in " + store.string() +
                   " but no checkpoint (experts/" + id + ".ckpt)");
@@ -105,7 +106,8 @@ void validate(const json& p) {
   const auto a1 = p.at("train_count").get<std::int64_t>() == 0
                       ? (std::int64_t{1} << 31)
                       : a0 + p.at("train_count").get<std::int64_t>();
-  const auto b0 = p.at("test_start").get<std::int64_t>(), b1 = b0 + p.at("test_count").get<std::int64_t>();
+  const auto b0 = p.at("test_start").get<std::int64_t>(),
+             b1 = b0 + p.at("test_count").get<std::int64_t>();
   if (a0 < b1 && b0 < a1)
     throw ConfigError(std::string(kKind) + ": the test levels [" + std::to_string(b0) + ", " +
                       std::to_string(b1) + ") overlap the training levels [" + std::to_string(a0) +
@@ -125,8 +127,8 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   spec.stop_at_threshold = false;  // a fixed budget
   spec.curve_points = p.at("curve_points").get<std::int64_t>();
   const auto every = p.at("checkpoint_every").get<std::int64_t>();
-  spec.checkpoint_every =
-      every == 0 ? std::max<std::int64_t>(1, spec.max_steps / 10) : std::max<std::int64_t>(0, every);
+  spec.checkpoint_every = every == 0 ? std::max<std::int64_t>(1, spec.max_steps / 10)
+                                     : std::max<std::int64_t>(0, every);
   std::string final_rel;
   if (!ctx.out_dir.empty() && !ctx.run_id.empty()) {
     const fs::path dir = fs::path(ctx.out_dir) / "artifacts" / ctx.run_id;
@@ -145,7 +147,8 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   };
   spec.probe_stop = p.at("stop_at_test").get<double>();
   std::string expert_id;
-  if (!p.at("expert").empty()) spec.init_params = expert_checkpoint(p.at("expert"), seed, expert_id);
+  if (!p.at("expert").empty())
+    spec.init_params = expert_checkpoint(p.at("expert"), seed, expert_id);
   const a3c::RunResult r = a3c::train_run(spec);
 
   RunOutput out;
@@ -182,8 +185,8 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   m["checkpoint"] = final_rel;
   m["test_steps_to_threshold"] =
       r.probe_converged_at >= 0 ? json(r.probe_converged_at) : json(nullptr);
-  m["censored_at"] = spec.probe_stop > 0 && r.probe_converged_at < 0 ? json(spec.max_steps)
-                                                                     : json(nullptr);
+  m["censored_at"] =
+      spec.probe_stop > 0 && r.probe_converged_at < 0 ? json(spec.max_steps) : json(nullptr);
   m["arm"] = p.at("expert").empty() ? std::string("scratch")
                                     : p.at("expert").value("arm", std::string("expert"));
   m["expert"] = expert_id.empty() ? json(nullptr) : json(expert_id);
@@ -212,17 +215,20 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
 }  // namespace
 
 RunnerKind a3c_generalize_runner() {
-  const json d = {{"preset", "symbolic,sync"}, {"config", json::object()},
-                  {"family", "target"},        {"train_start", 0},
-                  {"train_count", 16},         {"test_start", 1000000},
-                  {"test_count", 500},         {"steps", 5000000},
-                  {"eval_episodes", 500},      {"probe_episodes", 200},
-                  {"probe_every", 500000},     {"curve_points", 100},
-                  {"checkpoint_every", 0},     {"stop_at_test", 0.0},
-                  {"expert", json::object()},  {"keep_checkpoint", false}};
-  RunnerKind k{"A3C + ICM on a range of generated Monster Kong levels, scored on unseen ones "
-               "(docs/generalization.md)",
-               d, run, validate, {}};
+  const json d = {
+      {"preset", "symbolic,sync"}, {"config", json::object()}, {"family", "target"},
+      {"train_start", 0},          {"train_count", 16},        {"test_start", 1000000},
+      {"test_count", 500},         {"steps", 5000000},         {"eval_episodes", 500},
+      {"probe_episodes", 200},     {"probe_every", 500000},    {"curve_points", 100},
+      {"checkpoint_every", 0},     {"stop_at_test", 0.0},      {"expert", json::object()},
+      {"keep_checkpoint", false}};
+  RunnerKind k{
+      "A3C + ICM on a range of generated Monster Kong levels, scored on unseen ones "
+      "(docs/generalization.md)",
+      d,
+      run,
+      validate,
+      {}};
   k.deterministic = false;
   return k;
 }

@@ -42,7 +42,8 @@ class Builder {
     return c < 0 || c >= cols_ || busy_[floor * cols_ + c];
   }
   void reserve(int32_t floor, int32_t c0, int32_t c1) {
-    for (int32_t c = std::max(0, c0); c <= std::min(cols_ - 1, c1); ++c) busy_[floor * cols_ + c] = 1;
+    for (int32_t c = std::max(0, c0); c <= std::min(cols_ - 1, c1); ++c)
+      busy_[floor * cols_ + c] = 1;
   }
   // A uniformly drawn element of the candidates, or -1 when there are none.
   int32_t pick(const std::vector<int32_t>& candidates) {
@@ -79,10 +80,10 @@ void Builder::lay_floors() {
   floors_ = std::min(draw(k_.floors), kong_max_floors(rows_));
   // A fire level's floors stand at any of the heights they fit (its bottom floor is then a
   // platform above empty rows).
-  const int32_t raise =
-      k_.family == "fire" ? static_cast<int32_t>(rng_.uniform_int(
-                                static_cast<uint32_t>(kong_max_floors(rows_) - floors_ + 1)))
-                          : 0;
+  const int32_t raise = k_.family == "fire"
+                            ? static_cast<int32_t>(rng_.uniform_int(
+                                  static_cast<uint32_t>(kong_max_floors(rows_) - floors_ + 1)))
+                            : 0;
   for (int32_t f = 0; f < floors_; ++f) {
     floor_row_.push_back(rows_ - 1 - kFloorSpacing * (f + raise));
     if (floor_row_[f] != rows_ - 1)
@@ -108,7 +109,8 @@ bool Builder::lay_ladders() {
       const int32_t c = pick(candidates);
       if (c < 0) return false;
       lad_[f].push_back(c);
-      for (int32_t r = walk_row(f); r <= walk_row(f - 1); ++r) at(r, c) = at(r, c + 1) = kKongLadder;
+      for (int32_t r = walk_row(f); r <= walk_row(f - 1); ++r)
+        at(r, c) = at(r, c + 1) = kKongLadder;
       reserve(f, c - 1, c + 2);
       reserve(f - 1, c - 1, c + 2);
     }
@@ -205,8 +207,8 @@ bool Builder::place_gaps(int32_t n) {
 }
 
 // Fire (one or two cells wide) or single monsters on walking rows, standing on floor, with a
-// clear cell on each side and two between hazards. Fire needs two free rows above its own (a floor under a full map's
-// top boundary has one).
+// clear cell on each side and two between hazards. Fire needs two free rows above its own (a floor
+// under a full map's top boundary has one).
 bool Builder::place_hazards(int32_t n, uint8_t code) {
   for (int32_t j = 0; j < n; ++j) {
     const int32_t width = code == kKongFire ? 1 + static_cast<int32_t>(rng_.uniform_int(2)) : 1;

@@ -30,12 +30,12 @@ struct KongKnob {
 // gives each family's own. Counts are per level except `ladders`, which is per pair of floors.
 struct KongLevelKnobs {
   std::string family = "target";  // "target", "ladder", "fire" or "concepts"
-  int32_t rows = 16, cols = 16;    // map size in cells, boundary included
-  KongKnob floors{2, 4};           // floors, the bottom boundary included
-  KongKnob ladders{1, 2};          // ladders joining two neighbouring floors
-  KongKnob gaps{0, 2};             // holes (1-2 cells) in the upper floors
-  KongKnob pits{0, 2};             // fires (1-2 cells) on the walking rows (jumped over)
-  KongKnob monsters{1, 2};         // monsters on the walking rows (jumped over or stomped)
+  int32_t rows = 16, cols = 16;   // map size in cells, boundary included
+  KongKnob floors{2, 4};          // floors, the bottom boundary included
+  KongKnob ladders{1, 2};         // ladders joining two neighbouring floors
+  KongKnob gaps{0, 2};            // holes (1-2 cells) in the upper floors
+  KongKnob pits{0, 2};            // fires (1-2 cells) on the walking rows (jumped over)
+  KongKnob monsters{1, 2};        // monsters on the walking rows (jumped over or stomped)
   bool operator==(const KongLevelKnobs&) const = default;
 };
 

@@ -66,22 +66,23 @@ void kong_check_level_knobs(const KongLevelKnobs& k, const std::string& what) {
   }
   const int32_t most = kong_max_floors(k.rows);
   if (k.floors.lo < 1 || k.floors.hi > most)
-    throw ConfigError(what + ".floors' = " + range_text(k.floors) + " leaves no room: " +
-                      std::to_string(k.rows) + " rows hold 1 to " + std::to_string(most) +
-                      " floors (a floor every 4 rows)");
+    throw ConfigError(what + ".floors' = " + range_text(k.floors) +
+                      " leaves no room: " + std::to_string(k.rows) + " rows hold 1 to " +
+                      std::to_string(most) + " floors (a floor every 4 rows)");
   if (k.family != "fire" && k.floors.hi > 1 && k.ladders.lo < 1)
-    throw ConfigError(what + ".ladders' = " + range_text(k.ladders) + " must start at 1 or more: " +
-                      "a " + k.family + " level's princess is on the top floor, reached by ladders");
+    throw ConfigError(what + ".ladders' = " + range_text(k.ladders) +
+                      " must start at 1 or more: " + "a " + k.family +
+                      " level's princess is on the top floor, reached by ladders");
   if (k.family == "fire" && (k.ladders.hi > 0 || k.monsters.hi > 0))
     throw ConfigError(what + "' of family \"fire\" has ladders " + range_text(k.ladders) +
-                      " and monsters " + range_text(k.monsters) + "; the fire concept has neither (use " +
-                      "family \"target\")");
+                      " and monsters " + range_text(k.monsters) +
+                      "; the fire concept has neither (use " + "family \"target\")");
   // Each hazard, gap or ladder needs a few cells of its walking row to itself.
   const int32_t per_row = (k.cols - 2) / 4;
   if (k.ladders.hi > per_row || k.pits.hi + k.monsters.hi + k.gaps.hi > per_row * k.floors.hi + 1)
-    throw ConfigError(what + "' knobs leave no room: ladders " + range_text(k.ladders) +
-                      ", gaps " + range_text(k.gaps) + ", pits " + range_text(k.pits) +
-                      ", monsters " + range_text(k.monsters) + " on " + std::to_string(k.cols) +
+    throw ConfigError(what + "' knobs leave no room: ladders " + range_text(k.ladders) + ", gaps " +
+                      range_text(k.gaps) + ", pits " + range_text(k.pits) + ", monsters " +
+                      range_text(k.monsters) + " on " + std::to_string(k.cols) +
                       " columns and at most " + std::to_string(k.floors.hi) +
                       " floors (each takes about 4 columns of a floor)");
 }
@@ -107,9 +108,11 @@ KongLevelRange parse_kong_levels(const nlohmann::json& levels) {
   for (const auto& [key, v] : levels.items()) {
     if (key == "family") continue;
     if (family == "concepts" && key != "start" && key != "count" && key != "rows" && key != "cols")
-      throw ConfigError(key_name(key) + " is not a knob of family \"concepts\" (its ladder and "
-                        "fire levels keep their families' knobs); valid keys: family, start, count, "
-                        "rows, cols");
+      throw ConfigError(
+          key_name(key) +
+          " is not a knob of family \"concepts\" (its ladder and "
+          "fire levels keep their families' knobs); valid keys: family, start, count, "
+          "rows, cols");
     if (key == "start") {
       r.start = int_value(v, key, 0, kKongMaxLevelId);
     } else if (key == "count") {
@@ -144,11 +147,16 @@ KongLevelRange parse_kong_levels(const nlohmann::json& levels) {
 
 nlohmann::json kong_levels_json(const KongLevelRange& r) {
   const auto pair = [](const KongKnob& k) { return nlohmann::json::array({k.lo, k.hi}); };
-  return {{"family", r.knobs.family},     {"start", r.start},
-          {"count", r.count},             {"rows", r.knobs.rows},
-          {"cols", r.knobs.cols},         {"floors", pair(r.knobs.floors)},
-          {"ladders", pair(r.knobs.ladders)}, {"gaps", pair(r.knobs.gaps)},
-          {"pits", pair(r.knobs.pits)},   {"monsters", pair(r.knobs.monsters)}};
+  return {{"family", r.knobs.family},
+          {"start", r.start},
+          {"count", r.count},
+          {"rows", r.knobs.rows},
+          {"cols", r.knobs.cols},
+          {"floors", pair(r.knobs.floors)},
+          {"ladders", pair(r.knobs.ladders)},
+          {"gaps", pair(r.knobs.gaps)},
+          {"pits", pair(r.knobs.pits)},
+          {"monsters", pair(r.knobs.monsters)}};
 }
 
 KongMap kong_unverified_level(const KongLevelKnobs& k, int64_t id) {

@@ -46,9 +46,9 @@ inline constexpr int32_t kKongLevelProofSteps = 200;
 // A generated level, proven solvable.
 struct KongLevel {
   KongMap map;
-  uint32_t attempt = 0;          // the generator's attempt this level is (earlier ones redrawn)
-  uint32_t unsolvable = 0;       // attempts before it that the search could not win
-  int32_t solution_steps = 0;    // shortest win, agent steps at action repeat 4
+  uint32_t attempt = 0;        // the generator's attempt this level is (earlier ones redrawn)
+  uint32_t unsolvable = 0;     // attempts before it that the search could not win
+  int32_t solution_steps = 0;  // shortest win, agent steps at action repeat 4
 };
 
 // Level `id` of a family: the first attempt whose map the generator completes and the search

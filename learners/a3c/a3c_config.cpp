@@ -242,9 +242,10 @@ nlohmann::json a3c_preset(const std::string& names, const nlohmann::json& overri
     if (!network_preset(n).is_null()) continue;
     const nlohmann::json s = schedule_preset(n);
     if (s.is_null())
-      throw ConfigError("a3c: preset '" + n +
-                        "' must be one of \"conv\", \"mlp\", \"symbolic\", \"egocentric\" (network) or "
-                        "\"reference\", \"fast\", \"sync\" (schedule)");
+      throw ConfigError(
+          "a3c: preset '" + n +
+          "' must be one of \"conv\", \"mlp\", \"symbolic\", \"egocentric\" (network) or "
+          "\"reference\", \"fast\", \"sync\" (schedule)");
     j.merge_patch(s);
   }
   j.merge_patch(rest);

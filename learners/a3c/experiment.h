@@ -53,7 +53,7 @@ struct RunResult {
   std::vector<std::int64_t> probe_steps;  // where the probe ran, and what it gave
   std::vector<double> probe_values;
   std::int64_t probe_converged_at = -1;  // first probe at or above probe_stop; -1: none
-  bool resumed = false;  // continued from a resume checkpoint
+  bool resumed = false;                  // continued from a resume checkpoint
   double seconds = 0, steps_per_s = 0;
   std::vector<float> params;
 };

@@ -13,8 +13,8 @@ std::vector<EvalSet> generalization_sets(const nlohmann::json& train_levels,
                                {"target", {{"maps", {"monster_kong/target.csv"}}}}};
   for (const char* name : {"fire_1a", "fire_1b", "fire_2a", "fire_2b", "fire_3", "ladder_1a",
                            "ladder_1b", "ladder_2a", "ladder_2b", "ladder_3"})
-    sets.push_back({std::string("map:") + name,
-                    {{"maps", {std::string("monster_kong/") + name + ".csv"}}}});
+    sets.push_back(
+        {std::string("map:") + name, {{"maps", {std::string("monster_kong/") + name + ".csv"}}}});
   return sets;
 }
 

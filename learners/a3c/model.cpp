@@ -27,13 +27,14 @@ A3cModel::A3cModel(const A3cConfig& cfg, const EnvSpec& spec, std::int64_t rows,
                         std::to_string(kKongSymbolicTail) + " bytes; env " + spec.id + " gives " +
                         std::to_string(shape.empty() ? 0 : shape[0]));
     input_ = cfg.egocentric ? Input::Egocentric : Input::Symbolic;
-    input_size_ = cfg.egocentric ? egocentric_feature_size(rows, cols)
-                                 : symbolic_feature_size(rows, cols);
+    input_size_ =
+        cfg.egocentric ? egocentric_feature_size(rows, cols) : symbolic_feature_size(rows, cols);
   } else {
     if (cfg.egocentric)
-      throw ConfigError("a3c: config key 'view' = \"egocentric\" needs the symbolic observation "
-                        "(env \"obs\": \"symbolic\"); env " + spec.id + " gives '" +
-                        spec.observation.name + "'");
+      throw ConfigError(
+          "a3c: config key 'view' = \"egocentric\" needs the symbolic observation "
+          "(env \"obs\": \"symbolic\"); env " +
+          spec.id + " gives '" + spec.observation.name + "'");
     if (shape.size() != 1 || shape[0] != rows * cols + 2)
       throw ConfigError("a3c: encoder \"mlp\" needs the grid observation (rows*cols + 2 = " +
                         std::to_string(rows * cols + 2) + " codes) or the symbolic one; env " +

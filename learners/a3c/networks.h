@@ -174,8 +174,7 @@ inline std::int64_t symbolic_feature_size(std::int64_t rows, std::int64_t cols) 
 // princess's offset from the player (rows / rows, columns / cols), which stays visible when
 // she is outside the window.
 inline constexpr std::int64_t kKongEgoHalfRows = 8;
-void egocentric_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols,
-                         float* out);
+void egocentric_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out);
 inline std::int64_t egocentric_feature_size(std::int64_t /*rows*/, std::int64_t cols) {
   return 5 * (2 * kKongEgoHalfRows + 1) * (2 * cols - 1) + 7;
 }

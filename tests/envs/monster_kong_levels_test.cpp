@@ -53,10 +53,11 @@ TEST(MonsterKongLevels, EveryGeneratedLevelIsSolvable) {
       longest = std::max<int64_t>(longest, level->solution_steps);
     }
     const double duplicates = 1.0 - static_cast<double>(distinct.size()) / static_cast<double>(n);
-    std::printf("[ levels ] %-6s %lld ids: all solvable, %lld unsolvable redrawn, duplicates %.4f, "
-                "shortest solution mean %.1f max %lld agent steps\n",
-                family.c_str(), static_cast<long long>(n), static_cast<long long>(redrawn),
-                duplicates, steps / static_cast<double>(n), static_cast<long long>(longest));
+    std::printf(
+        "[ levels ] %-6s %lld ids: all solvable, %lld unsolvable redrawn, duplicates %.4f, "
+        "shortest solution mean %.1f max %lld agent steps\n",
+        family.c_str(), static_cast<long long>(n), static_cast<long long>(redrawn), duplicates,
+        steps / static_cast<double>(n), static_cast<long long>(longest));
     EXPECT_EQ(redrawn, 0) << "the construction should leave nothing for the search to reject";
     // The fire concept is one floor of fires, so its levels repeat more (docs/monster_kong.md).
     EXPECT_LT(duplicates, family == "fire" ? 0.15 : 0.05);
@@ -73,8 +74,8 @@ TEST(MonsterKongLevels, SolutionsReplayThroughTheEnv) {
       const KongLayout layout = build_kong_layout(level->map, false);
       const KongSolution s = kong_solve(layout, KongParams{}, {kKongLevelProofSteps, 400000});
       ASSERT_TRUE(s.solved);
-      auto env = make_kong(1, {{"levels", {{"family", family}, {"start", id}, {"count", 1}}},
-                               {"obs", "grid"}});
+      auto env = make_kong(
+          1, {{"levels", {{"family", family}, {"start", id}, {"count", 1}}}, {"obs", "grid"}});
       env->reset(uint64_t{0});
       EXPECT_EQ(env->info("level")[0], id);
       for (std::size_t t = 0; t < s.actions.size(); ++t) {
@@ -138,8 +139,8 @@ TEST(MonsterKongLevels, ShippedFeaturesOccur) {
 // Episodes draw their levels from the range by the env's own stream: any thread count gives the
 // same levels and observations; the ids stay in the range and cover it.
 TEST(MonsterKongLevels, RangesAreBitIdenticalAcrossThreads) {
-  const json config = {{"levels", {{"start", 500}, {"count", 40}}}, {"obs", "symbolic"},
-                       {"max_episode_frames", 80}};
+  const json config = {
+      {"levels", {{"start", 500}, {"count", 40}}}, {"obs", "symbolic"}, {"max_episode_frames", 80}};
   auto one = make_kong(64, config, {1, 0});
   auto two = make_kong(64, config, {2, 8});
   one->reset(uint64_t{7});
@@ -175,7 +176,8 @@ TEST(MonsterKongLevels, ExportedLevelsPlayIdentically) {
     std::ofstream(path) << format_kong_map(level->map, family + " level 77");
     for (const char* obs : {"symbolic", "pixels"}) {
       auto gen = make_kong(8, {{"levels", {{"family", family}, {"start", id}, {"count", 1}}},
-                               {"obs", obs}, {"fm", true}});
+                               {"obs", obs},
+                               {"fm", true}});
       auto file = make_kong(8, {{"maps", {path.string()}}, {"obs", obs}, {"fm", true}});
       gen->reset(uint64_t{3});
       file->reset(uint64_t{3});
@@ -238,7 +240,8 @@ TEST(MonsterKongLevels, ConceptLevelsMixLadderAndFire) {
   for (int64_t id = 0; id < 20; ++id) {
     const auto family = id % 2 == 0 ? "ladder" : "fire";
     EXPECT_EQ(kong_level(concepts, {}, id)->map.codes,
-              kong_level(kong_family_knobs(family), {}, id)->map.codes) << id;
+              kong_level(kong_family_knobs(family), {}, id)->map.codes)
+        << id;
   }
 }
 
@@ -248,8 +251,11 @@ TEST(MonsterKongLevels, ConceptLevelsMixLadderAndFire) {
 TEST(MonsterKongLevels, UnlimitedRangesPlayTheirLevels) {
   for (const char* obs : {"symbolic", "pixels"}) {
     SCOPED_TRACE(obs);
-    const json config = {{"levels", {{"start", 100}, {"count", 0}}}, {"obs", obs},
-                         {"fm", true}, {"rpp", true}, {"max_episode_frames", 120}};
+    const json config = {{"levels", {{"start", 100}, {"count", 0}}},
+                         {"obs", obs},
+                         {"fm", true},
+                         {"rpp", true},
+                         {"max_episode_frames", 120}};
     auto one = make_kong(48, config, {1, 0});
     auto two = make_kong(48, config, {2, 16});
     one->reset(uint64_t{5});
@@ -281,7 +287,8 @@ TEST(MonsterKongLevels, UnlimitedRangesPlayTheirLevels) {
         if (ended[i]) continue;
         single[i]->step(std::vector<int32_t>{actions[i]});
         const auto s = single[i]->observation_bytes();
-        ASSERT_TRUE(std::equal(s.begin(), s.end(), a.begin() + i * row)) << "env " << i << " step " << t;
+        ASSERT_TRUE(std::equal(s.begin(), s.end(), a.begin() + i * row))
+            << "env " << i << " step " << t;
         ended[i] = one->terminated()[i] || one->truncated()[i];
       }
     }

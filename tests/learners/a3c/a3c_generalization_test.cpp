@@ -27,9 +27,9 @@ namespace fs = std::filesystem;
 // under it and the princess in the top-left corner.
 std::vector<std::uint8_t> ego_row(int rows, int cols, int pr, int pc) {
   std::vector<std::uint8_t> row(static_cast<std::size_t>(rows * cols + 7), 0);
-  row[pr * cols + pc + 1] = 2;        // ladder
-  row[(pr + 1) * cols + pc] = 1;      // wall
-  row[0] = 20;                        // princess
+  row[pr * cols + pc + 1] = 2;    // ladder
+  row[(pr + 1) * cols + pc] = 1;  // wall
+  row[0] = 20;                    // princess
   row[rows * cols] = static_cast<std::uint8_t>(pr);
   row[rows * cols + 1] = static_cast<std::uint8_t>(pc);
   row[rows * cols + 2] = 3;
@@ -81,21 +81,24 @@ TEST(A3cEgocentric, PresetAndConfigErrors) {
 }
 
 json tiny_sweep(const fs::path& out, json fixed) {
-  json base = {{"preset", "egocentric,sync"},
-               {"config", {{"hidden", 16}, {"mlp_hidden", 16}, {"icm_hidden", 16},
-                           {"log_interval_s", 1e6}}},
-               {"train_start", 100},
-               {"train_count", 4},
-               {"test_start", 0},
-               {"test_count", 8},
-               {"steps", 3000},
-               {"eval_episodes", 6},
-               {"probe_episodes", 4},
-               {"probe_every", 1000},
-               {"curve_points", 3}};
+  json base = {
+      {"preset", "egocentric,sync"},
+      {"config", {{"hidden", 16}, {"mlp_hidden", 16}, {"icm_hidden", 16}, {"log_interval_s", 1e6}}},
+      {"train_start", 100},
+      {"train_count", 4},
+      {"test_start", 0},
+      {"test_count", 8},
+      {"steps", 3000},
+      {"eval_episodes", 6},
+      {"probe_episodes", 4},
+      {"probe_every", 1000},
+      {"curve_points", 3}};
   base.merge_patch(fixed);
-  return {{"name", "tiny"}, {"runner", "a3c_generalize"}, {"fixed", base},
-          {"seeds", {{"count", 1}, {"start", 1}}}, {"out", out.string()}};
+  return {{"name", "tiny"},
+          {"runner", "a3c_generalize"},
+          {"fixed", base},
+          {"seeds", {{"count", 1}, {"start", 1}}},
+          {"out", out.string()}};
 }
 
 sweep::SweepReport run(const json& c) {
@@ -106,8 +109,8 @@ sweep::SweepReport run(const json& c) {
 
 TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
   const auto dir = sweep::testing::scratch_dir();
-  const auto pre = run(tiny_sweep(dir / "pre", {{"family", "concepts"}, {"train_count", 0},
-                                                {"keep_checkpoint", true}}));
+  const auto pre = run(tiny_sweep(
+      dir / "pre", {{"family", "concepts"}, {"train_count", 0}, {"keep_checkpoint", true}}));
   ASSERT_EQ(pre.failed, 0);
   const auto records = fs::directory_iterator(dir / "pre" / "runs");
   const fs::path record = records->path();
@@ -123,7 +126,8 @@ TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
   EXPECT_EQ(m.at("test_curve").at("steps").front(), 0);
   EXPECT_GE(m.at("test_curve").at("steps").size(), 3u);
   EXPECT_TRUE(r.at("deterministic").get<bool>());
-  const std::string csv = sweep::testing::read_file(dir / "pre" / m.at("per_level").get<std::string>());
+  const std::string csv =
+      sweep::testing::read_file(dir / "pre" / m.at("per_level").get<std::string>());
   EXPECT_EQ(csv.rfind("set,repeat,level,episodes,successes\ntrain,4,", 0), 0u) << csv;
   EXPECT_NE(csv.find("\ntest,1,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\nmap:fire_3,4,0,6,"), std::string::npos) << csv;
@@ -131,14 +135,17 @@ TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
 
   // A fine-tuning from that run's parameters, stopping at a test success of 1% (reached at
   // once or censored at the cap); the expert is named by its sweep's folder and parameters.
-  json pre_params = tiny_sweep(dir / "pre", {{"family", "concepts"}, {"train_count", 0},
-                                             {"keep_checkpoint", true}})["fixed"];
+  json pre_params =
+      tiny_sweep(dir / "pre",
+                 {{"family", "concepts"}, {"train_count", 0}, {"keep_checkpoint", true}})["fixed"];
   const auto fine = run(tiny_sweep(
-      dir / "fine", {{"expert", {{"store", (dir / "pre").string()}, {"params", pre_params},
-                                 {"arm", "concepts expert"}}},
-                     {"stop_at_test", 0.01}}));
+      dir / "fine",
+      {{"expert",
+        {{"store", (dir / "pre").string()}, {"params", pre_params}, {"arm", "concepts expert"}}},
+       {"stop_at_test", 0.01}}));
   ASSERT_EQ(fine.failed, 0);
-  const json f = sweep::read_json_file(fs::directory_iterator(dir / "fine" / "runs")->path().string());
+  const json f =
+      sweep::read_json_file(fs::directory_iterator(dir / "fine" / "runs")->path().string());
   EXPECT_EQ(f.at("metrics").at("arm"), "concepts expert");
   EXPECT_EQ(f.at("metrics").at("expert"), record.stem().string());
   EXPECT_FALSE(f.at("deterministic").get<bool>());
@@ -150,8 +157,10 @@ TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
 // and every committed generalization config passes the kind's checks.
 TEST(A3cGeneralize, CommittedConfigsAreConsistent) {
   const std::string dir = std::string(SHOAL_TEST_DATA_DIR) + "/../../sweeps/";
-  const auto pre = sweep::parse_sweep_config(sweep::read_json_file(dir + "kong_curriculum_pretrain.json"), "pre");
-  const auto fine = sweep::parse_sweep_config(sweep::read_json_file(dir + "kong_curriculum_finetune.json"), "fine");
+  const auto pre = sweep::parse_sweep_config(
+      sweep::read_json_file(dir + "kong_curriculum_pretrain.json"), "pre");
+  const auto fine = sweep::parse_sweep_config(
+      sweep::read_json_file(dir + "kong_curriculum_finetune.json"), "fine");
   std::set<std::string> ids;
   for (const auto& r : sweep::expand(pre)) ids.insert(r.id);
   int experts = 0;
@@ -163,7 +172,8 @@ TEST(A3cGeneralize, CommittedConfigsAreConsistent) {
   }
   EXPECT_EQ(experts, 5);
   for (const char* name : {"kong_generalization.json", "kong_generalization_egocentric.json"})
-    EXPECT_FALSE(sweep::expand(sweep::parse_sweep_config(sweep::read_json_file(dir + name), name)).empty());
+    EXPECT_FALSE(
+        sweep::expand(sweep::parse_sweep_config(sweep::read_json_file(dir + name), name)).empty());
 }
 
 TEST(A3cGeneralize, BadParametersAreNamed) {
@@ -180,7 +190,8 @@ TEST(A3cGeneralize, BadParametersAreNamed) {
   expect_error({{"train_count", 0}, {"train_start", 0}, {"test_start", 5000}}, "overlap");
   expect_error({{"train_count", 0}, {"train_start", 5}}, "[0, 8) overlap the training levels [5,");
   expect_error({{"stop_at_test", 2.0}}, "'stop_at_test' = 2.0");
-  expect_error({{"config", {{"env", {{"maps", json::array()}}}}}}, "'config.env.maps' is set by the run");
+  expect_error({{"config", {{"env", {{"maps", json::array()}}}}}},
+               "'config.env.maps' is set by the run");
   expect_error({{"expert", {{"store", "x"}}}}, "needs 'store'");
 }
 
