@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "io/text_file.h"
 #include "kernels/error.h"
 #include "learners/nn/linear.h"
 #include "tests/learners/nn/nn_test_util.h"
@@ -101,6 +102,16 @@ TEST(Checkpoint, MissingFileIsNamed) {
   EXPECT_NE(error_message<FileError>([] {
               load_checkpoint("/nonexistent/m.ckpt");
             }).find("/nonexistent/m.ckpt"),
+            std::string::npos);
+}
+
+// A folder opens as a stream and fails only on reading; it is the same clear error (what
+// `shoal a3c eval DIRECTORY` meets), and so is a folder given as a text file.
+TEST(Checkpoint, DirectoryIsAFileErrorNotAStreamException) {
+  const std::string dir = ::testing::TempDir();
+  EXPECT_NE(error_message<FileError>([&] { load_checkpoint(dir); }).find("is a directory"),
+            std::string::npos);
+  EXPECT_NE(error_message<FileError>([&] { read_text_file(dir); }).find("is a directory"),
             std::string::npos);
 }
 
