@@ -90,12 +90,16 @@ inline uint8_t kong_tile_gray(uint8_t code) {
   return kKongGrayEmpty;
 }
 
-// The static part of a layout's frame (S x S) into bg (S * S bytes).
+// The static part of a layout's frame (S x S) into bg (S * S bytes). The sample columns' cells
+// are divided out once per frame, not once per pixel: an unlimited level range draws a
+// background at every reset.
 inline void kong_background_into(const KongLayout& l, const KongSampler& s, uint8_t* bg) {
-  for (int32_t v = 0; v < s.size; ++v)
-    for (int32_t u = 0; u < s.size; ++u)
-      bg[v * s.size + u] =
-          kong_tile_gray(l.codes[(s.sy[v] / kKongCell) * l.cols + s.sx[u] / kKongCell]);
+  int32_t col[256];  // obs_size is at most 256
+  for (int32_t u = 0; u < s.size; ++u) col[u] = s.sx[u] / kKongCell;
+  for (int32_t v = 0; v < s.size; ++v) {
+    const uint8_t* codes = l.codes.data() + (s.sy[v] / kKongCell) * l.cols;
+    for (int32_t u = 0; u < s.size; ++u) bg[v * s.size + u] = kong_tile_gray(codes[col[u]]);
+  }
 }
 
 inline std::vector<uint8_t> kong_background(const KongLayout& l, const KongSampler& s) {
