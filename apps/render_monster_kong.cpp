@@ -12,6 +12,7 @@
 #include "apps/render.h"
 #include "batch_envs/monster_kong_env.h"
 #include "batch_envs/vector_env.h"
+#include "envs/monster_kong/level_solver.h"
 #include "io/png.h"
 #include "kernels/error.h"
 
@@ -103,14 +104,7 @@ void render_level_sheet(const RenderArgs& args) {
   Image frame(w, h, 3);
   for (int32_t k = 0; k < n; ++k) {
     const KongLayout& l = m.layouts[2 * k];
-    KongBody b;
-    b.x = kong_cell_centre(l.player_cell % l.cols);
-    b.y = kong_cell_centre(l.player_cell / l.cols);
-    b.alive = l.monster_cells.size() >= 32 ? ~0u : (1u << l.monster_cells.size()) - 1u;
-    b.princess_left =
-        kong_box_origin(kong_cell_centre(l.princess_cell % l.cols), m.params.princess_w);
-    b.princess_top =
-        kong_box_origin(kong_cell_centre(l.princess_cell / l.cols), m.params.princess_h);
+    const KongBody b = kong_start_body(l, m.params);
     kong_render_rgb(l, m.params, b, frame.pixels.data());
     const int32_t x0 = kGap + (k % per_row) * (cw + kGap), y0 = kGap + (k / per_row) * (ch + kGap);
     // 2 x 2 box filter.

@@ -314,17 +314,25 @@ void grid_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols
   out[5 * cells + r * cols + c] = 1;
 }
 
-void symbolic_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out) {
-  // The tail's first two bytes are the player's cell, where grid_features reads it.
-  grid_features(row, rows, cols, out);
-  const std::uint8_t* tail = row + rows * cols;
-  float* s = out + grid_feature_size(rows, cols);
+namespace {
+
+// The symbolic tail's player state as 5 scalars: x and y offsets / 30, speed / 8, jumping,
+// on-ladder.
+void symbolic_scalars(const std::uint8_t* tail, float* s) {
   constexpr float kHalfPx = 1.0f / (2 * 15);
   s[0] = tail[2] * kHalfPx;
   s[1] = tail[3] * kHalfPx;
   s[2] = (static_cast<float>(tail[4]) - 128.0f) / 128.0f;
   s[3] = tail[5];
   s[4] = tail[6];
+}
+
+}  // namespace
+
+void symbolic_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out) {
+  // The tail's first two bytes are the player's cell, where grid_features reads it.
+  grid_features(row, rows, cols, out);
+  symbolic_scalars(row + rows * cols, out + grid_feature_size(rows, cols));
 }
 
 void egocentric_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols,
@@ -353,12 +361,7 @@ void egocentric_features(const std::uint8_t* row, std::int64_t rows, std::int64_
   for (std::int64_t c = 0; c < rows * cols && princess < 0; ++c)
     if (row[c] == kKongPrincess) princess = c;
   float* s = out + 5 * plane;
-  constexpr float kHalfPx = 1.0f / (2 * 15);
-  s[0] = tail[2] * kHalfPx;
-  s[1] = tail[3] * kHalfPx;
-  s[2] = (static_cast<float>(tail[4]) - 128.0f) / 128.0f;
-  s[3] = tail[5];
-  s[4] = tail[6];
+  symbolic_scalars(tail, s);
   if (princess >= 0) {
     s[5] = static_cast<float>(princess / cols - pr) / static_cast<float>(rows);
     s[6] = static_cast<float>(princess % cols - pc) / static_cast<float>(cols);

@@ -10,6 +10,7 @@
 #include "batch_envs/monster_kong_env.h"
 #include "batch_envs/registry.h"
 #include "batch_envs/vector_env.h"
+#include "envs/monster_kong/level_solver.h"
 #include "io/kong_map.h"
 #include "io/text_file.h"
 
@@ -48,13 +49,7 @@ inline KongLayout kong_layout(const std::string& text, bool mirror = false) {
 
 // The body a reset puts on the map's own start (no randomization).
 inline KongBody kong_spawn(const KongLayout& l, const KongParams& p = {}) {
-  KongBody b;
-  b.x = kong_cell_centre(l.player_cell % l.cols);
-  b.y = kong_cell_centre(l.player_cell / l.cols);
-  b.alive = l.monster_cells.size() >= 32 ? ~0u : (1u << l.monster_cells.size()) - 1u;
-  b.princess_left = kong_box_origin(kong_cell_centre(l.princess_cell % l.cols), p.princess_w);
-  b.princess_top = kong_box_origin(kong_cell_centre(l.princess_cell / l.cols), p.princess_h);
-  return b;
+  return kong_start_body(l, p);
 }
 
 }  // namespace shoal::testing
