@@ -95,6 +95,15 @@ def svg_frame(width, height, title, xlabel, ylabel):
             f'transform="rotate(-90 14 {height / 2})">{ylabel}</text>']
 
 
+def success_grid(x0, x1, Y):
+    """Horizontal grid lines and labels of a success axis from 0 to 1."""
+    out = []
+    for v in (0, 0.2, 0.4, 0.6, 0.8, 1.0):
+        out.append(f'<line x1="{x0}" x2="{x1}" y1="{Y(v)}" y2="{Y(v)}" stroke="#ddd"/>')
+        out.append(f'<text x="{x0 - 6}" y="{Y(v) + 4}" text-anchor="end">{v:.1f}</text>')
+    return out
+
+
 def plot_train_test(runs, path):
     W, H, L, R, T, B = 560, 360, 60, 150, 30, 50
     pts = sorted({r["n"] for r in runs}, key=lambda n: UNLIMITED if n == 0 else n)
@@ -106,9 +115,7 @@ def plot_train_test(runs, path):
     Y = lambda v: T + (1 - v) * (H - T - B)
     out = svg_frame(W, H, "Success against training levels (repeat 4)", "training levels n (log)",
                     "success")
-    for v in (0, 0.2, 0.4, 0.6, 0.8, 1.0):
-        out.append(f'<line x1="{L}" x2="{W - R}" y1="{Y(v)}" y2="{Y(v)}" stroke="#ddd"/>')
-        out.append(f'<text x="{L - 6}" y="{Y(v) + 4}" text-anchor="end">{v:.1f}</text>')
+    out += success_grid(L, W - R, Y)
     for n, x in zip(pts, xs):
         out.append(f'<text x="{X(x)}" y="{H - B + 16}" text-anchor="middle">{n_label(n)}</text>')
     colours = {"train": "#1f77b4", "test": "#d62728", "target": "#2ca02c"}
@@ -147,9 +154,7 @@ def plot_curves(runs, path):
     Y = lambda v: T + (1 - v) * (H - T - B)
     out = svg_frame(W, H, "Test-level success during training (repeat 4)", "agent steps (M)",
                     "test success")
-    for v in (0, 0.2, 0.4, 0.6, 0.8, 1.0):
-        out.append(f'<line x1="{L}" x2="{W - R}" y1="{Y(v)}" y2="{Y(v)}" stroke="#ddd"/>')
-        out.append(f'<text x="{L - 6}" y="{Y(v) + 4}" text-anchor="end">{v:.1f}</text>')
+    out += success_grid(L, W - R, Y)
     for k in range(0, 6):
         s = smax * k / 5
         out.append(f'<text x="{X(s):.1f}" y="{H - B + 16}" text-anchor="middle">{s / 1e6:.1f}</text>')

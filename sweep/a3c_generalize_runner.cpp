@@ -7,6 +7,7 @@
 #include "kernels/error.h"
 #include "learners/a3c/experiment.h"
 #include "learners/a3c/generalization.h"
+#include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
 
 #ifndef SHOAL_BUILD_COMMIT
@@ -19,9 +20,8 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 const char* const kKind = "a3c_generalize";
-constexpr std::uint64_t kSeedMask = 0x7FFF'FFFF'FFFF'FFFFull;
-// Evaluation episodes start here, apart from every training env's seed (as a3c_runner's).
-constexpr std::uint64_t kEvalSeed = 3'000'000'000ull;
+constexpr std::uint64_t kSeedMask = kA3cSeedMask;
+constexpr std::uint64_t kEvalSeed = kA3cEvalSeed;
 
 json train_levels(const json& p) {
   return {{"family", config_string(kKind, p, "family")},

@@ -23,10 +23,8 @@ const char* const kPretrain = "a3c_pretrain";
 const char* const kFinetune = "a3c_finetune";
 // Fine-tuning streams differ from the pre-training ones of the same sweep seed.
 constexpr std::uint64_t kFinetuneSalt = 0xF1E7u;
-// The A3C config's seed is a non-negative int64.
-constexpr std::uint64_t kSeedMask = 0x7FFF'FFFF'FFFF'FFFFull;
-// Evaluation episodes start here, apart from every training env's seed.
-constexpr std::uint64_t kEvalSeed = 3'000'000'000ull;
+constexpr std::uint64_t kSeedMask = kA3cSeedMask;
+constexpr std::uint64_t kEvalSeed = kA3cEvalSeed;
 
 // Keys of `config` that the run sets itself.
 void check_config(const char* kind, const json& p) {

@@ -22,6 +22,12 @@
 
 namespace shoal::sweep {
 
+// Shared by the A3C run kinds (and a3c_generalize_runner.h): the A3C config's seed is a
+// non-negative int64, and evaluation episodes start at this seed, apart from every training
+// env's seed.
+inline constexpr std::uint64_t kA3cSeedMask = 0x7FFF'FFFF'FFFF'FFFFull;
+inline constexpr std::uint64_t kA3cEvalSeed = 3'000'000'000ull;
+
 RunnerKind a3c_pretrain_runner();
 RunnerKind a3c_finetune_runner();
 
