@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "core/error.h"
 #include "io/text_file.h"
-#include "kernels/error.h"
 #include "learners/a3c/bench.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/experiment.h"

@@ -8,7 +8,7 @@
 #include "batch_envs/registry.h"
 #include "bench/busy_load.h"
 #include "bench/throughput.h"
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::cli {
 namespace {

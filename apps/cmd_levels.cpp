@@ -10,10 +10,10 @@
 #include <set>
 
 #include "apps/commands.h"
-#include "batch_envs/monster_kong_env.h"
+#include "core/error.h"
+#include "core/parallel_for.h"
+#include "envs/monster_kong/env.h"
 #include "envs/monster_kong/levels.h"
-#include "kernels/error.h"
-#include "kernels/parallel_for.h"
 
 namespace shoal::cli {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "apps/commands.h"
 #include "bench/nexting_bench.h"
+#include "core/error.h"
 #include "io/svg_plot.h"
-#include "kernels/error.h"
 #include "learners/nexting/fish_experiment.h"
 
 namespace shoal::cli {

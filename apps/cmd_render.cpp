@@ -4,7 +4,7 @@
 
 #include "apps/commands.h"
 #include "apps/render.h"
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::cli {
 

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/sweep.h"
 
 namespace shoal::cli {

@@ -5,10 +5,9 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "apps/monster_kong_cli.h"
-#include "batch_envs/monster_kong_env.h"
-#include "batch_envs/vector_env.h"
-#include "kernels/error.h"
+#include "batch_envs/action_script.h"
+#include "core/error.h"
+#include "envs/monster_kong/inspect.h"
 
 namespace shoal::cli {
 namespace {
@@ -18,49 +17,27 @@ struct TraceArgs {
   uint64_t seed = 0;
 };
 
-const char* cause_name(int32_t cause, bool truncated) {
-  switch (cause) {
-    case kKongWin:
-      return "win";
-    case kKongBurnt:
-      return "fire";
-    case kKongCaught:
-      return "monster";
-    default:
-      return truncated ? "time limit" : nullptr;
-  }
-}
-
 void run_trace(const TraceArgs& args) {
   if (args.env != "MonsterKong-v0")
     throw InvalidArgument("trace supports MonsterKong-v0 only, got '" + args.env + "'");
   const nlohmann::json config =
       args.config.empty() ? nlohmann::json::object() : parse_json_option("--config", args.config);
   auto env = make_kong_replay(args.map, config, args.seed);
-  const auto& venv = dynamic_cast<const VectorEnv<MonsterKongEnv>&>(*env);
-  const auto& p = venv.model().params;
-  const auto actions = parse_kong_actions(args.actions);
-  static const char* kNames[kKongNumActions] = {"left", "right", "jump", "up", "down", "stay"};
+  const auto actions = parse_action_script(env->spec(), args.actions);
 
   nlohmann::json records = nlohmann::json::array();
   for (std::size_t t = 0; t < actions.size(); ++t) {
     env->step(std::vector<int32_t>{actions[t]});
-    const auto& s = venv.state();
     const bool terminated = env->terminated()[0], truncated = env->truncated()[0];
-    const char* cause = cause_name(terminated ? env->info("cause")[0] : 0, truncated);
-    records.push_back({{"frame", t + 1},
-                       {"action", kNames[actions[t]]},
-                       {"x", kong_box_origin(s.x[0], p.player_w)},
-                       {"y", kong_box_origin(s.y[0], p.player_h)},
-                       {"cx", s.x[0]},
-                       {"cy", s.y[0]},
-                       {"vy", s.speed[0]},
-                       {"jumping", s.jumping[0] != 0},
-                       {"on_ladder", s.on_ladder[0] != 0},
-                       {"reward", env->reward()[0]},
-                       {"terminated", terminated},
-                       {"truncated", truncated},
-                       {"cause", cause ? nlohmann::json(cause) : nlohmann::json(nullptr)}});
+    const char* cause = terminated ? kong_cause_name(env->info("cause")[0]) : nullptr;
+    if (cause == nullptr && truncated) cause = "time limit";
+    nlohmann::json record = {{"frame", t + 1}, {"action", env->spec().action_names[actions[t]]}};
+    record.update(kong_physics_record(*env, 0));
+    record.update({{"reward", env->reward()[0]},
+                   {"terminated", terminated},
+                   {"truncated", truncated},
+                   {"cause", cause ? nlohmann::json(cause) : nlohmann::json(nullptr)}});
+    records.push_back(std::move(record));
     if (terminated || truncated) break;
   }
   std::ofstream out(args.out);

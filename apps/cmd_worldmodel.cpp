@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/world_model/bench.h"
 #include "learners/world_model/evaluate.h"
 #include "learners/world_model/report.h"

@@ -7,11 +7,11 @@
 #include <vector>
 
 #include "apps/render.h"
-#include "batch_envs/mnist_game_env.h"
 #include "batch_envs/registry.h"
+#include "core/error.h"
+#include "envs/mnist_game/env.h"
 #include "io/bitmap_font.h"
 #include "io/png.h"
-#include "kernels/error.h"
 
 namespace shoal::cli {
 namespace {

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
-#include "kernels/error.h"
+#include "core/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"shoal: batched RL environments and learners on the CPU"};

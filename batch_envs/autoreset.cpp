@@ -1,6 +1,6 @@
 #include "batch_envs/autoreset.h"
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 

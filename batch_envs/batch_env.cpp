@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 
@@ -17,6 +17,17 @@ BatchEnv::BatchEnv(EnvSpec spec, int64_t num_envs, AutoresetMode mode)
     final_info_ =
         AlignedBuffer<int32_t>(spec_.info_keys.size() * static_cast<std::size_t>(num_envs));
   }
+}
+
+CellProbe BatchEnv::probe_cells(int64_t i) const {
+  if (i < 0 || i >= num_envs_)
+    throw InvalidArgument(spec_.id + ": probe_cells of env " + std::to_string(i) +
+                          ", expected an env in [0, " + std::to_string(num_envs_) + ")");
+  if (!was_reset_) throw InvalidArgument(spec_.id + ": probe_cells before the first reset(seed)");
+  CellProbe probe;
+  if (!probe_cells_into(i, probe))
+    throw InvalidArgument(spec_.id + ": the env has no cell probe (only grid envs do)");
+  return probe;
 }
 
 void BatchEnv::set_parallel(const ParallelConfig& config) {

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -18,9 +19,9 @@
 
 #include "batch_envs/autoreset.h"
 #include "batch_envs/env_spec.h"
-#include "kernels/adaptive_threads.h"
-#include "kernels/aligned_buffer.h"
-#include "kernels/parallel_for.h"
+#include "core/adaptive_threads.h"
+#include "core/aligned_buffer.h"
+#include "core/parallel_for.h"
 
 namespace shoal {
 
@@ -55,6 +56,16 @@ struct EpisodeColumns {
 #undef SHOAL_EPISODE_COLUMN
 };
 
+// What a picture of a policy over a grid env needs (spec().grid_rows x grid_cols cells, row-major):
+// per cell whether the agent can stand there, the observation the env would show at the start
+// of its episode with the agent moved there (zeros where it cannot stand) and the colour of the
+// cell's tile.
+struct CellProbe {
+  std::vector<uint8_t> standable;       // (cells)
+  std::vector<std::byte> observations;  // (cells x observation row)
+  std::vector<uint8_t> tile_rgb;        // (cells x 3)
+};
+
 class BatchEnv {
  public:
   BatchEnv(EnvSpec spec, int64_t num_envs, AutoresetMode mode);
@@ -70,7 +81,7 @@ class BatchEnv {
   // config.adaptive, step() runs on one thread while that measures faster than config.threads.
   void set_parallel(const ParallelConfig& config);
   const ParallelConfig& parallel() const { return parallel_; }
-  // Which thread counts step() has been using (kernels/adaptive_threads.h).
+  // Which thread counts step() has been using (core/adaptive_threads.h).
   const AdaptiveThreads& step_threads() const { return step_threads_; }
 
   // Resets every env; env i gets seed + i (or seeds[i]) and starts its episode counter at 0.
@@ -117,7 +128,31 @@ class BatchEnv {
     return {reinterpret_cast<const T*>(bytes.data()), bytes.size() / sizeof(T)};
   }
 
+  // The whole batch as data (batch_envs/batch_state.cpp has the format): every env's state
+  // columns, the runner's columns (seeds, episode counters, which with the episode length are
+  // the RNG position, pending autoresets, statistics) and SameStep's final rows. load_state of a
+  // blob puts the batch exactly where save_state found it, whatever the thread counts of the
+  // two batches; a blob of another env id, config, batch size, autoreset mode or format version
+  // is an InvalidArgument naming both values, and leaves this batch unchanged.
+  std::vector<std::byte> save_state() const;
+  // The cell probe of env i's grid (see CellProbe). InvalidArgument for an env without one or
+  // an i out of range.
+  CellProbe probe_cells(int64_t i) const;
+  void load_state(std::span<const std::byte> blob);
+  // The checks of load_state alone: throws as it would, changes nothing.
+  void check_state(std::span<const std::byte> blob) const;
+
  protected:
+  // One named state column of the batch as bytes (read by save_state, written by load_state).
+  using StateColumnVisitor = std::function<void(const std::string& name, std::span<std::byte>)>;
+  // Env-specific: visits every column of the env's state, in a fixed order.
+  virtual void visit_state_columns(const StateColumnVisitor& visit) = 0;
+  // Env-specific: rebuilds what the env derives from its columns (caches, per-env layouts)
+  // after load_state has written them.
+  virtual void after_load_state() {}
+  // Env-specific: fills `out` for env i and returns true, or returns false (no grid probe).
+  virtual bool probe_cells_into(int64_t /*i*/, CellProbe& /*out*/) const { return false; }
+
   // Env-specific kernels, run by the base class over chunks of the batch.
   // reset_range: start a new episode (dynamics and statistics) for envs in [begin, end) whose
   // mask byte is set (all when mask is null). step_range: one step of [begin, end).
@@ -140,6 +175,9 @@ class BatchEnv {
   void check_masked_reset(std::span<const uint8_t> mask) const;
   std::size_t info_index(const std::string& key) const;
   void run_reset(const uint8_t* mask);
+  void visit_all_columns(const StateColumnVisitor& visit);
+  struct StateCopy;
+  StateCopy plan_load(std::span<const std::byte> blob) const;
 
   EnvSpec spec_;
   int64_t num_envs_;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 namespace {

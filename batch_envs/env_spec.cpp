@@ -1,6 +1,7 @@
 #include "batch_envs/env_spec.h"
 
 #include "batch_envs/config.h"
+#include "core/error.h"
 
 namespace shoal {
 
@@ -50,9 +51,18 @@ EnvSpec common_env_spec(const std::string& id, const nlohmann::json& env_default
   return spec;
 }
 
-void set_discrete_actions(EnvSpec& spec, int32_t num_actions) {
-  spec.num_actions = num_actions;
-  spec.action = {"action", DType::Int32, {}, 0, static_cast<double>(num_actions - 1)};
+void set_discrete_actions(EnvSpec& spec, std::vector<std::string> names) {
+  spec.num_actions = static_cast<int32_t>(names.size());
+  spec.action = {"action", DType::Int32, {}, 0, static_cast<double>(spec.num_actions - 1)};
+  spec.action_names = std::move(names);
+}
+
+int32_t action_index(const EnvSpec& spec, const std::string& name) {
+  for (std::size_t a = 0; a < spec.action_names.size(); ++a)
+    if (spec.action_names[a] == name) return static_cast<int32_t>(a);
+  std::string names;
+  for (const auto& n : spec.action_names) names += (names.empty() ? "" : ", ") + n;
+  throw InvalidArgument(spec.id + ": no action '" + name + "'; its actions are " + names);
 }
 
 }  // namespace shoal

@@ -35,6 +35,10 @@ struct EnvSpec {
   ArraySpec observation;
   ArraySpec action;  // scalar int32 in [0, num_actions)
   int32_t num_actions = 0;
+  std::vector<std::string> action_names;  // (num_actions) what each action does, for people
+  // Envs played on a grid of cells (a maze, a map): its size, else 0 x 0. Observations that
+  // show the grid list its cells row-major.
+  int32_t grid_rows = 0, grid_cols = 0;
   int32_t max_episode_steps = 0;       // episodes end with `truncated` when their length reaches it
   std::vector<std::string> info_keys;  // int32 per-env episode statistics beyond return/length
   // Per-env output arrays beyond the observation (e.g. a goal image), read with
@@ -53,7 +57,10 @@ nlohmann::json common_config_defaults(int32_t max_episode_steps);
 EnvSpec common_env_spec(const std::string& id, const nlohmann::json& env_defaults,
                         int32_t default_max_episode_steps, const nlohmann::json& user_config);
 
-// A discrete action space: `action` a scalar int32 in [0, num_actions).
-void set_discrete_actions(EnvSpec& spec, int32_t num_actions);
+// A discrete action space of the named actions: `action` a scalar int32 in [0, names.size()).
+void set_discrete_actions(EnvSpec& spec, std::vector<std::string> names);
+
+// The index of the action called `name` (InvalidArgument listing the names otherwise).
+int32_t action_index(const EnvSpec& spec, const std::string& name);
 
 }  // namespace shoal

@@ -5,12 +5,12 @@
 #include <mutex>
 #include <new>
 
-#include "batch_envs/cartpole_env.h"
-#include "batch_envs/fish_maze_env.h"
-#include "batch_envs/mnist_game_env.h"
-#include "batch_envs/monster_kong_env.h"
-#include "kernels/aligned_buffer.h"
-#include "kernels/error.h"
+#include "core/aligned_buffer.h"
+#include "core/error.h"
+#include "envs/cartpole/env.h"
+#include "envs/fish_maze/env.h"
+#include "envs/mnist_game/env.h"
+#include "envs/monster_kong/env.h"
 
 namespace shoal {
 namespace {

@@ -16,8 +16,12 @@
 //   };
 //   static const std::byte* observation(const State&);                  (N x obs row) bytes
 //   static const int32_t* info(const State&, std::size_t key_index);    (N) int32 statistics
-// and, for an env with spec().outputs, optionally
-//   static const std::byte* output(const State&, std::size_t index);     (N x row) bytes
+//   template <class F> static void columns(State&, F&& f);  f(name, buffer) for every
+//                                                            AlignedBuffer of the state
+// and optionally
+//   static const std::byte* output(const State&, std::size_t index);  spec().outputs: (N x row)
+//   static void after_load(const Model&, State&);  rebuilds what derives from the columns
+//   static void probe_cells(const Model&, const State&, int64_t i, CellProbe&);  grid envs
 // A Stepper that keeps raw column pointers and has a branch-free step lets the block loop
 // below vectorise. The autoreset bookkeeping is written once, here, and inlined around those
 // kernels, so a step of the whole batch is one loop per chunk with no virtual call per env.
@@ -28,7 +32,8 @@
 #include <utility>
 
 #include "batch_envs/batch_env.h"
-#include "kernels/rng.h"
+#include "core/rng.h"
+#include "core/step_result.h"
 
 namespace shoal {
 
@@ -82,6 +87,23 @@ class VectorEnv final : public BatchEnv {
       return Env::output(state_, index);
     else
       return nullptr;
+  }
+  void visit_state_columns(const StateColumnVisitor& visit) override {
+    Env::columns(state_, [&](const char* name, auto& buffer) {
+      visit(name, std::as_writable_bytes(buffer.span()));
+    });
+  }
+  bool probe_cells_into(int64_t i, CellProbe& out) const override {
+    if constexpr (requires(CellProbe & p) { Env::probe_cells(model_, state_, i, p); }) {
+      Env::probe_cells(model_, state_, i, out);
+      return true;
+    } else {
+      return false;
+    }
+  }
+  void after_load_state() override {
+    if constexpr (requires(State & s) { Env::after_load(model_, s); })
+      Env::after_load(model_, state_);
   }
 
  private:

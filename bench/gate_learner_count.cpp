@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/rng.h"
+#include "core/rng.h"
 #include "learners/a3c/a3c_config.h"
 #include "learners/a3c/trainer.h"
 #include "learners/nexting/td_shared.h"

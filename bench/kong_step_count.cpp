@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "batch_envs/monster_kong_env.h"
 #include "bench/throughput.h"
+#include "envs/monster_kong/env.h"
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>

@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "batch_envs/registry.h"
-#include "kernels/aligned_buffer.h"
-#include "kernels/monster_kong_render.h"
-#include "kernels/parallel_for.h"
-#include "kernels/rng.h"
+#include "core/aligned_buffer.h"
+#include "core/parallel_for.h"
+#include "core/rng.h"
+#include "envs/monster_kong/render.h"
 
 namespace shoal {
 namespace {

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "kernels/rng.h"
+#include "core/rng.h"
 #include "learners/nexting/td_agent_batch.h"
 #include "learners/nexting/td_shared.h"
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "bench/throughput.h"
-#include "kernels/rng.h"
+#include "core/rng.h"
 #include "learners/nexting/fish_experiment.h"
 #include "learners/nexting/td_shared.h"
 

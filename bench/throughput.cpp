@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "batch_envs/registry.h"
-#include "kernels/aligned_buffer.h"
-#include "kernels/parallel_for.h"
+#include "core/aligned_buffer.h"
+#include "core/parallel_for.h"
 
 namespace shoal {
 namespace {

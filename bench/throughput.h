@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "kernels/hash_policy.h"  // bench_action, the policy the runs use
+#include "bench/hash_policy.h"  // bench_action, the policy the runs use
 
 namespace shoal {
 

@@ -5,7 +5,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 namespace {

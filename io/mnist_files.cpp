@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
+#include "core/rng.h"
 #include "io/text_file.h"
-#include "kernels/error.h"
-#include "kernels/rng.h"
 
 namespace shoal {
 namespace fs = std::filesystem;

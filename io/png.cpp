@@ -2,7 +2,7 @@
 
 #include <png.h>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 // libpng's simplified API is used throughout: it reports failures as status codes with a

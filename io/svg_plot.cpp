@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 namespace {

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 

@@ -17,7 +17,7 @@ set_target_properties(shoal_learners PROPERTIES EXPORT_NAME learners)
 target_include_directories(shoal_learners PRIVATE ${SHOAL_UMFPACK_INCLUDE_DIR})
 target_link_libraries(shoal_learners PUBLIC shoal_envs
   PRIVATE Eigen3::Eigen ${SHOAL_UMFPACK_LIBRARY} shoal_options)
-# The TD kernels promise a fixed float recipe (kernels/td_lambda.h): no fused multiply-adds.
+# The TD kernels promise a fixed float recipe (learners/nexting/td_lambda.h): no fused multiply-adds.
 install(TARGETS shoal_learners EXPORT shoalTargets)
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shoal/learners FILES_MATCHING PATTERN "*.h")
 
@@ -51,7 +51,7 @@ target_compile_definitions(shoal_nn PUBLIC EIGEN_DONT_PARALLELIZE)
 # (GCC bugs 105329 and friends); silence those two in every target that builds on the nn core.
 target_compile_options(shoal_nn PUBLIC
   $<BUILD_INTERFACE:$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized -Wno-restrict>>)
-target_link_libraries(shoal_nn PUBLIC shoal_kernels Eigen3::Eigen nlohmann_json::nlohmann_json
+target_link_libraries(shoal_nn PUBLIC shoal_core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ZLIB::ZLIB shoal_options)
 install(TARGETS shoal_nn EXPORT shoalTargets)
 

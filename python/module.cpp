@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "batch_envs/registry.h"
-#include "kernels/error.h"
-#include "kernels/hash_policy.h"
-#include "kernels/parallel_for.h"
+#include "bench/hash_policy.h"
+#include "core/error.h"
+#include "core/parallel_for.h"
 
 namespace py = pybind11;
 

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/experiment.h"
 #include "learners/a3c/generalization.h"
 #include "sweep/a3c_runner.h"

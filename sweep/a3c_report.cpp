@@ -1,13 +1,14 @@
 // The curriculum experiment's tables and figures from the records of its sweeps: table1.json /
 // .csv (pre-training), table2.json / .csv (fine-tuning against the baseline), learning curves
 // (SVG) and the action-probability heat maps of the baseline and each expert on the target map.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "core/error.h"
 #include "io/svg_plot.h"
-#include "kernels/error.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/experiment.h"
 #include "learners/a3c/rank_tests.h"
@@ -67,7 +68,7 @@ json arm_summary(const std::vector<a3c::CensoredValue>& v) {
     x.push_back(c.value);
     censored += c.censored;
   }
-  const a3c::Summary s = a3c::summarize(x);
+  const Summary s = summarize(x);
   const a3c::Quartiles q = a3c::quartiles(x);
   const auto km = a3c::kaplan_meier_median(v);
   const a3c::MedianInterval mi = a3c::median_interval(x);
@@ -76,7 +77,7 @@ json arm_summary(const std::vector<a3c::CensoredValue>& v) {
           {"censored", censored},
           {"mean", s.mean},
           {"std", s.std},
-          {"ci95", {s.ci_low, s.ci_high}},
+          {"ci95", {s.ci_low(), s.ci_high()}},
           {"censored_counted_at_cap", censored > 0},
           {"median", q.median},
           {"q1", q.q1},
@@ -121,7 +122,9 @@ json run_row(const json& r) {
   return row;
 }
 
+// A CSV number; empty where the value is undefined (NaN, or null in JSON).
 std::string num(double v) {
+  if (std::isnan(v)) return "";
   std::ostringstream o;
   o.precision(6);
   o << v;
@@ -186,7 +189,7 @@ std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
       steps.push_back(steps_of(r));
       runs.push_back(run_row(r));
     }
-    const a3c::Summary s = a3c::summarize(success);
+    const Summary s = summarize(success);
     const a3c::Quartiles q = a3c::quartiles(success);
     const auto [lo, hi] = std::minmax_element(success.begin(), success.end());
     json arm = {{"runs", runs},
@@ -290,13 +293,14 @@ std::string table2_row(const std::string& setup, const std::string& name, const 
   const auto get = [&](const char* test, const char* key) {
     return cmp.contains(test) ? num(cmp[test][key].get<double>()) : std::string();
   };
-  const auto d = [&](const char* key) { return num(arm[key].get<double>()); };
+  const auto value = [](const json& j) { return j.is_null() ? Summary::kNaN : j.get<double>(); };
+  const auto d = [&](const char* key) { return num(value(arm[key])); };
   std::string row = setup + "," + name + "," + std::to_string(arm["n"].get<int>()) + "," +
                     std::to_string(arm["converged"].get<std::int64_t>()) + "," +
                     std::to_string(arm["censored"].get<std::int64_t>());
   for (const std::string& v :
-       {d("mean"), d("std"), num(arm["ci95"][0].get<double>()), num(arm["ci95"][1].get<double>()),
-        d("median"), d("q1"), d("q3"), num(arm["median_ci"][0].get<double>()),
+       {d("mean"), d("std"), num(value(arm["ci95"][0])), num(value(arm["ci95"][1])), d("median"),
+        d("q1"), d("q3"), num(arm["median_ci"][0].get<double>()),
         num(arm["median_ci"][1].get<double>()),
         arm["km_median"].is_null() ? std::string("not reached") : d("km_median"),
         get("welch_baseline_minus_arm", "t"), get("welch_baseline_minus_arm", "df"),

@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/experiment.h"
 #include "sweep/grid.h"

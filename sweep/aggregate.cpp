@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <set>
 
+#include "core/error.h"
 #include "io/svg_plot.h"
-#include "kernels/error.h"
 #include "sweep/store.h"
 
 namespace shoal::sweep {

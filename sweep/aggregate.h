@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/summary.h"
 #include "sweep/grid.h"
-#include "sweep/stats.h"
 
 namespace shoal::sweep {
 

@@ -2,7 +2,7 @@
 
 #include "batch_envs/config.h"
 #include "bench/throughput.h"
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::sweep {
 namespace {

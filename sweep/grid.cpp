@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/runner.h"
 
 namespace shoal::sweep {

@@ -3,7 +3,7 @@
 #include <chrono>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nexting/fish_experiment.h"
 
 namespace shoal::sweep {

@@ -5,9 +5,9 @@
 
 #include "batch_envs/config.h"
 #include "batch_envs/registry.h"
-#include "kernels/aligned_buffer.h"
-#include "kernels/parallel_for.h"
-#include "kernels/rng.h"
+#include "core/aligned_buffer.h"
+#include "core/parallel_for.h"
+#include "core/rng.h"
 
 namespace shoal::sweep {
 namespace {

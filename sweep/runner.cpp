@@ -3,7 +3,7 @@
 #include <map>
 #include <mutex>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/a3c_generalize_runner.h"
 #include "sweep/a3c_runner.h"
 #include "sweep/bench_runner.h"

@@ -4,7 +4,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::sweep {
 namespace {

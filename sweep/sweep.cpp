@@ -7,8 +7,8 @@
 #include <map>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
-#include "kernels/parallel_for.h"
+#include "core/error.h"
+#include "core/parallel_for.h"
 #include "sweep/aggregate.h"
 #include "sweep/progress.h"
 #include "sweep/select.h"

@@ -14,7 +14,7 @@
 #include <mutex>
 #include <thread>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/progress.h"
 #include "sweep/select.h"
 #include "sweep/store.h"

@@ -1,5 +1,5 @@
 // Built without SHOAL_WITH_MPI: sweeps run in one process; an MPI launch is refused clearly.
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/sweep.h"
 
 namespace shoal::sweep {

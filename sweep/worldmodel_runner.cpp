@@ -3,7 +3,7 @@
 #include <chrono>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/world_model/evaluate.h"
 #include "learners/world_model/report.h"
 #include "learners/world_model/split.h"

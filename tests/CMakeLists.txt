@@ -6,7 +6,7 @@ include(GoogleTest)
 # the MPI sweep, whose rank 0 hands records to a writer thread (in the `shoal` binary it spawns),
 # and the async Python envs.
 if(SHOAL_TSAN_TESTS_ONLY)
-  add_executable(shoal_tsan_tests kernels/parallel_for_test.cpp learners/nn/optimizers_test.cpp
+  add_executable(shoal_tsan_tests core/parallel_for_test.cpp learners/nn/optimizers_test.cpp
     learners/a3c/a3c_trainer_test.cpp learners/a3c/a3c_schedule_test.cpp sweep/kill_test.cpp)
   target_include_directories(shoal_tsan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(shoal_tsan_tests PRIVATE
@@ -42,41 +42,43 @@ if(SHOAL_TSAN_TESTS_ONLY)
   return()
 endif()
 add_executable(shoal_tests
-  kernels/aligned_buffer_test.cpp
-  kernels/adaptive_threads_test.cpp
-  kernels/parallel_for_test.cpp
-  kernels/rng_test.cpp
-  kernels/sincos_test.cpp
-  io/maze_map_test.cpp
+  core/aligned_buffer_test.cpp
+  core/adaptive_threads_test.cpp
+  core/parallel_for_test.cpp
+  core/rng_test.cpp
+  core/sincos_test.cpp
+  envs/fish_maze/map_file_test.cpp
   io/png_test.cpp
-  io/kong_map_test.cpp
+  envs/monster_kong/map_file_test.cpp
   io/svg_plot_test.cpp
   io/idx_test.cpp
   io/fuzz_regressions_test.cpp
   io/mnist_data_test.cpp
-  batch_envs/fish_maze_reference.cpp
-  batch_envs/fish_maze_test.cpp
+  envs/fish_maze/fish_maze_reference.cpp
+  envs/fish_maze/fish_maze_test.cpp
   batch_envs/autoreset_test.cpp
   batch_envs/reset_masked_test.cpp
   batch_envs/determinism_test.cpp
+  batch_envs/batch_state_test.cpp
+  batch_envs/env_spec_test.cpp
   batch_envs/bad_input_test.cpp
-  batch_envs/cartpole_test.cpp
-  batch_envs/monster_kong_reference.cpp
-  batch_envs/monster_kong_test.cpp
-  batch_envs/monster_kong_scenario_test.cpp
-  batch_envs/monster_kong_maps_test.cpp
-  envs/monster_kong_levels_test.cpp
-  batch_envs/monster_kong_render_test.cpp
-  batch_envs/monster_kong_symbolic_test.cpp
-  batch_envs/monster_kong_lanes_test.cpp
+  envs/cartpole/cartpole_test.cpp
+  envs/monster_kong/monster_kong_reference.cpp
+  envs/monster_kong/monster_kong_test.cpp
+  envs/monster_kong/monster_kong_scenario_test.cpp
+  envs/monster_kong/monster_kong_maps_test.cpp
+  envs/monster_kong/levels_test.cpp
+  envs/monster_kong/monster_kong_render_test.cpp
+  envs/monster_kong/monster_kong_symbolic_test.cpp
+  envs/monster_kong/monster_kong_lanes_test.cpp
   learners/nexting/td_reference.cpp
   learners/nexting/td_kernel_test.cpp
   learners/nexting/exact_values_test.cpp
   learners/nexting/fish_experiment_test.cpp
-  batch_envs/mnist_game_reference.cpp
-  batch_envs/mnist_game_reference_test.cpp
-  batch_envs/mnist_game_test.cpp
-  batch_envs/monster_kong_config_test.cpp
+  envs/mnist_game/mnist_game_reference.cpp
+  envs/mnist_game/mnist_game_reference_test.cpp
+  envs/mnist_game/mnist_game_test.cpp
+  envs/monster_kong/monster_kong_config_test.cpp
   learners/nn/layers_test.cpp
   learners/nn/recurrent_test.cpp
   learners/nn/packed_gemm_test.cpp

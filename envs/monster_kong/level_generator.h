@@ -8,7 +8,7 @@
 // step function (level_solver.h) is the proof: kong_level (levels.h) runs it on every level it
 // hands out, and the tests run it on thousands of ids per family.
 //
-// Randomness is Philox (kernels/rng.h) keyed by the level id under the family's own stream, with
+// Randomness is Philox (core/rng.h) keyed by the level id under the family's own stream, with
 // the attempt number as the counter's episode: the draws are integers only, so a level does not
 // depend on the compiler, the CPU or the thread that makes it.
 
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "io/kong_map.h"
+#include "envs/monster_kong/map_file.h"
 
 namespace shoal {
 

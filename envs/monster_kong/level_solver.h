@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "kernels/monster_kong.h"
+#include "envs/monster_kong/kernel.h"
 
 namespace shoal {
 

@@ -4,8 +4,8 @@
 #include <mutex>
 #include <tuple>
 
-#include "batch_envs/monster_kong_env.h"
-#include "kernels/error.h"
+#include "core/error.h"
+#include "envs/monster_kong/env.h"
 
 namespace shoal {
 namespace {

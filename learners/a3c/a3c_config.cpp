@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::a3c {
 namespace {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/activations.h"
 #include "learners/nn/optimizers.h"
 

@@ -1,19 +1,23 @@
 #include "learners/a3c/evaluate.h"
 
+#include <algorithm>
 #include <cmath>
 
-#include "batch_envs/monster_kong_env.h"
 #include "batch_envs/registry.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "io/bitmap_font.h"
 #include "io/png.h"
-#include "kernels/error.h"
-#include "kernels/monster_kong_batch.h"
-#include "kernels/rng.h"
 
 namespace shoal::a3c {
 
 nlohmann::json eval_env_config(const A3cConfig& cfg) {
   nlohmann::json env = cfg.env;
-  if (cfg.env_id != "MonsterKong-v0") return env;  // the protocol's keys are Monster Kong's
+  // The evaluation protocol's action repeat and time limit apply to envs that have them.
+  MakeOptions opt;
+  opt.config = cfg.env;
+  const nlohmann::json keys = make_env(cfg.env_id, opt)->spec().config;
+  if (!keys.contains("action_repeat")) return env;
   if (cfg.eval_action_repeat > 0) env["action_repeat"] = cfg.eval_action_repeat;
   if (cfg.eval_max_episode_steps > 0) env["max_episode_steps"] = cfg.eval_max_episode_steps;
   return env;
@@ -48,8 +52,11 @@ std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<co
   env->reset(seed);
   // Which level (or map) each env's first episode plays, read before any autoreset.
   std::vector<EpisodeOutcome> out(static_cast<std::size_t>(episodes));
-  const bool kong = cfg.env_id == "MonsterKong-v0";
-  for (std::int64_t b = 0; b < episodes && kong; ++b) {
+  const auto& keys = env->spec().info_keys;
+  const auto has = [&](const char* k) {
+    return std::find(keys.begin(), keys.end(), k) != keys.end();
+  };
+  for (std::int64_t b = 0; b < episodes && has("level") && has("map"); ++b) {
     const std::int32_t level = env->info("level")[b];
     out[b].group = level >= 0 ? level : env->info("map")[b];
   }
@@ -101,40 +108,31 @@ std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<co
 }
 
 HeatMap action_heat_map(const A3cConfig& cfg, std::span<const float> params) {
-  if (cfg.env_id != "MonsterKong-v0")
-    throw InvalidArgument("action_heat_map: needs MonsterKong-v0, got " + cfg.env_id);
   auto model = make_model(cfg);
-  const EnvSpec spec = monster_kong_spec(cfg.env);
-  const MonsterKongModel kong = build_monster_kong_model(spec);
-  const KongLayout& l = kong.layouts[0];
+  MakeOptions opt;
+  opt.num_envs = 1;
+  opt.autoreset = AutoresetMode::Disabled;
+  opt.config = cfg.env;
+  auto env = make_env(cfg.env_id, opt);
+  env->reset(uint64_t{0});
+  const CellProbe probe = env->probe_cells(0);
   HeatMap h;
-  h.rows = l.rows;
-  h.cols = l.cols;
-  h.codes = l.codes;
+  h.rows = env->spec().grid_rows;
+  h.cols = env->spec().grid_cols;
+  h.action_names = env->spec().action_names;
+  h.tile_rgb = probe.tile_rgb;
   const std::int64_t cells = h.rows * h.cols;
   h.probs.assign(static_cast<std::size_t>(cells * model->num_actions()), -1.0f);
 
-  // One observation per free cell, all through the policy as one batch.
+  // One observation per cell the agent can stand on, all through the policy as one batch.
   std::vector<std::int64_t> free_cells;
   for (std::int64_t c = 0; c < cells; ++c)
-    if (l.codes[c] == kKongEmpty || l.codes[c] == kKongPlayer) free_cells.push_back(c);
+    if (probe.standable[c]) free_cells.push_back(c);
   const auto n = static_cast<std::int64_t>(free_cells.size());
-  std::vector<std::uint8_t> row(kong.obs_row_bytes());
+  const std::size_t row = model->obs_row_bytes();
   nn::Matrix x(model->input_size(), n);
-  const std::size_t monsters = l.monster_cells.size();
-  for (std::int64_t k = 0; k < n; ++k) {
-    const std::int64_t c = free_cells[k];
-    KongBody b;
-    b.x = kong_cell_centre(static_cast<std::int32_t>(c % l.cols));
-    b.y = kong_cell_centre(static_cast<std::int32_t>(c / l.cols));
-    b.alive = monsters >= 32 ? ~0u : (1u << monsters) - 1u;
-    b.princess_left =
-        kong_box_origin(kong_cell_centre(l.princess_cell % l.cols), kong.params.princess_w);
-    b.princess_top =
-        kong_box_origin(kong_cell_centre(l.princess_cell / l.cols), kong.params.princess_h);
-    kong_write_full_obs(kong, l, 0, b, row.data());
-    model->encode(reinterpret_cast<const std::byte*>(row.data()), x.col(k).data());
-  }
+  for (std::int64_t k = 0; k < n; ++k)
+    model->encode(probe.observations.data() + free_cells[k] * row, x.col(k).data());
   PolicyCache cache;
   // A recurrent policy sees each placement as the first step of an episode (zero state).
   const nn::Matrix zero = nn::Matrix::Zero(model->policy().hidden(), n);
@@ -145,42 +143,60 @@ HeatMap action_heat_map(const A3cConfig& cfg, std::span<const float> params) {
   return h;
 }
 
+namespace {
+
+// The "hot" colour map: black -> red -> yellow -> white over p in [0, 1].
+void hot(float p, std::uint8_t* rgb) {
+  const float v = std::clamp(p, 0.0f, 1.0f) * 3.0f;
+  rgb[0] = static_cast<std::uint8_t>(255 * std::clamp(v, 0.0f, 1.0f));
+  rgb[1] = static_cast<std::uint8_t>(255 * std::clamp(v - 1.0f, 0.0f, 1.0f));
+  rgb[2] = static_cast<std::uint8_t>(255 * std::clamp(v - 2.0f, 0.0f, 1.0f));
+}
+
+void fill(Image& img, int32_t x0, int32_t y0, int32_t w, int32_t h, const std::uint8_t* rgb) {
+  for (int32_t y = y0; y < y0 + h; ++y)
+    for (int32_t x = x0; x < x0 + w; ++x) {
+      std::uint8_t* px = img.at(x, y);
+      px[0] = rgb[0], px[1] = rgb[1], px[2] = rgb[2];
+    }
+}
+
+}  // namespace
+
 void write_heat_map_png(const std::string& path, const HeatMap& h) {
-  constexpr int32_t kPx = 12, kGap = 6;
-  const auto actions =
-      static_cast<int32_t>(h.probs.size() / static_cast<std::size_t>(h.rows * h.cols));
+  constexpr int32_t kPx = 12, kGap = 6, kTitle = 14, kBar = 12, kBarGap = 10;
+  constexpr std::uint8_t kInk[3] = {0, 0, 0};
+  const auto actions = static_cast<int32_t>(h.action_names.size());
   const auto w = static_cast<int32_t>(h.cols) * kPx, hh = static_cast<int32_t>(h.rows) * kPx;
-  Image img(actions * w + (actions - 1) * kGap, hh, 3, 255);
-  for (int32_t a = 0; a < actions; ++a)
+  const int32_t scale_x = actions * (w + kGap) + kBarGap;
+  const int32_t width = scale_x + kBar + 4 + text_width("1.0") + 2;
+  Image img(width, kTitle + hh, 3, 255);
+  for (int32_t a = 0; a < actions; ++a) {
+    const int32_t x0 = a * (w + kGap);
+    draw_text(img, x0 + (w - text_width(h.action_names[a])) / 2, 3, h.action_names[a], kInk);
     for (int32_t r = 0; r < h.rows; ++r)
       for (int32_t c = 0; c < h.cols; ++c) {
         const std::int64_t cell = r * h.cols + c;
         const float p = h.probs[cell * actions + a];
-        const std::uint8_t code = h.codes[cell];
         std::uint8_t rgb[3];
-        if (p >= 0) {
-          // "hot" colour map: black -> red -> yellow -> white.
-          const float v = std::clamp(p, 0.0f, 1.0f) * 3.0f;
-          rgb[0] = static_cast<std::uint8_t>(255 * std::clamp(v, 0.0f, 1.0f));
-          rgb[1] = static_cast<std::uint8_t>(255 * std::clamp(v - 1.0f, 0.0f, 1.0f));
-          rgb[2] = static_cast<std::uint8_t>(255 * std::clamp(v - 2.0f, 0.0f, 1.0f));
-        } else if (kong_is_wall_code(code)) {
-          rgb[0] = 40, rgb[1] = 60, rgb[2] = 160;
-        } else if (code == kKongLadder) {
-          rgb[0] = 40, rgb[1] = 160, rgb[2] = 60;
-        } else if (code == kKongFire) {
-          rgb[0] = 255, rgb[1] = 120, rgb[2] = 0;
-        } else if (code == kKongMonster) {
-          rgb[0] = 200, rgb[1] = 0, rgb[2] = 200;
-        } else {
-          rgb[0] = 0, rgb[1] = 200, rgb[2] = 220;
-        }
-        for (int32_t y = 0; y < kPx; ++y)
-          for (int32_t x = 0; x < kPx; ++x) {
-            std::uint8_t* px = img.at(a * (w + kGap) + c * kPx + x, r * kPx + y);
-            px[0] = rgb[0], px[1] = rgb[1], px[2] = rgb[2];
-          }
+        if (p >= 0)
+          hot(p, rgb);
+        else
+          std::copy_n(&h.tile_rgb[3 * cell], 3, rgb);
+        fill(img, x0 + c * kPx, kTitle + r * kPx, kPx, kPx, rgb);
       }
+  }
+  // The scale: p = 1 at the top, 0 at the bottom, labelled at both ends and the middle.
+  for (int32_t y = 0; y < hh; ++y) {
+    std::uint8_t rgb[3];
+    hot(1.0f - static_cast<float>(y) / static_cast<float>(std::max(1, hh - 1)), rgb);
+    fill(img, scale_x, kTitle + y, kBar, 1, rgb);
+  }
+  const int32_t label_x = scale_x + kBar + 3;
+  draw_text(img, label_x, kTitle, "1.0", kInk);
+  draw_text(img, label_x, kTitle + (hh - kGlyphHeight) / 2, "0.5", kInk);
+  draw_text(img, label_x, kTitle + hh - kGlyphHeight, "0.0", kInk);
+  draw_text(img, scale_x - 2, 3, "P", kInk);
   write_png(path, img);
 }
 

@@ -44,18 +44,20 @@ std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<co
                                               const nlohmann::json& env_config,
                                               std::int64_t episodes, std::uint64_t seed);
 
-// Action probabilities with the player centred in every free cell of map 0 of cfg.env (monsters
-// alive, princess at its start): probs[cell * 6 + action], -1 where the cell is not free.
+// Action probabilities with the agent placed in every cell of the grid it can stand on, at the
+// start of an episode of cfg.env (seed 0; BatchEnv::probe_cells): probs[cell * actions + a],
+// -1 where it cannot stand. Needs a grid env (InvalidArgument otherwise).
 struct HeatMap {
   std::int64_t rows = 0, cols = 0;
-  std::vector<std::uint8_t> codes;  // the map
+  std::vector<std::string> action_names;
+  std::vector<std::uint8_t> tile_rgb;  // (cells x 3) the env's tile colours
   std::vector<float> probs;
 };
 HeatMap action_heat_map(const A3cConfig& cfg, std::span<const float> params);
 
-// Writes the heat map as a PNG: one panel per action (left, right, jump, up, down, stay) side by
-// side, each cell drawn 12 px; free cells from black (p = 0) through red and yellow to white
-// (p = 1), walls blue, ladders green, fire orange, monster magenta, princess cyan.
+// Writes the heat map as a PNG: one panel per action side by side, each headed by the action's
+// name, each cell drawn 12 px; cells the agent can stand on from black (p = 0) through red and
+// yellow to white (p = 1), the others in their tile colour; a colour scale on the right.
 void write_heat_map_png(const std::string& path, const HeatMap& map);
 
 }  // namespace shoal::a3c

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/model.h"
 #include "learners/a3c/trainer.h"
 #include "learners/nn/checkpoint.h"

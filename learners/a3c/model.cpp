@@ -1,9 +1,8 @@
 #include "learners/a3c/model.h"
 
-#include "batch_envs/monster_kong_env.h"
 #include "batch_envs/registry.h"
-#include "kernels/error.h"
-#include "kernels/monster_kong_symbolic.h"
+#include "core/error.h"
+#include "envs/monster_kong/codes.h"
 
 namespace shoal::a3c {
 
@@ -87,13 +86,7 @@ std::unique_ptr<A3cModel> make_model(const A3cConfig& cfg) {
   opt.num_envs = 1;
   opt.config = cfg.env;
   auto env = make_env(cfg.env_id, opt);
-  std::int64_t rows = 0, cols = 0;
-  if (cfg.env_id == "MonsterKong-v0") {
-    const auto model = build_monster_kong_model(monster_kong_spec(cfg.env));
-    rows = model.rows;
-    cols = model.cols;
-  }
-  return std::make_unique<A3cModel>(cfg, env->spec(), rows, cols);
+  return std::make_unique<A3cModel>(cfg, env->spec(), env->spec().grid_rows, env->spec().grid_cols);
 }
 
 }  // namespace shoal::a3c

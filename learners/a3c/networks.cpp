@@ -1,7 +1,7 @@
 #include "learners/a3c/networks.h"
 
-#include "kernels/error.h"
-#include "kernels/monster_kong_codes.h"
+#include "core/error.h"
+#include "envs/monster_kong/codes.h"
 #include "learners/nn/activations.h"
 #include "learners/nn/losses.h"
 

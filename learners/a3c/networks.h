@@ -158,7 +158,7 @@ inline std::int64_t grid_feature_size(std::int64_t rows, std::int64_t cols) {
 }
 
 // Features of a MonsterKong `symbolic` observation row (grid's codes, then the player's cell,
-// sub-cell offset, speed and flags; kernels/monster_kong_symbolic.h): grid_features() of the
+// sub-cell offset, speed and flags; envs/monster_kong/symbolic.h): grid_features() of the
 // codes and cell, then 5 scalars: x and y offsets / 30 (in [0, 1)), speed / 8 (in [-1, 1]),
 // jumping, on-ladder.
 void symbolic_features(const std::uint8_t* row, std::int64_t rows, std::int64_t cols, float* out);

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::a3c {
 namespace {

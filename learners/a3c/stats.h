@@ -4,16 +4,14 @@
 
 #include <span>
 
-#include "kernels/student_t.h"
+#include "core/student_t.h"
+#include "core/summary.h"
 
 namespace shoal::a3c {
 
-struct Summary {
-  double mean = 0, std = 0;        // sample standard deviation (n - 1)
-  double ci_low = 0, ci_high = 0;  // 95% Student-t interval of the mean
-  int n = 0;
-};
-Summary summarize(std::span<const double> x);
+// The sample summary is core's (core/summary.h).
+using shoal::summarize;
+using shoal::Summary;
 
 struct WelchResult {
   double t = 0, df = 0, p_two_sided = 1;

@@ -8,8 +8,8 @@
 #include <thread>
 
 #include "batch_envs/registry.h"
-#include "kernels/error.h"
-#include "kernels/rng.h"
+#include "core/error.h"
+#include "core/rng.h"
 #include "learners/a3c/a3c_loss.h"
 #include "learners/nn/checkpoint.h"
 #include "learners/nn/optimizers.h"
@@ -85,42 +85,12 @@ struct Trainer::Worker {
     encode_rows(env->observation_bytes().data(), 0);
     h_cur.setZero();
     c_cur.setZero();
-    episode_index.assign(static_cast<std::size_t>(envs), 0);
-    episode_actions.assign(static_cast<std::size_t>(envs), {});
   }
 
-  // Rebuilds every env's current episode from what save() kept: env b is in episode
-  // episode_index[b] of its seed stream (the env's randomness is keyed by seed, episode and step,
-  // batch_envs/vector_env.h) and took episode_actions[b] in it, at most one episode cap of them.
-  // The batch steps in lock-step, so the envs are replayed together over the longest episode:
-  // env b is restarted at its episode's start (a seeded masked reset, then one masked reset per
-  // earlier episode to move its counter) and stepped with its own actions from there; before
-  // that it takes placeholder steps that the restart overwrites.
-  void restore_envs(const std::vector<std::uint32_t>& index_of,
-                    std::vector<std::vector<std::int32_t>> actions_of) {
-    env->reset(env_seed());
-    std::size_t longest = 0;
-    for (const auto& a : actions_of) longest = std::max(longest, a.size());
-    std::vector<std::uint8_t> mask(static_cast<std::size_t>(envs), 0);
-    std::vector<std::int32_t> step_actions(static_cast<std::size_t>(envs), 0);
-    for (std::size_t j = 0; j <= longest; ++j) {
-      for (std::size_t b = 0; b < mask.size(); ++b) {
-        if (longest - actions_of[b].size() != j) continue;
-        mask[b] = 1;
-        env->reset_masked(mask, env_seed());
-        for (std::uint32_t e = 0; e < index_of[b]; ++e) env->reset_masked(mask);
-        mask[b] = 0;
-      }
-      if (j == longest) break;
-      for (std::size_t b = 0; b < mask.size(); ++b) {
-        const std::size_t begin = longest - actions_of[b].size();
-        step_actions[b] = j >= begin ? actions_of[b][j - begin] : 0;
-      }
-      env->step(step_actions);
-    }
+  // Puts every env where save() found it (BatchEnv::load_state) and encodes its observation.
+  void restore_envs(std::span<const std::byte> state) {
+    env->load_state(state);
     encode_rows(env->observation_bytes().data(), 0);
-    episode_index = index_of;
-    episode_actions = std::move(actions_of);
   }
 
   void encode_rows(const std::byte* rows, std::int64_t first_col) {
@@ -221,11 +191,8 @@ struct Trainer::Worker {
       dones[i] = term[b] | trunc[b];
       first[i] = static_cast<std::int64_t>(i);
       second[i] = static_cast<std::int64_t>(i) + envs;
-      episode_actions[b].push_back(actions[i]);
       if (!dones[i]) continue;
       ended = true;
-      episode_actions[b].clear();
-      ++episode_index[b];
       // A new episode starts from a zero LSTM state.
       h_cur.col(b).setZero();
       c_cur.col(b).setZero();
@@ -416,9 +383,6 @@ struct Trainer::Worker {
   Matrix obs, dlogits, dvalue, dlogp, h_cur, c_cur, dh_carry, dc_carry, dlogits_all, dvalue_all;
   std::uint32_t act_counter = 0;
   std::uint64_t generation = 0;
-  // Per env: the episode of its seed stream it is in, and the actions taken in that episode.
-  std::vector<std::uint32_t> episode_index;
-  std::vector<std::vector<std::int32_t>> episode_actions;
 };
 
 Trainer::Trainer(const A3cConfig& cfg) : cfg_(cfg), model_(make_model(cfg)) {
@@ -576,9 +540,8 @@ void Trainer::save(const std::string& path, const nlohmann::json& extra) const {
     const std::string tag = std::to_string(w);
     workers.push_back({{"adam_steps", wk.adam.steps()},
                        {"act_counter", wk.act_counter},
-                       {"generation", wk.generation},
-                       {"episode_index", wk.episode_index},
-                       {"episode_actions", wk.episode_actions}});
+                       {"generation", wk.generation}});
+    nn::add_bytes(ck, "worker" + tag + ".envs", wk.env->save_state());
     nn::add_array(ck, "adam" + tag + ".m", wk.adam.first_moment());
     nn::add_array(ck, "adam" + tag + ".v", wk.adam.second_moment());
     nn::add_array(
@@ -591,28 +554,6 @@ void Trainer::save(const std::string& path, const nlohmann::json& extra) const {
   ck.meta["workers"] = workers;
   nn::save_checkpoint(path, ck);
 }
-
-namespace {
-
-// The per-env episode state of one worker in a checkpoint, checked against the batch size.
-struct SavedEnvs {
-  std::vector<std::uint32_t> index;
-  std::vector<std::vector<std::int32_t>> actions;
-};
-std::optional<SavedEnvs> saved_envs(const nlohmann::json& w, std::int64_t envs,
-                                    const std::string& path) {
-  if (!w.contains("episode_index")) return std::nullopt;
-  SavedEnvs s{w.at("episode_index").get<std::vector<std::uint32_t>>(),
-              w.at("episode_actions").get<std::vector<std::vector<std::int32_t>>>()};
-  if (static_cast<std::int64_t>(s.index.size()) != envs ||
-      static_cast<std::int64_t>(s.actions.size()) != envs)
-    throw FileError(path + ": checkpoint of " + std::to_string(s.index.size()) +
-                    " envs per worker; this run has " + std::to_string(envs) +
-                    " (set \"envs_per_worker\" to match)");
-  return s;
-}
-
-}  // namespace
 
 void Trainer::restore_counters(const nlohmann::json& meta) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -645,13 +586,22 @@ nlohmann::json Trainer::load(const std::string& path) {
   const std::size_t hc = static_cast<std::size_t>(workers_[0]->h_cur.size());
   std::vector<std::vector<float>> moments(2 * workers_.size(), std::vector<float>(params.size()));
   std::vector<std::vector<float>> states(2 * workers_.size(), std::vector<float>(hc));
-  std::vector<std::optional<SavedEnvs>> envs(workers_.size());
+  // A checkpoint written before batches could save their state (the envs were then rebuilt by
+  // replaying actions) has none: its envs restart with fresh seeds.
+  const bool with_envs = nn::has_bytes(ck, "worker0.envs");
+  std::vector<std::vector<std::byte>> envs(workers_.size());
   for (std::size_t w = 0; w < workers_.size(); ++w) {
     const std::string tag = std::to_string(w);
     nn::read_array(ck, "adam" + tag + ".m", moments[2 * w], path);
     nn::read_array(ck, "adam" + tag + ".v", moments[2 * w + 1], path);
-    envs[w] = saved_envs(workers[w], workers_[w]->envs, path);
-    if (envs[w]) {
+    if (with_envs) {
+      envs[w] = nn::read_bytes(ck, "worker" + tag + ".envs", path);
+      try {
+        workers_[w]->env->check_state(envs[w]);
+      } catch (const InvalidArgument& e) {
+        throw FileError(path + ": worker " + tag + "'s envs do not fit this run (set " +
+                        "\"envs_per_worker\" and the env config to match): " + e.what());
+      }
       nn::read_array(ck, "worker" + tag + ".h", states[2 * w], path);
       nn::read_array(ck, "worker" + tag + ".c", states[2 * w + 1], path);
     }
@@ -664,8 +614,8 @@ nlohmann::json Trainer::load(const std::string& path) {
     wk.adam.set_steps(workers[w].at("adam_steps").get<std::int64_t>());
     wk.act_counter = workers[w].at("act_counter").get<std::uint32_t>();
     wk.generation = workers[w].at("generation").get<std::uint64_t>();
-    if (envs[w]) {
-      wk.restore_envs(envs[w]->index, std::move(envs[w]->actions));
+    if (with_envs) {
+      wk.restore_envs(envs[w]);
       std::copy(states[2 * w].begin(), states[2 * w].end(), wk.h_cur.data());
       std::copy(states[2 * w + 1].begin(), states[2 * w + 1].end(), wk.c_cur.data());
     } else {
@@ -676,7 +626,7 @@ nlohmann::json Trainer::load(const std::string& path) {
   }
   std::copy(params.begin(), params.end(), shared_.data());
   nlohmann::json meta = ck.meta;
-  if (!envs[0]) meta.erase("window");  // the old format kept no window either
+  if (!with_envs) meta.erase("window");  // the first format kept no window either
   restore_counters(meta);
   return ck.meta.value("extra", nlohmann::json::object());
 }

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/aligned_buffer.h"
+#include "core/aligned_buffer.h"
 #include "learners/a3c/a3c_config.h"
 #include "learners/a3c/model.h"
 
@@ -65,12 +65,11 @@ class Trainer {
   TrainProgress progress() const;
 
   // Checkpoint: parameters, every worker's Adam moments and step count, the counters, the
-  // running-success window, every env's episode (its seed stream position and the actions of
-  // its current episode, which load() replays: see Worker::restore_envs), the LSTM states and
-  // the config, plus `extra` (the caller's own JSON, returned by load). load() needs the same
-  // network, number of workers and envs per worker (FileError otherwise). A checkpoint written
-  // before the env state was saved still loads: its envs restart with fresh seeds and the
-  // window starts empty.
+  // running-success window, every worker's batch of envs as data (BatchEnv::save_state), the
+  // LSTM states and the config, plus `extra` (the caller's own JSON, returned by load). load()
+  // needs the same network, number of workers, envs per worker and env config (FileError
+  // otherwise, before anything changes). A checkpoint without env states (written before
+  // batches could save them) still loads: its envs restart with fresh seeds.
   void save(const std::string& path, const nlohmann::json& extra = nlohmann::json::object()) const;
   nlohmann::json load(const std::string& path);
 

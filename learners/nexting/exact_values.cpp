@@ -4,7 +4,7 @@
 #include <Eigen/UmfPackSupport>
 #include <string>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 

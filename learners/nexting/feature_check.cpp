@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "batch_envs/fish_maze_env.h"
 #include "batch_envs/vector_env.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "envs/fish_maze/env.h"
 #include "io/text_file.h"
-#include "kernels/error.h"
-#include "kernels/rng.h"
 
 namespace shoal {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "batch_envs/batch_env.h"
-#include "kernels/fish_maze.h"
+#include "envs/fish_maze/kernel.h"
 #include "learners/nexting/fish_policy.h"
 #include "learners/nexting/td_agent_batch.h"
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "kernels/fish_maze.h"
-#include "kernels/parallel_for.h"
+#include "core/parallel_for.h"
+#include "envs/fish_maze/kernel.h"
 #include "learners/nexting/td_agent_batch.h"
 
 namespace shoal {

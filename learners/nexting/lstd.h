@@ -12,7 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "kernels/td_lambda.h"
+#include "learners/nexting/td_lambda.h"
 
 namespace shoal {
 

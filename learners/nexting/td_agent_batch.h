@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <span>
 
-#include "kernels/aligned_buffer.h"
-#include "kernels/parallel_for.h"
+#include "core/aligned_buffer.h"
+#include "core/parallel_for.h"
 #include "learners/nexting/feature_check.h"
 #include "learners/nexting/td_config.h"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal {
 namespace {

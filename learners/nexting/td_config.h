@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/td_lambda.h"
+#include "learners/nexting/td_lambda.h"
 
 namespace shoal {
 

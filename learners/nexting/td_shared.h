@@ -11,8 +11,8 @@
 #include <span>
 #include <vector>
 
-#include "kernels/aligned_buffer.h"
-#include "kernels/parallel_for.h"
+#include "core/aligned_buffer.h"
+#include "core/parallel_for.h"
 #include "learners/nexting/feature_check.h"
 #include "learners/nexting/td_config.h"
 

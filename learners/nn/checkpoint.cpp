@@ -8,7 +8,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::nn {
 namespace {
@@ -159,6 +159,32 @@ void read_array(const Checkpoint& ckpt, const std::string& name, std::span<float
                     std::to_string(values.size()));
   }
   if (!values.empty()) std::memcpy(values.data(), c->data.data(), values.size() * sizeof(float));
+}
+
+void add_bytes(Checkpoint& ckpt, const std::string& name, std::span<const std::byte> bytes) {
+  std::vector<float> words((bytes.size() + sizeof(float) - 1) / sizeof(float), 0.0f);
+  if (!bytes.empty()) std::memcpy(words.data(), bytes.data(), bytes.size());
+  ckpt.tensors.push_back({name, static_cast<std::int64_t>(words.size()), 1, std::move(words)});
+  ckpt.meta["byte_sizes"][name] = bytes.size();
+}
+
+bool has_bytes(const Checkpoint& ckpt, const std::string& name) {
+  return ckpt.meta.contains("byte_sizes") && ckpt.meta["byte_sizes"].contains(name) &&
+         ckpt.find(name) != nullptr;
+}
+
+std::vector<std::byte> read_bytes(const Checkpoint& ckpt, const std::string& name,
+                                  const std::string& source) {
+  if (!has_bytes(ckpt, name))
+    throw FileError(source + ": checkpoint has no byte array '" + name + "'");
+  const auto size = ckpt.meta["byte_sizes"][name].get<std::uint64_t>();
+  const CheckpointTensor* c = ckpt.find(name);
+  if (c->data.size() != (size + sizeof(float) - 1) / sizeof(float))
+    throw FileError(source + ": checkpoint byte array '" + name + "' of " + std::to_string(size) +
+                    " bytes is stored in " + std::to_string(c->data.size()) + " words");
+  std::vector<std::byte> bytes(size);
+  if (size > 0) std::memcpy(bytes.data(), c->data.data(), size);
+  return bytes;
 }
 
 std::vector<std::byte> serialize_checkpoint(const Checkpoint& ckpt) {

@@ -49,6 +49,14 @@ void read_parameters(const Checkpoint& ckpt, const std::string& prefix, const Pa
 void read_array(const Checkpoint& ckpt, const std::string& name, std::span<float> values,
                 const std::string& source);
 
+// A byte string (e.g. a batch env's saved state) carried bit for bit as a tensor of
+// ceil(size / 4) float words, with its exact size in meta["byte_sizes"][name].
+void add_bytes(Checkpoint& ckpt, const std::string& name, std::span<const std::byte> bytes);
+bool has_bytes(const Checkpoint& ckpt, const std::string& name);
+// The bytes add_bytes stored (FileError naming `source` when missing or inconsistent).
+std::vector<std::byte> read_bytes(const Checkpoint& ckpt, const std::string& name,
+                                  const std::string& source);
+
 std::vector<std::byte> serialize_checkpoint(const Checkpoint& ckpt);
 // Parses bytes produced by serialize_checkpoint; `source` names them in errors.
 Checkpoint parse_checkpoint(std::span<const std::byte> bytes, const std::string& source);

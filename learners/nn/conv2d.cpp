@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/init.h"
 
 namespace shoal::nn {

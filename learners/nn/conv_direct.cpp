@@ -5,7 +5,7 @@
 #include <cstring>
 #include <string>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 #if defined(__AVX2__) && defined(__FMA__)
 #include <immintrin.h>

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <span>
 
-#include "kernels/rng.h"
+#include "core/rng.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::nn {

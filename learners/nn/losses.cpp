@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/activations.h"
 
 namespace shoal::nn {

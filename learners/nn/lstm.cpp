@@ -1,6 +1,6 @@
 #include "learners/nn/lstm.h"
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/init.h"
 
 namespace shoal::nn {

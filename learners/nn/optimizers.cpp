@@ -4,7 +4,7 @@
 #include <atomic>
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::nn {
 namespace {

@@ -1,6 +1,6 @@
 #include "learners/nn/tensor.h"
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::nn {
 

@@ -6,8 +6,8 @@
 #include <functional>
 #include <vector>
 
-#include "kernels/parallel_for.h"
-#include "kernels/rng.h"
+#include "core/parallel_for.h"
+#include "core/rng.h"
 #include "learners/nn/gemm_peak.h"
 #include "learners/world_model/model.h"
 #include "learners/world_model/planner.h"

@@ -6,8 +6,8 @@
 #include <map>
 #include <string>
 
-#include "kernels/error.h"
-#include "kernels/rng.h"
+#include "core/error.h"
+#include "core/rng.h"
 
 namespace shoal::wm {
 namespace {

@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "kernels/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace shoal::wm {
 

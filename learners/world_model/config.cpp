@@ -1,8 +1,8 @@
 #include "learners/world_model/config.h"
 
 #include "batch_envs/config.h"
-#include "batch_envs/mnist_game_env.h"
-#include "kernels/error.h"
+#include "core/error.h"
+#include "envs/mnist_game/env.h"
 #include "learners/world_model/split.h"
 
 namespace shoal::wm {

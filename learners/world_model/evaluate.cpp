@@ -5,10 +5,10 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/error.h"
+#include "core/rng.h"
 #include "io/bitmap_font.h"
 #include "io/png.h"
-#include "kernels/error.h"
-#include "kernels/rng.h"
 #include "learners/world_model/planner.h"
 #include "learners/world_model/rollout.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/parallel_for.h"
+#include "core/parallel_for.h"
 #include "learners/world_model/cluster.h"
 #include "learners/world_model/games.h"
 #include "learners/world_model/model.h"

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "batch_envs/mnist_game_env.h"
-#include "kernels/error.h"
+#include "core/error.h"
+#include "envs/mnist_game/env.h"
 
 namespace shoal::wm {
 

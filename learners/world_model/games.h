@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "batch_envs/batch_env.h"
-#include "kernels/mnist_game.h"
-#include "kernels/rng.h"
+#include "core/rng.h"
+#include "envs/mnist_game/kernel.h"
 #include "learners/world_model/model.h"
 
 namespace shoal::wm {

@@ -17,7 +17,7 @@
 #include <span>
 #include <vector>
 
-#include "kernels/parallel_for.h"
+#include "core/parallel_for.h"
 #include "learners/nn/conv2d.h"
 #include "learners/nn/gru.h"
 #include "learners/nn/linear.h"

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "kernels/parallel_for.h"
+#include "core/parallel_for.h"
 #include "learners/world_model/model.h"
 #include "learners/world_model/rollout.h"
 

@@ -6,8 +6,8 @@
 #include <sstream>
 #include <tuple>
 
+#include "core/error.h"
 #include "io/svg_plot.h"
-#include "kernels/error.h"
 
 namespace shoal::wm {
 namespace {

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/world_model/fast_math.h"
 #include "learners/world_model/fixed_gemm.h"
 

@@ -14,7 +14,7 @@
 #include <span>
 #include <vector>
 
-#include "kernels/parallel_for.h"
+#include "core/parallel_for.h"
 #include "learners/nn/gru.h"
 
 namespace shoal::wm {

@@ -3,8 +3,8 @@
 #include <array>
 #include <filesystem>
 
-#include "batch_envs/mnist_game_env.h"
-#include "kernels/error.h"
+#include "core/error.h"
+#include "envs/mnist_game/env.h"
 
 namespace shoal::wm {
 

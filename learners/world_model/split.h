@@ -17,8 +17,8 @@
 #include <string>
 #include <utility>
 
+#include "envs/mnist_game/kernel.h"
 #include "io/mnist_files.h"
-#include "kernels/mnist_game.h"
 
 namespace shoal::wm {
 

@@ -6,7 +6,7 @@
 #include <iostream>
 #include <numbers>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/world_model/evaluate.h"
 
 namespace shoal::wm {

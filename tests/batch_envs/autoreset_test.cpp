@@ -5,8 +5,8 @@
 // East twice from S reaches the goal: rewards -1, then +100.
 #include <gtest/gtest.h>
 
-#include "batch_envs/fish_env_util.h"
-#include "kernels/error.h"
+#include "core/error.h"
+#include "envs/fish_maze/fish_env_util.h"
 #include "test_util.h"
 
 namespace shoal {

@@ -3,8 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "batch_envs/fish_env_util.h"
-#include "kernels/error.h"
+#include "core/error.h"
+#include "envs/fish_maze/fish_env_util.h"
 #include "test_util.h"
 
 namespace shoal {
@@ -100,9 +100,9 @@ TEST(BadCalls, ThreadsAndBatchSize) {
 }
 
 TEST(BadConfig, UnknownIdKeyTypeAndRange) {
-  EXPECT_THAT(error_message<InvalidArgument>([] { make_env("NoSuchEnv-v0"); }),
-              AllOf(HasSubstr("unknown env id 'NoSuchEnv-v0'; registered: "),
-                    HasSubstr("FishMaze-v0")));
+  EXPECT_THAT(
+      error_message<InvalidArgument>([] { make_env("NoSuchEnv-v0"); }),
+      AllOf(HasSubstr("unknown env id 'NoSuchEnv-v0'; registered: "), HasSubstr("FishMaze-v0")));
   EXPECT_THAT(error_message<ConfigError>([] {
                 make_fish(1, AutoresetMode::NextStep, {{"max_steps", 5}});
               }),

@@ -4,7 +4,7 @@
 
 #include <cstring>
 
-#include "batch_envs/fish_env_util.h"
+#include "envs/fish_maze/fish_env_util.h"
 
 namespace shoal {
 namespace {

@@ -11,7 +11,7 @@
 #include <cstdint>
 
 #include "batch_envs/autoreset.h"
-#include "kernels/rng.h"
+#include "core/rng.h"
 
 namespace shoal::testing {
 

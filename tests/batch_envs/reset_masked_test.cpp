@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "batch_envs/registry.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "test_util.h"
 
 namespace shoal {

@@ -11,8 +11,8 @@
 #include <span>
 #include <vector>
 
+#include "core/error.h"
 #include "fuzz_util.h"
-#include "kernels/error.h"
 #include "learners/nn/checkpoint.h"
 
 namespace {

@@ -10,9 +10,9 @@
 #include <string>
 
 #include "batch_envs/registry.h"
+#include "core/error.h"
 #include "fuzz_util.h"
 #include "io/mnist_files.h"
-#include "kernels/error.h"
 
 namespace {
 

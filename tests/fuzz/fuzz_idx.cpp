@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <span>
 
+#include "core/error.h"
 #include "fuzz_util.h"
 #include "io/idx.h"
-#include "kernels/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace shoal;

@@ -1,14 +1,14 @@
-// libFuzzer target: the Monster Kong map parser (io/kong_map). The first two bytes pick the
-// player box the start is checked against; the rest is the map text. Any bytes must either parse
-// into a consistent map or throw FileError; a map it accepts must build a MonsterKong-v0 batch
-// (grid and pixel observations) that resets and steps.
+// libFuzzer target: the Monster Kong map parser (envs/monster_kong/map_file). The first two bytes
+// pick the player box the start is checked against; the rest is the map text. Any bytes must either
+// parse into a consistent map or throw FileError; a map it accepts must build a MonsterKong-v0
+// batch (grid and pixel observations) that resets and steps.
 #include <cstddef>
 #include <cstdint>
 
 #include "batch_envs/registry.h"
+#include "core/error.h"
+#include "envs/monster_kong/map_file.h"
 #include "fuzz_util.h"
-#include "io/kong_map.h"
-#include "kernels/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace shoal;

@@ -1,13 +1,13 @@
-// libFuzzer target: the fish-maze map parser (io/maze_map). Any bytes must either parse into a
-// map whose tables are consistent or throw FileError; a map it accepts must build a FishMaze-v0
-// batch that resets and steps.
+// libFuzzer target: the fish-maze map parser (envs/fish_maze/map_file). Any bytes must either parse
+// into a map whose tables are consistent or throw FileError; a map it accepts must build a
+// FishMaze-v0 batch that resets and steps.
 #include <cstddef>
 #include <cstdint>
 
 #include "batch_envs/registry.h"
+#include "core/error.h"
+#include "envs/fish_maze/map_file.h"
 #include "fuzz_util.h"
-#include "io/maze_map.h"
-#include "kernels/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace shoal;

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/error.h"
 #include "io/idx.h"
-#include "kernels/error.h"
 #include "learners/nn/checkpoint.h"
 #include "test_util.h"
 

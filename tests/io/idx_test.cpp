@@ -8,8 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
 #include "io/mnist_files.h"
-#include "kernels/error.h"
 #include "test_util.h"
 
 namespace shoal {

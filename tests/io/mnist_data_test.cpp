@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/error.h"
 #include "io/mnist_files.h"
-#include "kernels/error.h"
 
 namespace shoal {
 namespace {

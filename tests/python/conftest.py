@@ -57,7 +57,7 @@ def corridor(tmp_path):
 
 
 def hashed_actions(num_envs, t, n):
-    """numpy copy of the C++ benchmark policy (kernels/hash_policy.h bench_action)."""
+    """numpy copy of the C++ benchmark policy (bench/hash_policy.h bench_action)."""
     i = np.arange(num_envs, dtype=np.uint32)
     x = (i * np.uint32(0x9E3779B9)) ^ np.uint32((t * 0x85EBCA6B) & 0xFFFFFFFF)
     x ^= x >> np.uint32(16)

@@ -11,7 +11,7 @@
 #include <set>
 #include <thread>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
 #include "sweep/store.h"

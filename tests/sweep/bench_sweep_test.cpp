@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "batch_envs/config.h"
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/runner.h"
 #include "sweep/sweep.h"
 #include "sweep_test_util.h"

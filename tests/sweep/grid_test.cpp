@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep_test_util.h"
 #include "test_util.h"
 

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/runner.h"
 #include "sweep/store.h"
 #include "sweep/sweep.h"

@@ -1,12 +1,12 @@
 // Student's t quantiles and summaries against published table values.
-#include "sweep/stats.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
-#include "kernels/error.h"
-#include "kernels/student_t.h"
+#include "core/error.h"
+#include "core/student_t.h"
+#include "core/summary.h"
 
 namespace shoal::sweep {
 namespace {
@@ -51,14 +51,20 @@ TEST(SweepStats, IncompleteBetaKnownValues) {
 }
 
 TEST(SweepStats, SummarizeMeanStdCi) {
-  const Summary s = summarize({2, 4, 4, 4, 5, 5, 7, 9});
+  const std::vector<double> sample = {2, 4, 4, 4, 5, 5, 7, 9}, single = {3}, none;
+  const Summary s = summarize(sample);
   EXPECT_EQ(s.n, 8);
   EXPECT_DOUBLE_EQ(s.mean, 5.0);
   EXPECT_NEAR(s.std, std::sqrt(32.0 / 7), 1e-12);
   EXPECT_NEAR(s.ci95, 2.36462425159278 * std::sqrt(32.0 / 7) / std::sqrt(8.0), 1e-9);
-  const Summary one = summarize({3});
+  EXPECT_NEAR(s.ci_high() - s.ci_low(), 2 * s.ci95, 1e-12);
+  // One value has a mean and no spread; none has nothing (one rule for every report).
+  const Summary one = summarize(single);
   EXPECT_EQ(one.mean, 3);
   EXPECT_TRUE(std::isnan(one.std) && std::isnan(one.ci95));
+  const Summary empty = summarize(none);
+  EXPECT_EQ(empty.n, 0);
+  EXPECT_TRUE(std::isnan(empty.mean) && std::isnan(empty.std));
 }
 
 }  // namespace

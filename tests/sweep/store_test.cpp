@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep_test_util.h"
 #include "test_util.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "sweep/grid.h"
 #include "sweep/sweep.h"
 #include "sweep_test_util.h"

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/networks.h"
 
 namespace shoal::a3c {

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <set>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/generalization.h"
 #include "learners/a3c/model.h"

@@ -13,7 +13,7 @@
 
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/networks.h"
 #include "learners/nn/grad_check.h"
 

@@ -1,11 +1,13 @@
 // A resumed A3C run continues the interrupted one: with one worker, training to N, saving,
 // loading into a fresh trainer and training on to 2N gives the bits of an uninterrupted run to
-// 2N, because the checkpoint keeps every env's episode (replayed on load), the LSTM states and
-// the running-success window. train_run's resume checkpoint does the same through a whole run.
+// 2N, because the checkpoint keeps every worker's batch of envs as data (BatchEnv::save_state),
+// the LSTM states and the running-success window. train_run's resume checkpoint does the same
+// through a whole run.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
+#include "core/error.h"
 #include "learners/a3c/experiment.h"
 #include "learners/a3c/trainer.h"
 #include "learners/nn/checkpoint.h"
@@ -86,10 +88,9 @@ TEST(A3cResume, OldCheckpointWithoutEnvStateStillLoads) {
   const auto path = (std::filesystem::temp_directory_path() / "shoal_a3c_old.ckpt").string();
   a.save(path);
   nn::Checkpoint ck = nn::load_checkpoint(path);
-  for (auto& w : ck.meta["workers"]) {
-    w.erase("episode_index");
-    w.erase("episode_actions");
-  }
+  std::erase_if(ck.tensors,
+                [](const nn::CheckpointTensor& x) { return x.name.ends_with(".envs"); });
+  ck.meta.erase("byte_sizes");
   ck.meta.erase("window");
   nn::save_checkpoint(path, ck);
   Trainer b(cfg);
@@ -98,6 +99,28 @@ TEST(A3cResume, OldCheckpointWithoutEnvStateStillLoads) {
   EXPECT_EQ(b.progress().window_fill, 0);
   b.train(1000);
   EXPECT_GE(b.progress().steps, 1000);
+  std::filesystem::remove(path);
+}
+
+TEST(A3cResume, EnvsOfAnotherConfigAreAFileErrorThatChangesNothing) {
+  const auto cfg = parse_a3c_config(one_worker("mlp", "ff"));
+  Trainer a(cfg);
+  a.train(300);
+  const auto path = (std::filesystem::temp_directory_path() / "shoal_a3c_envs.ckpt").string();
+  a.save(path);
+  auto other = one_worker("mlp", "ff");
+  other["env"]["max_episode_steps"] = 31;
+  Trainer b(parse_a3c_config(other));
+  const State before = state_of(b);
+  try {
+    b.load(path);
+    ADD_FAILURE() << "loaded envs of another config";
+  } catch (const FileError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("worker 0's envs do not fit this run"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("\"max_episode_steps\":31"), std::string::npos) << msg;
+  }
+  expect_same(state_of(b), before);
   std::filesystem::remove(path);
 }
 

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/a3c_loss.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/trainer.h"

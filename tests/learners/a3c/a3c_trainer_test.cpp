@@ -6,7 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/stats.h"
 #include "learners/a3c/trainer.h"
@@ -161,11 +161,13 @@ TEST(A3cTrainer, HeatMapCoversEveryFreeCell) {
   Trainer t(cfg);
   const HeatMap h = action_heat_map(cfg, t.params());
   ASSERT_EQ(h.rows * h.cols * 6, static_cast<std::int64_t>(h.probs.size()));
+  EXPECT_EQ(h.action_names,
+            (std::vector<std::string>{"left", "right", "jump", "up", "down", "stay"}));
+  ASSERT_EQ(h.tile_rgb.size(), static_cast<std::size_t>(h.rows * h.cols * 3));
   std::int64_t free = 0;
   for (std::int64_t c = 0; c < h.rows * h.cols; ++c) {
-    const float p0 = h.probs[c * 6];
-    const bool is_free = h.codes[c] == 0 || h.codes[c] == 21;
-    EXPECT_EQ(p0 >= 0, is_free) << c;
+    const bool is_free = h.probs[c * 6] >= 0;
+    for (int a = 1; a < 6; ++a) EXPECT_EQ(h.probs[c * 6 + a] >= 0, is_free) << c;
     if (!is_free) continue;
     ++free;
     double sum = 0;
@@ -192,7 +194,7 @@ TEST(A3cStats, StudentTAndWelchAgainstKnownValues) {
   const auto s = summarize(a);
   EXPECT_DOUBLE_EQ(s.mean, 3);
   EXPECT_NEAR(s.std, std::sqrt(2.5), 1e-12);
-  EXPECT_NEAR(s.ci_high - s.mean, 2.776445 * std::sqrt(2.5 / 5), 1e-4);
+  EXPECT_NEAR(s.ci_high() - s.mean, 2.776445 * std::sqrt(2.5 / 5), 1e-4);
 }
 
 }  // namespace

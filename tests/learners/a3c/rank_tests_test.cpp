@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::a3c {
 namespace {

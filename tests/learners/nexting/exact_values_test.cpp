@@ -9,8 +9,8 @@
 #include <cmath>
 #include <map>
 
-#include "kernels/error.h"
-#include "kernels/rng.h"
+#include "core/error.h"
+#include "core/rng.h"
 #include "learners/nexting/lstd.h"
 #include "learners/nexting/td_agent_batch.h"
 #include "test_util.h"

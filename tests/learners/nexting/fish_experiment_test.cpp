@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "io/text_file.h"
-#include "kernels/error.h"
 
 namespace shoal {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <cstring>
 
-#include "kernels/error.h"
-#include "kernels/rng.h"
+#include "core/error.h"
+#include "core/rng.h"
 #include "learners/nexting/td_agent_batch.h"
 #include "learners/nexting/td_reference.h"
 #include "learners/nexting/td_shared.h"
@@ -108,14 +108,14 @@ TEST_P(TdAgentBatchTest, SameForOneAndTwoThreadsAndAnyChunk) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    TraceAndFeatures, TdAgentBatchTest,
-    ::testing::Combine(::testing::Values(TraceKind::Accumulating, TraceKind::Replacing),
-                       ::testing::Values(1, 4)),
-    [](const auto& info) {
-      return std::string(to_string(std::get<0>(info.param))) + "_active" +
-             std::to_string(std::get<1>(info.param));
-    });
+INSTANTIATE_TEST_SUITE_P(TraceAndFeatures, TdAgentBatchTest,
+                         ::testing::Combine(::testing::Values(TraceKind::Accumulating,
+                                                              TraceKind::Replacing),
+                                            ::testing::Values(1, 4)),
+                         [](const auto& info) {
+                           return std::string(to_string(std::get<0>(info.param))) + "_active" +
+                                  std::to_string(std::get<1>(info.param));
+                         });
 
 // The shared weight set fed by several streams is the reference applied stream by stream.
 TEST(TdShared, MatchesScalarReferenceAndThreads) {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "kernels/td_lambda.h"
+#include "learners/nexting/td_lambda.h"
 
 namespace shoal::testing {
 

@@ -6,8 +6,8 @@
 
 #include <fstream>
 
+#include "core/error.h"
 #include "io/text_file.h"
-#include "kernels/error.h"
 #include "learners/nn/linear.h"
 #include "tests/learners/nn/nn_test_util.h"
 #include "tests/test_util.h"

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <vector>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/grad_check.h"
 #include "tests/learners/nn/nn_test_util.h"
 

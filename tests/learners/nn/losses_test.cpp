@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/grad_check.h"
 #include "tests/learners/nn/nn_test_util.h"
 

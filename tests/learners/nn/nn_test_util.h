@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "kernels/rng.h"
+#include "core/rng.h"
 #include "learners/nn/tensor.h"
 
 namespace shoal::nn::testing {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <thread>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::nn {
 namespace {

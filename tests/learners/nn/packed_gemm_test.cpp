@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::nn {
 namespace {

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/grad_check.h"
 #include "learners/nn/gru.h"
 #include "learners/nn/lstm.h"

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <vector>
 
-#include "kernels/error.h"
-#include "kernels/rng.h"
+#include "core/error.h"
+#include "core/rng.h"
 
 namespace shoal::wm {
 namespace {

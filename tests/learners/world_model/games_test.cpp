@@ -11,7 +11,7 @@
 #include <set>
 #include <vector>
 
-#include "kernels/error.h"
+#include "core/error.h"
 
 namespace shoal::wm {
 namespace {

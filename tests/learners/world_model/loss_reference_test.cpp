@@ -10,7 +10,7 @@
 #include <cmath>
 #include <vector>
 
-#include "kernels/rng.h"
+#include "core/rng.h"
 #include "learners/world_model/model.h"
 #include "wm_reference.h"
 #include "wm_test_util.h"

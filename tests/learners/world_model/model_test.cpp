@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/nn/grad_check.h"
 #include "learners/world_model/config.h"
 #include "learners/world_model/trainer.h"

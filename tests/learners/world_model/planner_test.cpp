@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/rng.h"
+#include "core/rng.h"
 #include "wm_reference.h"
 #include "wm_test_util.h"
 

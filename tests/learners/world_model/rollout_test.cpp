@@ -8,7 +8,7 @@
 #include <cstring>
 #include <vector>
 
-#include "kernels/error.h"
+#include "core/error.h"
 #include "learners/world_model/fixed_gemm.h"
 #include "wm_test_util.h"
 

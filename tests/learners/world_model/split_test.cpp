@@ -11,15 +11,15 @@
 #include <set>
 #include <string>
 
-#include "batch_envs/mnist_env_util.h"
-#include "kernels/error.h"
+#include "core/error.h"
+#include "envs/mnist_game/mnist_env_util.h"
 #include "learners/world_model/trainer.h"
 #include "wm_test_util.h"
 
 namespace shoal::wm {
 namespace {
 
-// The fixture's images carry their id in pixels 1 and 2 (batch_envs/mnist_env_util.h).
+// The fixture's images carry their id in pixels 1 and 2 (envs/mnist_game/mnist_env_util.h).
 std::int32_t fixture_id(const std::uint8_t* img) { return img[1] | (img[2] << 8); }
 
 std::set<std::int32_t> ids_of(const MnistSet& s) {

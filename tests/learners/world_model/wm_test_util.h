@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "batch_envs/mnist_env_util.h"
-#include "kernels/rng.h"
+#include "core/rng.h"
+#include "envs/mnist_game/mnist_env_util.h"
 #include "learners/world_model/model.h"
 
 namespace shoal::testing {
