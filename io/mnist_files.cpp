@@ -68,11 +68,13 @@ MnistPaths find_mnist(const std::string& dir, const std::string& split) {
     if (!paths.images.empty() && !paths.labels.empty()) return paths;
     tried += (tried.empty() ? "" : ", ") + d;
   }
+  // The installed Python package has no scripts/: its module python/shoal/data.py does the same.
   throw FileError("MNIST data set (" + split + "-images-idx3-ubyte and " + split +
                   "-labels-idx1-ubyte, optionally .gz) not found in " + tried +
                   ". Fetch the default set with `" + kMnistFetchCommand +
-                  "` in the shoal source tree, or point the env's \"data_dir\" config key or "
-                  "SHOAL_MNIST_DIR at a directory holding the MNIST IDX files");
+                  "` in the shoal source tree (`python3 -m shoal.data fetch-mnist"
+                  "` for the installed Python package), or point the env's \"data_dir\" "
+                  "config key or SHOAL_MNIST_DIR at a directory holding the MNIST IDX files");
 }
 
 MnistSet load_mnist(const MnistPaths& paths) {

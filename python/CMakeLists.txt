@@ -20,7 +20,9 @@ target_link_libraries(_shoal PRIVATE shoal_learners shoal_envs shoal_options)
 target_link_libraries(_shoal PRIVATE shoal_world_model)
 set_target_properties(_shoal PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/shoal)
 
-file(GLOB SHOAL_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shoal/*.py)
+# With the type information (py.typed, the extension's stub), as the installed package has it.
+file(GLOB SHOAL_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shoal/*.py
+  ${CMAKE_CURRENT_SOURCE_DIR}/shoal/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/shoal/py.typed)
 add_custom_target(shoal_python_files ALL
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/shoal
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${SHOAL_PY_SOURCES} ${CMAKE_BINARY_DIR}/python/shoal

@@ -107,20 +107,32 @@ class PyTdAgents {
 }  // namespace
 
 void bind_td(py::module_& m) {
-  py::class_<PyTdAgents>(m, "TdAgents")
+  // The docstrings are what help() and editors show (python/shoal/_shoal.pyi repeats them).
+  py::class_<PyTdAgents>(m, "TdAgents",
+                         "A batch of nexting learners: num_agents linear TD(lambda) agents, each "
+                         "with one prediction per discount in gammas over num_features binary "
+                         "features (docs/nexting.md)")
       .def(py::init<int64_t, int64_t, std::vector<float>, float, float, const std::string&, int32_t,
                     int>(),
            py::arg("num_agents"), py::arg("num_features"),
            py::arg("gammas") = std::vector<float>{0.0f, 0.2f, 0.5f, 0.8f, 0.9f, 0.975f},
            py::arg("lam") = 0.9f, py::arg("alpha") = 0.1f, py::arg("trace") = "accumulating",
-           py::arg("num_active") = 1, py::arg("num_threads") = 1)
+           py::arg("num_active") = 1, py::arg("num_threads") = 1,
+           "trace is 'accumulating' or 'replacing'; num_active features are on per step")
       .def_property_readonly("num_agents", &PyTdAgents::num_agents)
       .def_property_readonly("num_predictions", &PyTdAgents::num_predictions)
-      .def("weights", [](py::object self) { return self.cast<PyTdAgents&>().weights(self); })
-      .def("predict", &PyTdAgents::predict, py::arg("active"))
+      .def(
+          "weights", [](py::object self) { return self.cast<PyTdAgents&>().weights(self); },
+          "All weights as a writable (num_agents, num_predictions, num_features) float32 view")
+      .def("predict", &PyTdAgents::predict, py::arg("active"),
+           "Predictions (num_agents, num_predictions) for int32 active-feature indices "
+           "(num_agents, num_active)")
       .def("update", &PyTdAgents::update, py::arg("active"), py::arg("cumulant"),
-           py::arg("next_active"), py::arg("kind"))
-      .def("clear_traces", &PyTdAgents::clear_traces);
+           py::arg("next_active"), py::arg("kind"),
+           "One transition per agent: active and next_active int32 (num_agents, num_active), "
+           "cumulant float32 (num_agents,) or (num_agents, num_predictions), kind uint8 "
+           "(num_agents,): 0 continue, 1 terminal, 2 truncated, 3 skip")
+      .def("clear_traces", &PyTdAgents::clear_traces, "Zero every eligibility trace");
 }
 
 }  // namespace shoal

@@ -116,15 +116,23 @@ py::dict train_world_model(const std::string& config_json) {
 }  // namespace
 
 void bind_world_model(py::module_& m) {
-  py::class_<PyWorldModelPlanner>(m, "WorldModelPlanner")
+  // The docstrings are what help() and editors show (python/shoal/_shoal.pyi repeats them).
+  py::class_<PyWorldModelPlanner>(m, "WorldModelPlanner",
+                                  "The world model of a checkpoint (`shoal worldmodel train` or "
+                                  "train_world_model) with its depth-d BFS planner "
+                                  "(docs/world_model.md)")
       .def(py::init<const std::string&, int64_t, int>(), py::arg("checkpoint"),
            py::arg("depth") = 5, py::arg("num_threads") = 1)
       .def_property_readonly("depth", &PyWorldModelPlanner::depth)
       .def_property_readonly("num_actions", &PyWorldModelPlanner::num_actions)
       .def_property_readonly("latent", &PyWorldModelPlanner::latent)
       .def_property_readonly("config", &PyWorldModelPlanner::config)
-      .def("encode", &PyWorldModelPlanner::encode, py::arg("images"))
-      .def("plan", &PyWorldModelPlanner::plan, py::arg("observations"), py::arg("goals"));
+      .def("encode", &PyWorldModelPlanner::encode, py::arg("images"),
+           "Latents (B, latent) float32 of uint8 images (B, 28, 28)")
+      .def("plan", &PyWorldModelPlanner::plan, py::arg("observations"), py::arg("goals"),
+           "For uint8 (B, 28, 28) observations and goal images: (actions (B, depth) int32 "
+           "padded with -1, lengths (B,) int32, goal probabilities (B,) float32), each game's "
+           "best action sequence in the depth-d tree");
   m.def("train_world_model", &train_world_model, py::arg("config_json"),
         "Train a world model (config as JSON) and write its checkpoint");
 }
