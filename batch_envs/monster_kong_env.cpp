@@ -1,5 +1,6 @@
 #include "batch_envs/monster_kong_env.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "batch_envs/config.h"
@@ -89,6 +90,17 @@ EnvSpec monster_kong_spec(const nlohmann::json& user_config) {
                       ": config keys 'levels' and 'maps' are both given; a batch plays either a "
                       "level range or a map set");
   EnvSpec spec = common_env_spec(kId, defaults(preset), 2000, user_config);
+  // The frame limit ends an episode on the agent step that plays frame max_episode_frames, step
+  // ceil(frames / action_repeat): 501 for the reference preset's 2,001 frames at repeat 4, before
+  // max_episode_steps (2,000) would. The spec reports the limit that applies, so that a client
+  // reading it (as Gymnasium's TimeLimit semantics do, to bootstrap time-outs) gets the step
+  // truncation happens on; the runner then truncates on that step too, which changes nothing
+  // but `truncated` on a win or death in an earlier frame of that last step (docs/monster_kong.md).
+  const int64_t frames = config_int(kId, spec.config, "max_episode_frames", 0, 1 << 30);
+  const int64_t repeat = config_int(kId, spec.config, "action_repeat", 1, 64);
+  if (frames > 0)
+    spec.max_episode_steps = static_cast<int32_t>(
+        std::min<int64_t>(spec.max_episode_steps, (frames + repeat - 1) / repeat));
   set_discrete_actions(spec, kKongNumActions);
   spec.info_keys = {"map", "cause", "level"};
   // The observation's shape needs the maps; make_monster_kong fills it in.

@@ -12,9 +12,11 @@ after `close()` (a view keeps the engine's memory alive until the view itself is
 Rewards are float32 (the engine's type).
 """
 
+import dataclasses
 import json
 import time
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -33,6 +35,19 @@ except ImportError:
     from . import spaces as _spaces
     _Base = object
     _GymAutoresetMode = None
+
+try:  # pragma: no cover - depends on the environment
+    from gymnasium.envs.registration import EnvSpec
+except ImportError:
+    @dataclasses.dataclass
+    class EnvSpec:  # type: ignore[no-redef]
+        """The fields of gymnasium's EnvSpec that describe a vector env, for when gymnasium
+        (or only a stand-in of it) is what is importable."""
+        id: str
+        entry_point: Optional[str] = None
+        max_episode_steps: Optional[int] = None
+        kwargs: Dict[str, Any] = dataclasses.field(default_factory=dict)
+        vector_entry_point: Optional[str] = None
 
 _MODES = {"nextstep": "NextStep", "next_step": "NextStep", "samestep": "SameStep",
           "same_step": "SameStep", "disabled": "Disabled"}
@@ -77,12 +92,26 @@ def _check_seed(seed, what="seed"):
     return int(seed)
 
 
-class VectorEnv(_Base):
-    """A batch of `num_envs` envs of one type, stepped together in C++."""
+# make_vec's options and their defaults: a spec's kwargs hold the ones a call changed, as
+# gymnasium.make_vec's spec holds the kwargs of its call.
+_OPTION_DEFAULTS = {"seed": None, "autoreset_mode": "NextStep", "num_threads": 2, "chunk": 0,
+                    "record_episode_statistics": False, "copy": True}
 
-    def __init__(self, env_id, num_envs, *, seed=None, autoreset_mode="NextStep",
-                 num_threads=2, chunk=0, record_episode_statistics=False, copy=True,
-                 **config):
+
+class VectorEnv(_Base):
+    """A batch of `num_envs` envs of one type, stepped together in C++ (see make_vec).
+
+    Attributes beside Gymnasium's: env_id, config (every config key with its effective value)
+    and max_episode_steps, the agent step on which an episode is truncated (for Monster Kong's
+    frame limit the step that plays its last frame: 501 for the reference preset). spec is an
+    EnvSpec (gymnasium's when importable) with id "shoal/<env_id>", that max_episode_steps and
+    the call's kwargs, so gymnasium.make_vec(envs.spec) makes the same batch again.
+    """
+
+    def __init__(self, env_id: str, num_envs: int, *, seed: Optional[int] = None,
+                 autoreset_mode: Any = "NextStep", num_threads: int = 2, chunk: int = 0,
+                 record_episode_statistics: bool = False, copy: bool = True,
+                 **config: Any) -> None:
         mode = _mode_name(autoreset_mode)
         if seed is not None:
             seed = _check_seed(seed)
@@ -97,11 +126,18 @@ class VectorEnv(_Base):
         self.action_space = _spaces.MultiDiscrete(
             np.full(self.num_envs, spec["num_actions"], dtype=np.int64))
         self.metadata = {"autoreset_mode": _GymAutoresetMode(mode) if _GymAutoresetMode else mode}
-        self.spec = None
         self.render_mode = None
         self.closed = False
         self.config = spec["config"]
-        self.max_episode_steps = spec["max_episode_steps"]
+        self.max_episode_steps = int(spec["max_episode_steps"])
+        options = {"seed": seed, "autoreset_mode": autoreset_mode, "num_threads": num_threads,
+                   "chunk": chunk, "record_episode_statistics": record_episode_statistics,
+                   "copy": copy}
+        kwargs = {"env_id": env_id, "num_envs": self.num_envs,
+                  "vectorization_mode": "vector_entry_point",
+                  **{k: v for k, v in options.items() if v != _OPTION_DEFAULTS[k]}, **config}
+        self.spec = EnvSpec(id=f"shoal/{env_id}", vector_entry_point="shoal.vector:make_vec",
+                            max_episode_steps=self.max_episode_steps, kwargs=kwargs)
         self._mode = mode
         self._copy = bool(copy)
         self._record = bool(record_episode_statistics)
@@ -117,7 +153,8 @@ class VectorEnv(_Base):
         self._episode_start = np.zeros(self.num_envs)
 
     # -- Gymnasium VectorEnv API ------------------------------------------------------------
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: Any = None, options: Optional[Dict[str, Any]] = None
+              ) -> Tuple[np.ndarray, Dict[str, Any]]:
         """Resets every env, or with options={"reset_mask": mask} only the masked ones, as
         gymnasium's SyncVectorEnv does: an int seed gives env i the seed seed + i, a list one
         seed per env (None keeps that env's own stream), no seed continues every env's own
@@ -164,14 +201,16 @@ class VectorEnv(_Base):
         valid = None if mask is None else mask.copy()
         return v["obs"], self._infos(v, reset=True, reset_mask=valid)
 
-    def step(self, actions):
-        """Steps every env. Returns (obs, rewards, terminations, truncations, infos)."""
+    def step(self, actions: Any
+             ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+        """Steps every env with an int array of shape (num_envs,). Returns (obs, rewards,
+        terminations, truncations, infos)."""
         self._check_open()
         self._native.step(np.asarray(actions))
         v = self._result()
         return v["obs"], v["reward"], v["terminated"], v["truncated"], self._infos(v)
 
-    def close(self, **kwargs):
+    def close(self, **kwargs: Any) -> None:
         """Drops the engine. Arrays already returned stay valid (copies own their memory; a
         zero-copy view keeps the engine's buffers alive until the view is dropped)."""
         self.closed = True
@@ -181,6 +220,21 @@ class VectorEnv(_Base):
     @property
     def unwrapped(self):
         return self
+
+    @property
+    def spec(self):
+        """How this batch was made: an EnvSpec with id, max_episode_steps and kwargs."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value):
+        # gymnasium.make_vec assigns the registry's spec with its call's kwargs. shoal registers
+        # no max_episode_steps (the limit depends on the config: Monster Kong's on its action
+        # repeat and frame limit), so the registry's is None; the batch's own limit is the one
+        # that applies.
+        if value is not None and getattr(value, "max_episode_steps", None) is None:
+            value = dataclasses.replace(value, max_episode_steps=self.max_episode_steps)
+        self._spec = value
 
     @property
     def np_random_seed(self):
@@ -263,10 +317,17 @@ class VectorEnv(_Base):
         return infos
 
 
-def make_vec(env_id, num_envs, *, seed=None, autoreset_mode="NextStep", num_threads=2, **kwargs):
-    """A Gymnasium-style vector env of `num_envs` copies of `env_id`; extra keyword arguments
-    are the env's config (e.g. max_episode_steps=500) or chunk, record_episode_statistics,
-    copy (True, the default: fresh arrays; False: zero-copy views, see the module docstring)."""
+def make_vec(env_id: str, num_envs: int, *, seed: Optional[int] = None,
+             autoreset_mode: Any = "NextStep", num_threads: int = 2, **kwargs: Any) -> VectorEnv:
+    """A Gymnasium-style vector env of `num_envs` copies of `env_id` (shoal.registered_envs()).
+
+    seed: the base seed of the first reset (env i gets seed + i); autoreset_mode: "NextStep"
+    (the default), "SameStep" or "Disabled" (or a gymnasium AutoresetMode); num_threads: an upper
+    bound, a step runs on one thread while that measures faster. Other keyword arguments are
+    chunk, record_episode_statistics (False), copy (True, the default: fresh arrays; False:
+    zero-copy views, see the module docstring) and the env's config keys, e.g.
+    max_episode_steps=500 or map="..." (the env's page under docs/ lists them). Bad values
+    raise ValueError naming the value and what was expected."""
     return VectorEnv(env_id, num_envs, seed=seed, autoreset_mode=autoreset_mode,
                      num_threads=num_threads, **kwargs)
 
@@ -343,6 +404,6 @@ class AsyncVectorEnv:
             pool.shutdown(wait=False, cancel_futures=True)
 
 
-def make_async(env_id, num_envs, batch_size, **kwargs):
+def make_async(env_id: str, num_envs: int, batch_size: int, **kwargs: Any) -> AsyncVectorEnv:
     """An EnvPool-style AsyncVectorEnv (see its docstring)."""
     return AsyncVectorEnv(env_id, num_envs, batch_size, **kwargs)

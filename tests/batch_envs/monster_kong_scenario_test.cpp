@@ -307,6 +307,8 @@ TEST(MonsterKongScenario, ReferencePresetEndsAnEpisodeAfter2001Frames) {
     config["maps"] = {path};
     config["obs"] = "grid";
     auto env = make_kong(1, config);
+    // The spec reports the limit that applies, frames or steps (a client bootstraps on it).
+    EXPECT_EQ(env->spec().max_episode_steps, c.last_step);
     env->reset(uint64_t{0});
     for (int t = 1; t <= c.last_step; ++t) {
       env->step(std::vector<int32_t>{kKongStay});
