@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, then builds and runs ctest under the release
 # preset, under AddressSanitizer + UBSan (the asan preset) and, for the threaded tests, under
-# ThreadSanitizer (the tsan preset builds only those; SHOAL_TSAN=0 skips it), then the perf
-# gate (docs/perf_gate.md) and a short fuzz run (docs/fuzzing.md). Each stage prints its wall
+# ThreadSanitizer (the tsan preset builds only those; SHOAL_TSAN=0 skips it), the wheel built,
+# installed in a fresh venv and tested from outside the tree (scripts/wheel_check.sh), then the
+# perf gate (docs/perf_gate.md) and a short fuzz run (docs/fuzzing.md). Each stage prints its wall
 # time; docs/sanitizers.md has what each costs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# ccache keys on paths relative to the checkout, so that the wheel stage's clean copy
+# (scripts/wheel_check.sh) reuses the release build's objects.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(pwd)}"
 
 stage_start=$SECONDS
 stage_done() {
@@ -31,6 +35,13 @@ for preset in release asan; do
   ctest --preset "${preset}" -j "${jobs}"
   stage_done "${preset}"
 done
+
+# The Python package as a user installs it: the wheel from a clean copy, in a fresh venv, the
+# Python suite run from outside the tree (scripts/wheel_check.sh; its objects come from the
+# release build through ccache).
+echo "=== wheel ==="
+scripts/wheel_check.sh
+stage_done wheel
 
 if [ "${SHOAL_TSAN:-1}" != 0 ]; then
   echo "=== tsan ==="
