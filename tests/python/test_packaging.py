@@ -9,6 +9,7 @@ import importlib.util
 import json
 import os
 import pydoc
+import site
 import subprocess
 import sys
 from pathlib import Path
@@ -78,9 +79,12 @@ def test_mypy_sees_make_vec_and_the_learner_bindings(tmp_path):
         "td = shoal.TdAgents(2, 10)\n"
         "reveal_type(td.predict([[0], [1]]))\n"
         "shoal.make_vec(3, 4)\n")
-    # MYPYPATH finds the package wherever it is (build tree or installed); its own modules are
-    # followed silently, so only the user's file is checked, as for an installed dependency.
-    env = dict(os.environ, MYPYPATH=str(PACKAGE.parent))
+    # An installed package is found in site-packages (PEP 561: it has py.typed), the build
+    # tree's through MYPYPATH (which mypy refuses for a site-packages folder). The package's own
+    # modules are followed silently, so only the user's file is checked.
+    env = dict(os.environ)
+    if PACKAGE.parent.resolve() not in {Path(p).resolve() for p in site.getsitepackages()}:
+        env["MYPYPATH"] = str(PACKAGE.parent)
     done = subprocess.run([sys.executable, "-m", "mypy", "--follow-imports=silent",
                            "--no-incremental", "--cache-dir", str(tmp_path / "cache"),
                            "--python-executable", sys.executable, str(code)],
