@@ -4,7 +4,7 @@
 Runs `shoal bench --json` over each (env, config) at 16k and 64k envs with 1 and 2 threads,
 once quiet (--load 0) and once with one competing busy process (--load 1), plus the 2-thread
 static split (--fixed-threads) under load for comparison, and prints a Markdown table:
-2 threads / 1 thread in the same run, quiet and loaded. The README's "Two threads beside
+2 threads / 1 thread in the same run, quiet and loaded. docs/performance.md's "Two threads beside
 another process" table comes from it:
     scripts/bench_load.py [--shoal build/release/apps/shoal] [--num-envs 16384 65536]
 """

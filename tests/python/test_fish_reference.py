@@ -1,7 +1,7 @@
 """FishMaze-v0 through Python against an independent numpy model of the maze.
 
 The model is written from the env's documentation (maps/fish_maze.txt's legend, io/maze_map.h,
-the README's engine contract), not from the kernel: it parses the map text itself, moves with
+docs/engine.md's engine contract), not from the kernel: it parses the map text itself, moves with
 walls and the grid edge blocking, counts an error for a move from a shortest start-goal path
 into a dead-end entrance, pays step_reward per move and goal_reward for the move onto the goal
 (which terminates), truncates at max_episode_steps (both flags when the goal is reached on that

@@ -1,4 +1,4 @@
-"""The Gymnasium VectorEnv contract of shoal.make_vec, step by step (README: "The engine
+"""The Gymnasium VectorEnv contract of shoal.make_vec, step by step (docs/engine.md: "The engine
 contract")."""
 
 import numpy as np
