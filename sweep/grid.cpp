@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "batch_envs/config.h"
+#include "io/text_file.h"
 #include "kernels/error.h"
 #include "sweep/runner.h"
 
@@ -229,12 +228,11 @@ SweepConfig parse_sweep_config(const json& j, const std::string& where) {
 }
 
 json read_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // read_text_file names a folder as such; a stream opens one and reads it as empty, which was
+  // reported as a JSON syntax error (`shoal sweep DIRECTORY`).
+  const std::string text = read_text_file(path);
   try {
-    return json::parse(ss.str());
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     throw FileError(path + ": not valid JSON: " + e.what());
   }

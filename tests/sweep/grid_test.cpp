@@ -87,6 +87,17 @@ TEST(SweepGrid, ExcludedPointsAreLeftOutAndTheRestKeepTheirIds) {
   }
 }
 
+// A folder given as the config (`shoal sweep DIRECTORY`) is named as one, not parsed as JSON.
+TEST(SweepGrid, AConfigPathThatIsAFolderIsAFileErrorSayingSo) {
+  const auto dir =
+      std::filesystem::path(shoal::testing::write_temp_file("x.json", "{}")).parent_path();
+  const auto msg = error_message<FileError>([&] { load_sweep_config(dir.string()); });
+  EXPECT_NE(msg.find(dir.string() + ": is a directory; expected a file"), std::string::npos) << msg;
+  const auto missing = (dir / "missing.json").string();
+  const auto gone = error_message<FileError>([&] { load_sweep_config(missing); });
+  EXPECT_NE(gone.find(missing + ": cannot open"), std::string::npos) << gone;
+}
+
 // Each bad config must fail with a ConfigError whose message names the key.
 TEST(SweepGrid, BadConfigsNameTheKey) {
   testing::register_test_runner();
