@@ -1,7 +1,7 @@
 #pragma once
 // The vector-env interface: a batch of N envs of one type stepped together.
 //
-// This class owns the contract that is the same for every env type (README "The engine
+// This class owns the contract that is the same for every env type (docs/engine.md, "The engine
 // contract"): seeding, the autoreset modes, time limits, episode statistics and the validation
 // of every call. Env types plug in through VectorEnv<Env> (vector_env.h), which fuses their
 // per-env kernels into one loop.

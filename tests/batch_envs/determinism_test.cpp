@@ -1,4 +1,4 @@
-// Bit-identical runs for any thread count, chunk size and batch split (README's engine contract
+// Bit-identical runs for any thread count, chunk size and batch split (docs/engine.md's engine contract
 // (Seeding)).
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #pragma once
 // The autoreset bookkeeping of a plain one-env reference, spelled out once for the fish maze and
-// MNIST references (README's engine contract, Autoreset and Seeding): the env's seed and episode
+// MNIST references (docs/engine.md's engine contract, Autoreset and Seeding): the env's seed and episode
 // counter, the last step's reward and flags, the episode's return and length, and when a new
 // episode begins in each mode. The env part supplies
 //   void start_episode(CounterRng& rng);   // its state at (seed, episode, step 0)
