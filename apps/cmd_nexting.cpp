@@ -1,4 +1,5 @@
-// `shoal nexting fish|bench`: the seed-002 fish maze experiment and the nexting benchmarks.
+// `shoal nexting fish|bench`: the fish maze experiment of "Can Machines Learn like Fish" and the
+// nexting benchmarks.
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -7,8 +8,8 @@
 #include "apps/commands.h"
 #include "bench/nexting_bench.h"
 #include "core/error.h"
-#include "io/svg_plot.h"
 #include "learners/nexting/fish_experiment.h"
+#include "learners/nexting/fish_report.h"
 
 namespace shoal::cli {
 namespace {
@@ -25,50 +26,6 @@ struct FishArgs {
   std::string svg = "nexting_fish.svg";
   std::string config;
 };
-
-void write_csv(const std::string& path, const FishExperimentResult& r) {
-  std::ofstream out(path);
-  out << "method,trial,num_fish,mean_errors,std_errors,mean_length,reached_goal\n";
-  for (const auto& s : r.summary)
-    out << '"' << s.method << "\"," << s.trial << ',' << s.num_fish << ',' << s.mean_errors << ','
-        << s.std_errors << ',' << s.mean_length << ',' << s.reached_goal << '\n';
-  if (!out) throw FileError(path + ": cannot write the CSV");
-}
-
-// Errors per trial per method (mean +- standard error over fish) beside the guppies of
-// Lucon-Xiccato & Bisazza 2017 ("Complex maze learning by fish": 68% correct on day 1 -> over 80%
-// by day 5 over six junctions, i.e. about 1.9 -> 1.2 errors per trial; only the end points are
-// given).
-LinePlot fish_plot(const FishExperimentResult& r, const FishArgs& a) {
-  static const char* colors[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"};
-  LinePlot plot;
-  plot.title =
-      "Fish maze: errors per trial (combine " + a.combine + ", lookahead " + a.lookahead + ")";
-  plot.x_label = "trial (day)";
-  plot.y_label = "errors per trial (mean +- s.e.)";
-  std::map<std::string, std::size_t> index;
-  for (const auto& s : r.summary) {
-    if (!index.count(s.method)) {
-      index[s.method] = plot.series.size();
-      PlotSeries p;
-      p.name = s.method + " (n=" + std::to_string(s.num_fish) + ")";
-      p.color = colors[plot.series.size() % 5];
-      plot.series.push_back(p);
-    }
-    auto& p = plot.series[index[s.method]];
-    p.x.push_back(s.trial);
-    p.y.push_back(s.mean_errors);
-    p.error.push_back(s.std_errors / std::sqrt(static_cast<double>(s.num_fish)));
-  }
-  PlotSeries guppy;
-  guppy.name = "guppies, 6 junctions";
-  guppy.x = {1, 5};
-  guppy.y = {6 * (1 - 0.68), 6 * (1 - 0.80)};
-  guppy.color = "#000000";
-  guppy.dashed = true;
-  plot.series.push_back(guppy);
-  return plot;
-}
 
 void run_fish(const FishArgs& a) {
   FishExperimentConfig c;
@@ -87,8 +44,9 @@ void run_fish(const FishArgs& a) {
     std::printf("%-12s %5d %8lld %12.3f %10.3f %11.1f %8.3f\n", s.method.c_str(), s.trial,
                 static_cast<long long>(s.num_fish), s.mean_errors, s.std_errors, s.mean_length,
                 s.reached_goal);
-  if (!a.csv.empty()) write_csv(a.csv, r);
-  if (!a.svg.empty()) write_svg(a.svg, fish_plot(r, a));
+  if (!a.csv.empty()) write_fish_csv(a.csv, r);
+  if (!a.svg.empty())
+    write_svg(a.svg, fish_errors_plot(r, "combine " + a.combine + ", lookahead " + a.lookahead));
 }
 
 struct NextingBenchArgs {

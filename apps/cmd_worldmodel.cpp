@@ -1,4 +1,5 @@
-// `shoal worldmodel train|eval|report|sweep|bench`: the thesis' world model (docs/world_model.md).
+// `shoal worldmodel train|eval|report|bench`: the thesis' world model (docs/world_model.md). The
+// grid over games and h_max is a sweep config, run by `shoal sweep` (sweeps/seed000_thesis.json).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -60,19 +61,9 @@ void write_json(const fs::path& path, const json& j) {
   if (!f) throw FileError(path.string() + ": cannot write");
 }
 
-// NMI per simulated step into result, nmi.csv and pca.png.
-void run_nmi(const EvalArgs& a, const wm::LoadedModel& loaded, wm::GameSource& source,
-             const wm::DataSplit& split, const fs::path& out, json& result) {
-  const ParallelConfig par{a.threads, 0};
-  wm::KMeansConfig kc;
-  kc.restarts = a.restarts;
-  kc.max_iterations = a.iterations;
-  kc.seed = a.seed;
-  const auto norm = a.norm == "arithmetic" ? wm::NmiNorm::Arithmetic : wm::NmiNorm::Geometric;
-  if (a.norm != "arithmetic" && a.norm != "geometric")
-    throw InvalidArgument("--norm '" + a.norm + "', expected geometric or arithmetic");
-  const auto ne = wm::evaluate_nmi(*loaded.model, loaded.params.data(), source, a.nmi_sequences,
-                                   a.nmi_steps, kc, norm, a.seed, par);
+// The evaluation's NMI per simulated step into result, nmi.csv and pca.png.
+void write_nmi(const EvalArgs& a, const wm::NmiEval& ne, const wm::DataSplit& split,
+               const fs::path& out, json& result) {
   std::ofstream csv(out / "nmi.csv");
   csv << "step,nmi,split\n";
   std::printf("NMI by simulated step:");
@@ -89,18 +80,30 @@ void run_nmi(const EvalArgs& a, const wm::LoadedModel& loaded, wm::GameSource& s
 }
 
 void run_eval(const EvalArgs& a) {
+  if (a.norm != "arithmetic" && a.norm != "geometric")
+    throw InvalidArgument("--norm '" + a.norm + "', expected geometric or arithmetic");
   const auto loaded = wm::load_world_model(a.checkpoint);
   const fs::path out = a.out.empty() ? fs::path(a.checkpoint).parent_path() : fs::path(a.out);
   fs::create_directories(out.empty() ? fs::path(".") : out);
-  const ParallelConfig par{a.threads, 0};
   // Evaluation draws from the images the model did not train on (those of its data split).
   const wm::DataSplit split = wm::load_data_split(loaded.config.data_dir, loaded.config.split);
   wm::GameSource source(loaded.config.ops, split.eval, loaded.config.max_game_steps, a.threads);
   std::printf("split %s: evaluating on %d images (%s)\n", split.name.c_str(), split.eval->count,
               split.eval->source.c_str());
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto pe = wm::evaluate_planner(*loaded.model, loaded.params.data(), source, a.games,
-                                       2'000'000'000ull + a.seed, a.depth, par);
+  wm::ModelEvalOptions eo;
+  eo.games = a.games;
+  eo.depth = a.depth;
+  eo.seed = a.seed;
+  eo.nmi_sequences = a.nmi_sequences;
+  eo.nmi_steps = a.nmi_steps;
+  eo.kmeans.restarts = a.restarts;
+  eo.kmeans.max_iterations = a.iterations;
+  eo.kmeans.seed = a.seed;
+  eo.norm = a.norm == "arithmetic" ? wm::NmiNorm::Arithmetic : wm::NmiNorm::Geometric;
+  eo.nmi_seed = a.seed;
+  eo.parallel = {a.threads, 0};
+  const wm::ModelEval ev = wm::evaluate_model(*loaded.model, loaded.params.data(), source, eo);
+  const wm::PlannerEval& pe = ev.planner;
   std::printf(
       "planner: %lld/%lld games reached the goal within the plan (%.3f), mean plan %.2f steps, "
       "%.0f plans/s\n",
@@ -118,9 +121,8 @@ void run_eval(const EvalArgs& a) {
                  {"success", pe.success_rate()},
                  {"mean_plan_length", pe.mean_plan_length},
                  {"depth", a.depth}};
-  if (a.nmi_sequences > 0) run_nmi(a, loaded, source, split, out, result);
-  result["eval_seconds"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (ev.nmi) write_nmi(a, *ev.nmi, split, out, result);
+  result["eval_seconds"] = ev.seconds;
   write_json(out / "eval.json", result);
   std::printf("wrote %s\n", (out / "eval.json").string().c_str());
 }
@@ -229,42 +231,6 @@ void add_report(CLI::App* cmd) {
   r->callback([runs, rout] { run_report(*runs, *rout); });
 }
 
-// Trains and evaluates every h_max of each game into <runs>/<game>_h<h>, then the report.
-void run_sweep(const TrainArgs& base, const std::string& runs,
-               const std::vector<std::string>& games) {
-  for (const auto& g : games) {
-    const int64_t top = game_name(g) == "linear" ? 6 : 8;
-    for (int64_t h = 1; h <= top; ++h) {
-      TrainArgs a = base;
-      a.ops = g;
-      a.h_max = h;
-      const std::string out = (fs::path(runs) / (game_name(g) + "_h" + std::to_string(h))).string();
-      run_train(a, out);
-      EvalArgs e;
-      e.checkpoint = (fs::path(out) / "model.ckpt").string();
-      e.threads = a.threads;
-      run_eval(e);
-    }
-  }
-  run_report(runs, "");
-}
-
-void add_sweep(CLI::App* cmd) {
-  auto sa = std::make_shared<TrainArgs>();
-  auto sdir = std::make_shared<std::string>("worldmodel_runs");
-  auto sgames =
-      std::make_shared<std::vector<std::string>>(std::vector<std::string>{"linear4", "complex"});
-  auto* s =
-      cmd->add_subcommand("sweep", "Train and evaluate every h_max (linear 1-6, complex 1-8)");
-  s->add_option("--runs", *sdir, "Directory for the run directories")->capture_default_str();
-  s->add_option("--games", *sgames, "Games to sweep")->capture_default_str();
-  s->add_option("--config", sa->config, "Learner config as JSON for every run");
-  s->add_option("--time-budget", sa->time_budget, "Seconds of training per run");
-  s->add_option("--samples", sa->samples, "Subsequences per run");
-  s->add_option("--threads", sa->threads, "Threads")->capture_default_str();
-  s->callback([sa, sdir, sgames] { run_sweep(*sa, *sdir, *sgames); });
-}
-
 void add_bench(CLI::App* cmd) {
   auto bt = std::make_shared<std::vector<int>>(std::vector<int>{1, 2});
   auto bb = std::make_shared<int64_t>(4096);
@@ -292,7 +258,6 @@ void add_worldmodel_command(CLI::App& app) {
   add_train(cmd);
   add_eval(cmd);
   add_report(cmd);
-  add_sweep(cmd);
   add_bench(cmd);
 }
 

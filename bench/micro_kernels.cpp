@@ -11,7 +11,7 @@
 #include "core/aligned_buffer.h"
 #include "core/parallel_for.h"
 #include "core/rng.h"
-#include "envs/monster_kong/render.h"
+#include "core/stream_copy.h"
 
 namespace shoal {
 namespace {
@@ -58,7 +58,7 @@ const int kRegistered = [] {
 // streamed out of an L1-resident scratch with the Kong step's own streaming copy, over a batch
 // of rows, nothing else done. The memory system's write rate depends on the footprint, so it is
 // measured at the step's batch sizes. Args: rows, threads, and how many rows ahead the pages
-// are prefetched as the step does (kong_prefetch_pages; 0: not at all).
+// are prefetched as the step does (prefetch_pages; 0: not at all).
 void BM_StreamRows(benchmark::State& state) {
   constexpr std::size_t kRow = 4 * 42 * 42;
   const int64_t rows = state.range(0);
@@ -74,11 +74,11 @@ void BM_StreamRows(benchmark::State& state) {
       std::fill(scratch, scratch + kRow, static_cast<uint8_t>(b));
       for (int64_t i = b; i < e; ++i) {
         if (ahead > 0)
-          kong_prefetch_pages(
-              reinterpret_cast<std::uintptr_t>(out.data() + i * kRow) + ahead * kRow, kRow);
-        kong_stream_copy(out.data() + i * kRow, scratch, kRow);
+          prefetch_pages(reinterpret_cast<std::uintptr_t>(out.data() + i * kRow) + ahead * kRow,
+                         kRow);
+        stream_copy(out.data() + i * kRow, scratch, kRow);
       }
-      kong_stream_fence();
+      stream_fence();
     });
   }
   state.SetItemsProcessed(state.iterations() * rows);

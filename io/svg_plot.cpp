@@ -70,21 +70,26 @@ std::string power_of_ten_text(double e) {
 }
 
 // The data ranges and the plot area inside the margins, with the data -> pixel maps.
-// On a log axis x0, x1 and the map work in log10(x).
+// On a log axis its range and map work in log10 of the value.
 struct Frame {
   double x0 = INFINITY, x1 = -INFINITY, y0 = 0.0, y1 = -INFINITY, ystep = 1;
   double left = 70, right = 220, top = 40, bottom = 60, w = 0, h = 0;
-  bool log_x = false;
+  bool log_x = false, log_y = false;
   double total_width = 0;  // the picture: plot area, margins and legend
   double axis_x(double x) const { return log_x ? std::log10(x) : x; }
+  double axis_y(double y) const { return log_y ? std::log10(y) : y; }
   double px(double x) const { return left + (axis_x(x) - x0) / (x1 - x0) * w; }
-  double py(double y) const { return top + (1.0 - (y - y0) / (y1 - y0)) * h; }
+  double py(double y) const { return top + (1.0 - (axis_y(y) - y0) / (y1 - y0)) * h; }
+  // Where a y tick at axis value v (log10 of the value on a log axis) is drawn.
+  double py_axis(double v) const { return top + (1.0 - (v - y0) / (y1 - y0)) * h; }
 };
 
 // Data ranges over every point and error bar; y always includes 0 and is rounded out to ticks.
 Frame plot_frame(const LinePlot& plot) {
   Frame f;
   f.log_x = plot.log_x;
+  f.log_y = plot.log_y;
+  if (f.log_y) f.y0 = INFINITY;  // a log axis need not include 0 (it cannot)
   for (const auto& s : plot.series) {
     if (s.x.size() != s.y.size() || (!s.error.empty() && s.error.size() != s.y.size()))
       throw InvalidArgument("render_svg: series \"" + s.name + "\" has " +
@@ -95,10 +100,14 @@ Frame plot_frame(const LinePlot& plot) {
       if (plot.log_x && !(s.x[i] > 0))
         throw InvalidArgument("render_svg: series \"" + s.name + "\" has x = " + num(s.x[i]) +
                               " on a log x axis of \"" + plot.title + "\" (x must be > 0)");
+      if (plot.log_y && !(s.y[i] > 0))
+        throw InvalidArgument("render_svg: series \"" + s.name + "\" has y = " + num(s.y[i]) +
+                              " on a log y axis of \"" + plot.title + "\" (y must be > 0)");
       f.x0 = std::min(f.x0, f.axis_x(s.x[i]));
       f.x1 = std::max(f.x1, f.axis_x(s.x[i]));
-      f.y0 = std::min(f.y0, s.y[i] - e);
-      f.y1 = std::max(f.y1, s.y[i] + e);
+      // On a log axis an error bar reaching 0 or below is cut at the axis (below).
+      f.y0 = std::min(f.y0, f.axis_y(plot.log_y && s.y[i] - e <= 0 ? s.y[i] : s.y[i] - e));
+      f.y1 = std::max(f.y1, f.axis_y(s.y[i] + e));
     }
   }
   if (!(f.x1 >= f.x0))
@@ -109,10 +118,16 @@ Frame plot_frame(const LinePlot& plot) {
     f.x0 = std::floor(f.x0 + 1e-9);
     f.x1 = std::max(std::ceil(f.x1 - 1e-9), f.x0 + 1);
   }
-  if (f.y1 <= f.y0) f.y1 = f.y0 + 1;
-  f.ystep = tick_step(f.y1 - f.y0, 6);
-  f.y1 = std::ceil(f.y1 / f.ystep) * f.ystep;
-  f.y0 = std::floor(f.y0 / f.ystep) * f.ystep;
+  if (f.log_y) {
+    f.y0 = std::floor(f.y0 + 1e-9);
+    f.y1 = std::max(std::ceil(f.y1 - 1e-9), f.y0 + 1);
+    f.ystep = 1;  // a decade
+  } else {
+    if (f.y1 <= f.y0) f.y1 = f.y0 + 1;
+    f.ystep = tick_step(f.y1 - f.y0, 6);
+    f.y1 = std::ceil(f.y1 / f.ystep) * f.ystep;
+    f.y0 = std::floor(f.y0 / f.ystep) * f.ystep;
+  }
   f.w = plot.width - f.left - f.right;
   f.h = plot.height - f.top - f.bottom;
   // The legend sits right of the plot: widen the picture (not the plot) for long series names,
@@ -135,10 +150,13 @@ void draw_axes(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
   o << "<g stroke=\"#444\">\n<line x1=\"" << left << "\" y1=\"" << top + h << "\" x2=\"" << left + w
     << "\" y2=\"" << top + h << "\"/>\n<line x1=\"" << left << "\" y1=\"" << top << "\" x2=\""
     << left << "\" y2=\"" << top + h << "\"/>\n</g>\n";
-  for (double y = f.y0; y <= f.y1 + f.ystep * 1e-9; y += f.ystep)
-    o << "<line x1=\"" << left << "\" y1=\"" << num(f.py(y)) << "\" x2=\"" << left + w << "\" y2=\""
-      << num(f.py(y)) << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\""
-      << num(f.py(y) + 4) << "\" text-anchor=\"end\">" << tick_text(y) << "</text>\n";
+  for (double y = f.y0; y <= f.y1 + f.ystep * 1e-9; y += f.ystep) {
+    const double at = f.py_axis(y);
+    o << "<line x1=\"" << left << "\" y1=\"" << num(at) << "\" x2=\"" << left + w << "\" y2=\""
+      << num(at) << "\" stroke=\"#ddd\"/>\n<text x=\"" << left - 6 << "\" y=\"" << num(at + 4)
+      << "\" text-anchor=\"end\">" << (f.log_y ? power_of_ten_text(y) : tick_text(y))
+      << "</text>\n";
+  }
   const auto x_tick = [&](double at, const std::string& label) {
     o << "<text x=\"" << num(at) << "\" y=\"" << top + h + 18 << "\" text-anchor=\"middle\">"
       << label << "</text>\n";
@@ -165,7 +183,8 @@ void draw_series(std::ostringstream& o, const LinePlot& plot, const Frame& f) {
     const auto& s = plot.series[k];
     const std::string dash = s.dashed ? " stroke-dasharray=\"6,4\"" : "";
     for (std::size_t i = 0; i < s.error.size(); ++i)
-      o << "<line x1=\"" << num(f.px(s.x[i])) << "\" y1=\"" << num(f.py(s.y[i] - s.error[i]))
+      o << "<line x1=\"" << num(f.px(s.x[i])) << "\" y1=\""
+        << num(f.log_y && s.y[i] - s.error[i] <= 0 ? f.py_axis(f.y0) : f.py(s.y[i] - s.error[i]))
         << "\" x2=\"" << num(f.px(s.x[i])) << "\" y2=\"" << num(f.py(s.y[i] + s.error[i]))
         << "\" stroke=\"" << s.color << "\"/>\n";
     o << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"2\"" << dash

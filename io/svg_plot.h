@@ -22,10 +22,13 @@ struct LinePlot {
   // A logarithmic x axis (base 10, ticks at powers of ten), e.g. for batch sizes from 1k to 4M.
   // Every x must then be positive.
   bool log_x = false;
+  // A logarithmic y axis the same way, for series that differ by orders of magnitude (fish-maze
+  // and Monster Kong steps/s); every y (less its error bar) must then be positive.
+  bool log_y = false;
 };
 
 // The plot as an SVG document. Throws InvalidArgument when a series' x, y (and error) lengths
-// differ, nothing is to be drawn, or an x is not positive on a log axis.
+// differ, nothing is to be drawn, or an x or y is not positive on a log axis.
 std::string render_svg(const LinePlot& plot);
 
 // Writes render_svg(plot) to path; FileError naming the path when it cannot be written.

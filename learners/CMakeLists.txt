@@ -11,7 +11,8 @@ add_library(shoal_learners
   nexting/exact_values.cpp
   nexting/lstd.cpp
   nexting/fish_policy.cpp
-  nexting/fish_experiment.cpp)
+  nexting/fish_experiment.cpp
+  nexting/fish_report.cpp)
 add_library(shoal::learners ALIAS shoal_learners)
 set_target_properties(shoal_learners PROPERTIES EXPORT_NAME learners)
 target_include_directories(shoal_learners PRIVATE ${SHOAL_UMFPACK_INCLUDE_DIR})

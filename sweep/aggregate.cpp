@@ -149,6 +149,7 @@ LinePlot build_plot(const SweepConfig& config, const PlotSpec& spec,
   plot.x_label = spec.x;
   plot.y_label = spec.y;
   plot.log_x = spec.log_x;
+  plot.log_y = spec.log_y;
   std::map<std::string, std::size_t> series_of;  // other grid values -> series
   bool found = false;
   for (const auto& a : aggregates) {

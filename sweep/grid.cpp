@@ -60,19 +60,22 @@ std::vector<uint64_t> parse_seeds(const json& s, const std::string& where) {
 }
 
 std::vector<PlotSpec> parse_plots(const json& p, const SweepConfig& c, const std::string& where) {
-  const std::string form = "{\"x\": grid key, \"y\": metric} (and optionally \"log_x\": true)";
+  const std::string form =
+      "{\"x\": grid key, \"y\": metric} (and optionally \"log_x\": true, \"log_y\": true)";
   if (!p.is_array()) fail(where, "'plots' must be a list of " + form);
   std::vector<PlotSpec> plots;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::string at = "plots[" + std::to_string(i) + "]";
     const json& e = p[i];
-    const bool has_log = e.is_object() && e.contains("log_x");
+    const bool has_log_x = e.is_object() && e.contains("log_x");
+    const bool has_log_y = e.is_object() && e.contains("log_y");
     if (!e.is_object() || !e.contains("x") || !e.contains("y") || !e["x"].is_string() ||
-        !e["y"].is_string() || (has_log && !e["log_x"].is_boolean()) ||
-        e.size() != (has_log ? 3u : 2u))
+        !e["y"].is_string() || (has_log_x && !e["log_x"].is_boolean()) ||
+        (has_log_y && !e["log_y"].is_boolean()) ||
+        e.size() != 2u + (has_log_x ? 1u : 0u) + (has_log_y ? 1u : 0u))
       fail(where, "'" + at + "' = " + e.dump() + " must be " + form);
     PlotSpec s{e["x"].get<std::string>(), e["y"].get<std::string>(),
-               has_log && e["log_x"].get<bool>()};
+               has_log_x && e["log_x"].get<bool>(), has_log_y && e["log_y"].get<bool>()};
     bool numeric = false, found = false;
     for (const auto& [key, values] : c.grid)
       if (key == s.x) {

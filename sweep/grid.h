@@ -1,6 +1,7 @@
 #pragma once
 // A sweep config (JSON) and its expansion into runs: the Cartesian product of the grid's values
-// less the excluded points, each configuration repeated for every seed, in a fixed order, each run with a stable id.
+// less the excluded points, each configuration repeated for every seed, in a fixed order, each run
+// with a stable id.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -11,10 +12,12 @@
 namespace shoal::sweep {
 
 // One plot of the aggregate: metric `y` (mean, 95% CI bars) against grid parameter `x`, on a
-// log x axis with "log_x": true (then every x value must be positive).
+// log x axis with "log_x": true (then every x value must be positive) and a log y axis with
+// "log_y": true (for series orders of magnitude apart; every mean must be positive).
 struct PlotSpec {
   std::string x, y;
   bool log_x = false;
+  bool log_y = false;
 };
 
 struct SweepConfig {

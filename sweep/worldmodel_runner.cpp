@@ -15,7 +15,6 @@ namespace {
 using nlohmann::json;
 const char* const kKind = "worldmodel";
 // Planner games of every run start here: the same games for every configuration of a seed.
-constexpr std::uint64_t kEvalSeed = 2'000'000'000ull;
 
 // The learner keys a run parameter sets, or the runner fixes (run control), so that `learner`
 // may not set them.
@@ -89,13 +88,20 @@ RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ct
   wm::Trainer trainer(wm::parse_config(learner_config(p, mix_seed(seed), ctx.threads)));
   const double train_s = trainer.run();
 
-  const auto t0 = std::chrono::steady_clock::now();
-  const ParallelConfig par{ctx.threads, 0};
-  const auto& model = trainer.model();
-  const float* params = trainer.params().data();
-  const auto pe = wm::evaluate_planner(model, params, trainer.eval_source(),
-                                       config_int(kKind, p, "eval_games", 1, 1 << 24),
-                                       kEvalSeed + seed, config_int(kKind, p, "depth", 1, 8), par);
+  wm::ModelEvalOptions eo;
+  eo.games = config_int(kKind, p, "eval_games", 1, 1 << 24);
+  eo.depth = config_int(kKind, p, "depth", 1, 8);
+  eo.seed = seed;
+  eo.nmi_sequences = config_int(kKind, p, "nmi_sequences", 0, 1 << 24);
+  eo.nmi_steps = config_int(kKind, p, "nmi_steps", 0, 1000);
+  eo.kmeans.restarts = config_int(kKind, p, "kmeans_restarts", 1, 1 << 20);
+  eo.kmeans.max_iterations = config_int(kKind, p, "kmeans_iterations", 1, 1 << 20);
+  eo.kmeans.seed = seed;
+  eo.nmi_seed = mix_seed(seed) ^ 0x5eedull;
+  eo.parallel = {ctx.threads, 0};
+  const wm::ModelEval ev =
+      wm::evaluate_model(trainer.model(), trainer.params().data(), trainer.eval_source(), eo);
+  const wm::PlannerEval& pe = ev.planner;
   RunOutput out;
   auto& m = out.metrics;
   m["game"] = wm::game_name(config_string(kKind, p, "game"));
@@ -108,21 +114,9 @@ RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ct
   m["successes"] = pe.successes;
   m["success"] = pe.success_rate();
   m["mean_plan_length"] = pe.mean_plan_length;
-  const auto sequences = config_int(kKind, p, "nmi_sequences", 0, 1 << 24);
-  if (sequences > 0) {
-    wm::KMeansConfig kc;
-    kc.restarts = config_int(kKind, p, "kmeans_restarts", 1, 1 << 20);
-    kc.max_iterations = config_int(kKind, p, "kmeans_iterations", 1, 1 << 20);
-    kc.seed = seed;
-    const auto ne = wm::evaluate_nmi(model, params, trainer.eval_source(), sequences,
-                                     config_int(kKind, p, "nmi_steps", 0, 1000), kc,
-                                     wm::NmiNorm::Geometric, mix_seed(seed) ^ 0x5eedull, par);
-    m["nmi"] = ne.nmi;
-  }
-  const double eval_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (ev.nmi) m["nmi"] = ev.nmi->nmi;
   out.timing["train_seconds"] = train_s;
-  out.timing["eval_seconds"] = eval_s;
+  out.timing["eval_seconds"] = ev.seconds;
   out.timing["samples_per_s"] =
       train_s > 0 ? static_cast<double>(trainer.samples()) / train_s : 0.0;
   return out;

@@ -1,5 +1,7 @@
 #include "envs/fish_maze/env.h"
 
+#include <algorithm>
+
 #include "batch_envs/config.h"
 #include "batch_envs/vector_env.h"
 #include "core/error.h"
@@ -11,9 +13,34 @@ namespace {
 constexpr const char* kId = "FishMaze-v0";
 
 const nlohmann::json& defaults() {
-  static const nlohmann::json d = {
-      {"map", "fish_maze.txt"}, {"step_reward", -1.0}, {"goal_reward", 100.0}};
+  static const nlohmann::json d = {{"map", "fish_maze.txt"},
+                                   {"step_reward", -1.0},
+                                   {"goal_reward", 100.0},
+                                   {"start_cells", nlohmann::json::array()}};
   return d;
+}
+
+// "start_cells": [] keeps every start state of the map; a list narrows the reset's draw to those
+// cells, each of which must be one of the map's start states.
+void narrow_start_cells(const MazeMap& map, const nlohmann::json& cells,
+                        std::vector<int32_t>& start_cells) {
+  if (!cells.is_array())
+    throw ConfigError(std::string(kId) + ": config key 'start_cells' = " + cells.dump() +
+                      ", expected a list of cell indices");
+  if (cells.empty()) return;
+  std::string starts;
+  for (int32_t s : start_cells) starts += (starts.empty() ? "" : ", ") + std::to_string(s);
+  std::vector<int32_t> chosen;
+  for (const auto& c : cells) {
+    const bool is_start = c.is_number_integer() && std::find(start_cells.begin(), start_cells.end(),
+                                                             c.get<int64_t>()) != start_cells.end();
+    if (!is_start)
+      throw ConfigError(std::string(kId) + ": config key 'start_cells' = " + cells.dump() + ": " +
+                        c.dump() + " is not a start state of " + map.source +
+                        " (its start states are " + starts + ")");
+    chosen.push_back(c.get<int32_t>());
+  }
+  start_cells = std::move(chosen);
 }
 
 }  // namespace
@@ -43,9 +70,9 @@ FishMazeModel build_fish_maze_model(const MazeMap& map, float step_reward, float
   model.goal_reward = goal_reward;
   model.transition = AlignedBuffer<uint32_t>(cells * kFishNumActions);
 
-  // An error is a move from the main path into a dead-end entrance (docs/engine.md, "The fish maze map
-  // format": crossing from a T-junction into its dead-end arm). Walking back out of an arm is not
-  // one.
+  // An error is a move from the main path into a dead-end entrance (docs/engine.md, "The fish maze
+  // map format": crossing from a T-junction into its dead-end arm). Walking back out of an arm is
+  // not one.
   const auto main_path = maze_main_path(map);
   for (int32_t c = 0; c < cells; ++c) {
     for (int a = 0; a < kFishNumActions; ++a) {
@@ -70,6 +97,7 @@ std::unique_ptr<BatchEnv> make_fish_maze(const nlohmann::json& user_config, int6
   spec.grid_cols = map.cols;
   auto model = build_fish_maze_model(map, static_cast<float>(spec.config["step_reward"]),
                                      static_cast<float>(spec.config["goal_reward"]));
+  narrow_start_cells(map, spec.config["start_cells"], model.start_cells);
   return std::make_unique<VectorEnv<FishMazeEnv>>(std::move(spec), num_envs, mode,
                                                   std::move(model));
 }

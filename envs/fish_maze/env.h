@@ -43,7 +43,8 @@ struct FishMazeEnv {
 };
 
 // Default config: {"map": "fish_maze.txt", "step_reward": -1, "goal_reward": 100,
-// "max_episode_steps": 1000}. "map" is a path or the name of a shipped map.
+// "start_cells": [], "max_episode_steps": 1000}. "map" is a path or the name of a shipped map;
+// "start_cells" narrows the reset's uniform draw to some of the map's start states ([]: all).
 EnvSpec fish_maze_spec(const nlohmann::json& user_config);
 
 // Compiles a map into the per-(cell, action) tables of the step kernel.

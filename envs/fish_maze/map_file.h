@@ -15,6 +15,8 @@ namespace shoal {
 
 enum class MazeCell : uint8_t { Wall, Open, Start, Goal, DeadEnd };
 
+inline constexpr int kMazeMoves = 4;  // N, E, S, W: the actions of FishMaze-v0
+
 struct MazeMap {
   std::string source;  // file name (or a label) for error messages
   int32_t rows = 0, cols = 0;

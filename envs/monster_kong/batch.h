@@ -265,7 +265,7 @@ class MonsterKongStepper {
   }
 
   // Streaming stores are weakly ordered: fence them before another thread reads the rows.
-  ~MonsterKongStepper() { kong_stream_fence(); }
+  ~MonsterKongStepper() { stream_fence(); }
   MonsterKongStepper(const MonsterKongStepper&) = delete;
   MonsterKongStepper& operator=(const MonsterKongStepper&) = delete;
 
@@ -440,9 +440,9 @@ class MonsterKongStepper {
       static_key_ = now;
     }
     // The pages of the row two envs on get translated while this one is composed and streamed
-    // (see kong_prefetch_pages): at 64k envs that took two threads from about 0.55 of the copy
+    // (see prefetch_pages): at 64k envs that took two threads from about 0.55 of the copy
     // bandwidth to about 0.9.
-    kong_prefetch_pages(reinterpret_cast<std::uintptr_t>(row) + 2 * row_bytes_, row_bytes_);
+    prefetch_pages(reinterpret_cast<std::uintptr_t>(row) + 2 * row_bytes_, row_bytes_);
     // Each frame is streamed out as soon as it is final (the whole lines it completes), so that
     // the streaming stores drain while the next frame is composed instead of in one burst of
     // 110 lines that stalls the core.
@@ -453,7 +453,7 @@ class MonsterKongStepper {
       std::size_t to = line_end > at ? line_end - at : 0;
       if (final_bytes == row_bytes_) to = final_bytes;
       if (to > streamed) {
-        kong_stream_copy(row + streamed, out + streamed, to - streamed);
+        stream_copy(row + streamed, out + streamed, to - streamed);
         streamed = to;
       }
     };

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "batch_envs/vector_env.h"
+#include "batch_envs/registry.h"
 #include "core/error.h"
 #include "core/rng.h"
 #include "envs/fish_maze/env.h"
@@ -18,22 +18,18 @@ FishSchool::FishSchool(const Options& o)
   if (o.trials < 0)
     throw ConfigError("FishSchool: trials = " + std::to_string(o.trials) + " must be >= 0");
 
-  // The env: FishMaze-v0's spec and model, with the start states narrowed to one if asked.
-  EnvSpec spec = fish_maze_spec(o.env_config);
-  const MazeMap map = load_maze_map(find_map_file(spec.config["map"].get<std::string>()));
-  spec.observation.high = map.num_cells() - 1;
-  FishMazeModel model = build_fish_maze_model(map, spec.config["step_reward"].get<float>(),
-                                              spec.config["goal_reward"].get<float>());
-  if (o.start_cell >= 0) {
-    if (std::find(model.start_cells.begin(), model.start_cells.end(), o.start_cell) ==
-        model.start_cells.end())
-      throw ConfigError("FishSchool: start_cell = " + std::to_string(o.start_cell) +
-                        " is not a start state of " + map.source);
-    model.start_cells = {o.start_cell};
-  }
-  env_ = std::make_unique<VectorEnv<FishMazeEnv>>(std::move(spec), num_fish_,
-                                                  AutoresetMode::NextStep, std::move(model));
-  env_->set_parallel(parallel_);
+  // The env, with the start states narrowed to one if asked; the fish's view of the maze from
+  // the same map file and config.
+  MakeOptions env_options;
+  env_options.num_envs = num_fish_;
+  env_options.autoreset = AutoresetMode::NextStep;
+  env_options.config = o.env_config.is_null() ? nlohmann::json::object() : o.env_config;
+  if (o.start_cell >= 0) env_options.config["start_cells"] = {o.start_cell};
+  env_options.parallel = parallel_;
+  env_ = make_env("FishMaze-v0", env_options);
+  const nlohmann::json& config = env_->spec().config;
+  const MazeMap map = load_maze_map(find_map_file(config["map"].get<std::string>()));
+  view_ = fish_view(map, config);
 
   // One tabular learner per fish: one-hot over the open cells.
   feature_of_cell_.assign(map.num_cells(), -1);
@@ -79,13 +75,9 @@ FishSchool::FishSchool(const Options& o)
 
 FishSchool::~FishSchool() = default;
 
-const FishMazeModel& FishSchool::model() const {
-  return static_cast<const VectorEnv<FishMazeEnv>&>(*env_).model();
-}
-
 void FishSchool::step() {
   // Greedy actions from the current values, then the env step.
-  fish_greedy_actions(model(), *learner_, combine_weights_, feature_of_cell_, cell_, seed_, trial_,
+  fish_greedy_actions(view_, *learner_, combine_weights_, feature_of_cell_, cell_, seed_, trial_,
                       step_, action_, lookahead_, parallel_);
   env_->step(action_);
   const auto obs = env_->observation<int32_t>();

@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "batch_envs/batch_env.h"
-#include "envs/fish_maze/kernel.h"
 #include "learners/nexting/fish_policy.h"
 #include "learners/nexting/td_agent_batch.h"
 
@@ -50,7 +49,8 @@ class FishSchool {
   const std::vector<int32_t>& lengths() const { return lengths_; }
   const std::vector<uint8_t>& reached_goal() const { return reached_; }
   const TdAgentBatch& learner() const { return *learner_; }
-  const FishMazeModel& model() const;
+  // What the fish see of the maze (FishView).
+  const FishView& view() const { return view_; }
   // The learner's feature (one-hot index) of each cell of the map; -1 for walls. Only open
   // cells get weights, so a fish's update touches 4x fewer floats than one-hot over the grid.
   const std::vector<int32_t>& feature_of_cell() const { return feature_of_cell_; }
@@ -60,6 +60,7 @@ class FishSchool {
   int32_t trials_;
   ParallelConfig parallel_;
   std::unique_ptr<BatchEnv> env_;
+  FishView view_;
   std::unique_ptr<TdAgentBatch> learner_;
   std::vector<float> combine_weights_;
   ValueLookahead lookahead_;

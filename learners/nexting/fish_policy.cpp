@@ -46,14 +46,32 @@ std::vector<float> combine_weights(const std::vector<float>& gammas, ValueCombin
   return w;
 }
 
-void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner,
+FishView fish_view(const MazeMap& map, const nlohmann::json& env_config) {
+  FishView v;
+  v.rows = map.rows;
+  v.cols = map.cols;
+  v.next.resize(static_cast<std::size_t>(map.num_cells()) * kMazeMoves);
+  v.goal.resize(v.next.size());
+  for (int32_t c = 0; c < map.num_cells(); ++c)
+    for (int a = 0; a < kMazeMoves; ++a) {
+      const int32_t n = map.neighbour(c, a);
+      v.next[c * kMazeMoves + a] = n;
+      v.goal[c * kMazeMoves + a] = map.cells[n] == MazeCell::Goal;
+    }
+  v.step_reward = env_config.at("step_reward").get<float>();
+  v.goal_reward = env_config.at("goal_reward").get<float>();
+  return v;
+}
+
+void fish_greedy_actions(const FishView& view, const TdAgentBatch& learner,
                          std::span<const float> weights, std::span<const int32_t> feature_of_cell,
                          std::span<const int32_t> cells, std::span<const uint64_t> seed,
                          std::span<const uint32_t> episode, std::span<const uint32_t> step,
                          std::span<int32_t> actions, ValueLookahead lookahead,
                          const ParallelConfig& parallel) {
   const int64_t A = learner.num_agents(), P = learner.num_predictions(), n = learner.num_features();
-  const uint32_t* transition = model.transition.data();
+  const int32_t* next_of = view.next.data();
+  const uint8_t* goal_of = view.goal.data();
   const float* gamma = learner.config().gammas.data();
   const bool step_value = lookahead == ValueLookahead::Step;
   parallel_for(A, parallel, [&](int64_t begin, int64_t end) {
@@ -63,14 +81,13 @@ void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner
 
       // The combined value of each open neighbour; walls leave the fish in place and are no
       // candidate. Ties are exact float equality.
-      int32_t best_actions[kFishNumActions];
+      int32_t best_actions[kMazeMoves];
       int num_best = 0;
       float best = 0.0f;
-      for (int a = 0; a < kFishNumActions; ++a) {
-        const uint32_t t = transition[cell * kFishNumActions + a];
-        const auto next = static_cast<int32_t>(t & kFishCellMask);
+      for (int a = 0; a < kMazeMoves; ++a) {
+        const int32_t next = next_of[cell * kMazeMoves + a];
         if (next == cell) continue;
-        const float r = (t >> kFishGoalBit) != 0 ? model.goal_reward : model.step_reward;
+        const float r = goal_of[cell * kMazeMoves + a] ? view.goal_reward : view.step_reward;
         const int32_t f = feature_of_cell[next];
         float v = 0.0f;
         for (int64_t p = 0; p < P; ++p)

@@ -4,12 +4,13 @@
 // combines the agent's K predictions for it.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/parallel_for.h"
-#include "envs/fish_maze/kernel.h"
+#include "envs/fish_maze/map_file.h"
 #include "learners/nexting/td_agent_batch.h"
 
 namespace shoal {
@@ -38,12 +39,24 @@ const char* to_string(ValueCombine combine);
 // Per-prediction weights w_k of the combined value sum_k w_k v_k.
 std::vector<float> combine_weights(const std::vector<float>& gammas, ValueCombine combine);
 
+// What a greedy fish sees of its maze: for each cell and move (MazeMap::neighbour's order, the
+// env's actions) the cell it leads to and whether that is the goal, from the map file, and the
+// rewards of the env's config ("step_reward", "goal_reward").
+struct FishView {
+  int32_t rows = 0, cols = 0;
+  std::vector<int32_t> next;  // (cells x kMazeMoves)
+  std::vector<uint8_t> goal;  // (cells x kMazeMoves) the move reaches the goal
+  float step_reward = -1.0f, goal_reward = 100.0f;
+  int32_t cells() const { return rows * cols; }
+};
+FishView fish_view(const MazeMap& map, const nlohmann::json& env_config);
+
 // Writes the greedy action of every agent. cells: (A) current cell; feature_of_cell: (cells)
 // the learner's feature index of each open cell (one-hot features over open cells);
 // seed/episode/step: (A) the counter of the agent's policy stream (CounterRng(seed, episode, step,
 // RngStream::Policy)). The result depends on each agent's own row only, so it is the same for any
 // threads/chunk.
-void fish_greedy_actions(const FishMazeModel& model, const TdAgentBatch& learner,
+void fish_greedy_actions(const FishView& view, const TdAgentBatch& learner,
                          std::span<const float> weights, std::span<const int32_t> feature_of_cell,
                          std::span<const int32_t> cells, std::span<const uint64_t> seed,
                          std::span<const uint32_t> episode, std::span<const uint32_t> step,

@@ -188,4 +188,17 @@ void write_pca_png(const std::string& path, const NmiEval& e) {
   write_png(path, img);
 }
 
+ModelEval evaluate_model(const WorldModel& model, const float* params, GameSource& source,
+                         const ModelEvalOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ModelEval e;
+  e.planner =
+      evaluate_planner(model, params, source, o.games, kEvalGameSeed + o.seed, o.depth, o.parallel);
+  if (o.nmi_sequences > 0)
+    e.nmi = evaluate_nmi(model, params, source, o.nmi_sequences, o.nmi_steps, o.kmeans, o.norm,
+                         o.nmi_seed, o.parallel);
+  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return e;
+}
+
 }  // namespace shoal::wm

@@ -4,6 +4,7 @@
 // step.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,28 @@ struct NmiEval {
 NmiEval evaluate_nmi(const WorldModel& model, const float* params, const GameSource& source,
                      std::int64_t sequences, std::int64_t steps, const KMeansConfig& kmeans,
                      NmiNorm norm, std::uint64_t seed, const ParallelConfig& parallel);
+
+// The whole evaluation of a trained model, as `shoal worldmodel eval` and the `worldmodel` sweep
+// kind both run it: the planner on `games` fresh games, then, with nmi_sequences > 0, the NMI per
+// simulated step. Evaluation seed s plays the games with env seeds kEvalGameSeed + s + i, far
+// from any training game's seed.
+inline constexpr std::uint64_t kEvalGameSeed = 2'000'000'000ull;
+struct ModelEvalOptions {
+  std::int64_t games = 500, depth = 5;
+  std::uint64_t seed = 0;  // the planner's games (above)
+  std::int64_t nmi_sequences = 0, nmi_steps = 20;
+  KMeansConfig kmeans;
+  NmiNorm norm = NmiNorm::Geometric;
+  std::uint64_t nmi_seed = 0;  // the NMI's start images and action sequences
+  ParallelConfig parallel;
+};
+struct ModelEval {
+  PlannerEval planner;
+  std::optional<NmiEval> nmi;
+  double seconds = 0;  // wall time of the whole evaluation
+};
+ModelEval evaluate_model(const WorldModel& model, const float* params, GameSource& source,
+                         const ModelEvalOptions& options);
 
 // The thesis's PCA figure: latents of steps 0..3 projected on the top 3 principal components of
 // the step-0 latents, drawn as four panels (an oblique 3-D view), points coloured by true digit.

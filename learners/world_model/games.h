@@ -11,7 +11,7 @@
 
 #include "batch_envs/batch_env.h"
 #include "core/rng.h"
-#include "envs/mnist_game/kernel.h"
+#include "envs/mnist_game/image_pool.h"
 #include "learners/world_model/model.h"
 
 namespace shoal::wm {

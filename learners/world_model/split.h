@@ -17,7 +17,7 @@
 #include <string>
 #include <utility>
 
-#include "envs/mnist_game/kernel.h"
+#include "envs/mnist_game/image_pool.h"
 #include "io/mnist_files.h"
 
 namespace shoal::wm {

@@ -59,6 +59,33 @@ TEST(SvgPlot, LogXPlacesPowersOfTenEvenlyAndLabelsThem) {
   EXPECT_THROW(render_svg(p), InvalidArgument);
 }
 
+std::vector<double> circle_ys(const std::string& svg) {
+  std::vector<double> ys;
+  for (std::size_t at = 0; (at = svg.find("\" cy=\"", at)) != std::string::npos; ++at)
+    ys.push_back(std::stod(svg.substr(at + 6)));
+  return ys;
+}
+
+// Series orders of magnitude apart (Monster Kong's ~8 M steps/s beside the fish maze's ~1.4 G)
+// both stay readable: decades evenly spaced and labelled, 0 not forced into the range.
+TEST(SvgPlot, LogYPlacesPowersOfTenEvenlyAndLabelsThem) {
+  LinePlot p;
+  p.log_y = true;
+  p.series.push_back({"kong", {1, 2}, {8e6, 1e7}, {}, "#000", false});
+  p.series.push_back({"fish", {1, 2}, {1e9, 1.4e9}, {1e10, 0}, "#111", false});
+  const std::string svg = render_svg(p);
+  const auto ys = circle_ys(svg);
+  ASSERT_EQ(ys.size(), 4u);
+  // 1e7 and 1e9 lie two decades apart, 8e6 just below 1e7.
+  EXPECT_GT(ys[0], ys[1]);
+  EXPECT_GT(ys[1] - ys[2], 0.3 * (ys[0] - ys[3]));
+  for (const char* label : {">1M<", ">10M<", ">100M<", ">1G<", ">10G<"})
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
+  EXPECT_EQ(svg.find(">0<"), std::string::npos);
+  p.series[0].y[0] = 0;
+  EXPECT_THROW(render_svg(p), InvalidArgument);
+}
+
 // Linear axes over millions label every tick the same way (no "500000" beside "1e+06").
 TEST(SvgPlot, LargeTickValuesShareOneForm) {
   LinePlot p;

@@ -1,7 +1,12 @@
 // The SoA fish maze kernel against the scalar reference, step by step.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <set>
+
+#include "core/error.h"
 #include "envs/fish_maze/fish_env_util.h"
+#include "test_util.h"
 
 namespace shoal {
 namespace {
@@ -93,6 +98,29 @@ TEST(FishMaze, ResetDrawsAllStarts) {
   for (int32_t c : env->observation<int32_t>()) ++count[c];
   ASSERT_EQ(count.size(), 4u);
   for (const auto& [cell, k] : count) EXPECT_NEAR(k, 1000, 150) << cell;
+}
+
+TEST(FishMaze, StartCellsNarrowTheDraw) {
+  auto all = make_fish(64, AutoresetMode::NextStep);
+  all->reset(uint64_t{5});
+  std::set<int32_t> starts(all->observation<int32_t>().begin(), all->observation<int32_t>().end());
+  ASSERT_EQ(starts.size(), 4u);
+  const std::vector<int32_t> two(std::next(starts.begin(), 2), starts.end());
+  auto env = make_fish(500, AutoresetMode::NextStep, {{"start_cells", two}});
+  env->reset(uint64_t{5});
+  std::set<int32_t> seen(env->observation<int32_t>().begin(), env->observation<int32_t>().end());
+  EXPECT_EQ(seen, std::set<int32_t>(two.begin(), two.end()));
+  const auto msg = error_message<ConfigError>([&] {
+    make_fish(1, AutoresetMode::NextStep, {{"start_cells", {0}}});
+  });
+  EXPECT_NE(msg.find("config key 'start_cells' = [0]: 0 is not a start state of"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("its start states are"), std::string::npos) << msg;
+  const auto type = error_message<ConfigError>([&] {
+    make_fish(1, AutoresetMode::NextStep, {{"start_cells", 12}});
+  });
+  EXPECT_NE(type.find("'start_cells'"), std::string::npos) << type;
 }
 
 }  // namespace

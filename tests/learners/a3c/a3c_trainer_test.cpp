@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "core/error.h"
@@ -84,7 +85,11 @@ TEST(A3cTrainer, CheckpointRoundTripAndResume) {
   ASSERT_EQ(ca.tensors.size(), cb.tensors.size());
   for (std::size_t k = 0; k < ca.tensors.size(); ++k) {
     EXPECT_EQ(ca.tensors[k].name, cb.tensors[k].name);
-    EXPECT_EQ(ca.tensors[k].data, cb.tensors[k].data) << ca.tensors[k].name;
+    // Bit for bit: the envs' state travels as bytes in float words, some of them NaN patterns.
+    const auto& x = ca.tensors[k].data;
+    const auto& y = cb.tensors[k].data;
+    ASSERT_EQ(x.size(), y.size()) << ca.tensors[k].name;
+    EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)), 0) << ca.tensors[k].name;
   }
   EXPECT_EQ(cb.meta["workers"][0]["adam_steps"], ca.meta["workers"][0]["adam_steps"]);
   EXPECT_GT(ca.meta["workers"][0]["adam_steps"].get<std::int64_t>(), 0);

@@ -84,13 +84,10 @@ TEST(FishSchool, TrialsEndAtTheGoalWithClearTracesAndNoGoalValue) {
   ASSERT_EQ(shortest, 15);  // the hand count above
   FishSchool school(options(2));
   while (!school.done()) school.step();
-  const auto& model = school.model();
-  const int64_t cells = model.rows * model.cols;
+  const FishView& view = school.view();
   int32_t goal = -1;
-  for (int64_t c = 0; c < cells; ++c)
-    for (int a = 0; a < kFishNumActions; ++a)
-      if (model.transition[c * kFishNumActions + a] >> kFishGoalBit)
-        goal = static_cast<int32_t>(model.transition[c * kFishNumActions + a] & kFishCellMask);
+  for (int64_t k = 0; k < view.cells() * kMazeMoves; ++k)
+    if (view.goal[k]) goal = view.next[k];
   ASSERT_GE(goal, 0);
   for (int64_t i = 0; i < school.num_fish(); ++i) {
     // With a 1000-step limit every fish of this maze finds the exit.
@@ -126,35 +123,35 @@ TEST(FishPolicy, MovesToBestOpenNeighbour) {
   o.num_fish = 1;
   o.td.gammas = {0.5f};
   FishSchool school(o);
-  const auto& model = school.model();
+  const FishView& view = school.view();
   // Find a cell with at least two open neighbours and raise one of them.
-  for (int32_t c = 0; c < model.rows * model.cols; ++c) {
+  for (int32_t c = 0; c < view.cells(); ++c) {
     std::vector<int> open;
-    for (int a = 0; a < kFishNumActions; ++a)
-      if (static_cast<int32_t>(model.transition[c * 4 + a] & kFishCellMask) != c) open.push_back(a);
+    for (int a = 0; a < kMazeMoves; ++a)
+      if (view.next[c * kMazeMoves + a] != c) open.push_back(a);
     if (open.size() < 2) continue;
     TdConfig td;
     td.gammas = {0.5f};
-    td.num_features = model.rows * model.cols;
+    td.num_features = view.cells();
     TdAgentBatch learner(td, 1);
     const int best = open[1];
-    learner.weights(0)[model.transition[c * 4 + best] & kFishCellMask] = 2.0f;
-    std::vector<int32_t> identity(model.rows * model.cols);
+    learner.weights(0)[view.next[c * kMazeMoves + best]] = 2.0f;
+    std::vector<int32_t> identity(view.cells());
     for (std::size_t k = 0; k < identity.size(); ++k) identity[k] = static_cast<int32_t>(k);
     const std::vector<float> w{1.0f};
     std::vector<int32_t> cell{c}, action{-1};
     const std::vector<uint64_t> seed{1};
     const std::vector<uint32_t> zero{0};
-    fish_greedy_actions(model, learner, w, identity, cell, seed, zero, zero, action,
+    fish_greedy_actions(view, learner, w, identity, cell, seed, zero, zero, action,
                         ValueLookahead::Cell);
     EXPECT_EQ(action[0], best) << "cell " << c;
     // Rated by the move (r + gamma v), the raised cell still wins unless the goal is adjacent.
-    fish_greedy_actions(model, learner, w, identity, cell, seed, zero, zero, action,
+    fish_greedy_actions(view, learner, w, identity, cell, seed, zero, zero, action,
                         ValueLookahead::Step);
     bool goal_adjacent = false;
-    for (int a : open) goal_adjacent |= (model.transition[c * 4 + a] >> kFishGoalBit) != 0;
+    for (int a : open) goal_adjacent |= view.goal[c * kMazeMoves + a] != 0;
     if (goal_adjacent) {
-      EXPECT_NE(model.transition[c * 4 + action[0]] >> kFishGoalBit, 0u) << "cell " << c;
+      EXPECT_NE(view.goal[c * kMazeMoves + action[0]], 0) << "cell " << c;
     } else {
       EXPECT_EQ(action[0], best) << "cell " << c;
     }
