@@ -3,6 +3,9 @@
 # and run the main job (the throughput benchmark of every registered env).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# As scripts/test.sh: ccache keys on paths relative to the checkout, so the test suite's builds
+# (and its wheel stage's clean copy) reuse this build's objects.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(pwd)}"
 
 scripts/install_deps.sh
 cmake --preset release
