@@ -67,18 +67,6 @@ class Reader {
   const std::string& id_;
 };
 
-const char* mode_name(uint8_t mode) {
-  switch (static_cast<AutoresetMode>(mode)) {
-    case AutoresetMode::NextStep:
-      return "NextStep";
-    case AutoresetMode::SameStep:
-      return "SameStep";
-    case AutoresetMode::Disabled:
-      return "Disabled";
-  }
-  return "unknown";
-}
-
 }  // namespace
 
 // Every column of the batch in blob order, the runner's first.
@@ -148,8 +136,9 @@ BatchEnv::StateCopy BatchEnv::plan_load(std::span<const std::byte> blob) const {
                           " envs, expected num_envs = " + std::to_string(num_envs_));
   const auto mode = r.pod<uint8_t>("the autoreset mode");
   if (mode != static_cast<uint8_t>(mode_))
-    throw InvalidArgument(id + ": batch state of autoreset mode " + mode_name(mode) +
-                          ", expected " + mode_name(static_cast<uint8_t>(mode_)));
+    throw InvalidArgument(id + ": batch state of autoreset mode " +
+                          autoreset_name(static_cast<AutoresetMode>(mode)) + ", expected " +
+                          autoreset_name(mode_));
   StateCopy plan;
   plan.was_reset = r.pod<uint8_t>("the header") != 0;
   const auto count = r.pod<uint32_t>("the column count");
