@@ -10,10 +10,6 @@
 #include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
 
-#ifndef SHOAL_BUILD_COMMIT
-#define SHOAL_BUILD_COMMIT "unknown"
-#endif
-
 namespace shoal::sweep {
 namespace {
 
@@ -206,8 +202,7 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   }
   out.timing["train_seconds"] = r.seconds;
   out.timing["steps_per_s"] = r.steps_per_s;
-  out.timing["resumed"] = r.resumed;
-  out.timing["commit"] = SHOAL_BUILD_COMMIT;
+  out.timing["resumed"] = r.resumed;  // the build's commit is added by execute_run
   out.deterministic = cfg.workers == 1 && !r.resumed && expert_id.empty();
   return out;
 }

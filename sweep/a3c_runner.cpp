@@ -8,11 +8,8 @@
 #include "core/error.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/experiment.h"
+#include "sweep/build_id.h"
 #include "sweep/grid.h"
-
-#ifndef SHOAL_BUILD_COMMIT
-#define SHOAL_BUILD_COMMIT "unknown"
-#endif
 
 namespace shoal::sweep {
 namespace {
@@ -137,8 +134,7 @@ void describe_run(const a3c::RunResult& r, std::int64_t cap, const json& config,
   m["config"] = config;
   out.timing["train_seconds"] = r.seconds;
   out.timing["steps_per_s"] = r.steps_per_s;
-  out.timing["resumed"] = r.resumed;
-  out.timing["commit"] = SHOAL_BUILD_COMMIT;
+  out.timing["resumed"] = r.resumed;  // the build's commit is added by execute_run
 }
 
 void validate_pretrain(const json& p) {
@@ -228,16 +224,20 @@ std::pair<json, std::uint64_t> expert_run(const json& p, std::uint64_t seed) {
 // committed). A non-deterministic expert was kept in <store>/experts/ (keep_expert). A
 // deterministic one (one worker) is trained again from its record's parameters and seed into its
 // own artifact folder, and its parameters' hash must be the record's: another build or CPU that
-// rounds differently is an error, not a silently different expert.
+// rounds differently is an error, not a silently different expert. A record of a build that
+// cannot be rebuilt (a dirty tree, sweep/build_id.h) is refused at once, before hours of
+// training that another build could not match.
 void redo_expert(const Expert& x, const json& params, const std::string& record,
                  const RunContext& ctx) {
   const json& m = x.record.at("metrics");
-  if (!x.record.value("deterministic", false) || !m.contains("params_hash"))
+  if (!redoable_by(x.record, build_commit()) || !m.contains("params_hash"))
     throw FileError("expert checkpoint not found: " + x.checkpoint + " nor " +
                     (fs::path(x.store) / kept_expert_rel(x.id)).string() + " (record " + record +
-                    " exists but its run was not deterministic, so it cannot be redone; copy the "
-                    "pre-training sweep's artifacts/ or experts/ folder with its runs/, or delete "
-                    "the record to train a new expert)");
+                    " exists but " +
+                    (m.contains("params_hash") ? not_redoable_reason(x.record, build_commit())
+                                               : std::string("it has no params_hash")) +
+                    ", so it cannot be redone; copy the pre-training sweep's artifacts/ or "
+                    "experts/ folder with its runs/, or delete the record to train a new expert)");
   std::fprintf(stderr, "[a3c] expert checkpoint %s absent: training run %s again\n",
                x.checkpoint.c_str(), x.id.c_str());
   RunContext c = ctx;
@@ -311,7 +311,8 @@ RunOutput run_finetune(const json& p, std::uint64_t seed, const RunContext& ctx)
                    {"checkpoint", expert.checkpoint},
                    {"pretrain_success", success},
                    {"failed", success < spec.threshold}};
-    out.deterministic = out.deterministic && expert.record.value("deterministic", false);
+    // A fine-tuning is redone only from an expert that can be redone too.
+    out.deterministic = out.deterministic && redoable_by(expert.record, build_commit());
   }
   return out;
 }

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/parallel_for.h"
 #include "sweep/aggregate.h"
+#include "sweep/build_id.h"
 #include "sweep/progress.h"
 #include "sweep/select.h"
 #include "sweep/store.h"
@@ -33,11 +34,14 @@ nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const
   timing["wall_s"] = wall;
   timing["threads"] = ctx.threads;
   timing["rank"] = rank;
+  // Every record names the source it was built from, whatever its kind.
+  timing["commit"] = build_commit();
   nlohmann::json record = {
       {"id", run.id},         {"config_id", run.config_id}, {"runner", config.runner},
       {"params", run.params}, {"seed", run.seed},           {"metrics", out.metrics},
       {"timing", timing}};
-  if (!runner.deterministic) record["deterministic"] = out.deterministic;
+  // A build that cannot be rebuilt elsewhere (a dirty tree) marks no record deterministic.
+  mark_determinism(record, runner.deterministic, out.deterministic, build_commit());
   return record;
 }
 

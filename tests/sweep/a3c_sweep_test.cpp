@@ -69,7 +69,8 @@ TEST(SweepA3c, MiniatureEndToEnd) {
         fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() / "final.ckpt"));
     EXPECT_FALSE(
         fs::exists(dir / "pretrain" / "artifacts" / r.at("id").get<std::string>() / "resume.ckpt"));
-    EXPECT_TRUE(r.at("deterministic").get<bool>());  // one worker
+    // One worker: a function of the seed (table 1 copies the record's mark, sweep/build_id.h).
+    EXPECT_EQ(r.at("deterministic").get<bool>(), testing::clean_build());
     EXPECT_GE(r.at("pretrain_success").get<double>(), 0.0);
   }
 
@@ -163,7 +164,16 @@ TEST(SweepA3c, AbsentExpertCheckpointIsTrainedAgainToTheRecordedBits) {
   fails_with(bad_hash, "trained again gives parameters");
   json not_deterministic = good;
   not_deterministic["deterministic"] = false;
+  not_deterministic.erase("run_deterministic");
   fails_with(not_deterministic, "was not deterministic, so it cannot be redone");
+  // A record that says "deterministic": true but was written by a dirty tree of another build
+  // (as every symbolic record of the seed-scale curriculum stores was) is refused before any
+  // training: no build can be sure to give its bits.
+  json dirty = good;
+  dirty["deterministic"] = true;
+  dirty.erase("run_deterministic");
+  dirty["timing"]["commit"] = "0000000-dirty";
+  fails_with(dirty, "built from a working tree with uncommitted changes (0000000-dirty)");
 }
 
 // An expert of several workers cannot be trained again bit for bit, so its checkpoint is kept
@@ -386,7 +396,7 @@ TEST(SweepA3c, KilledRunResumesFromItsCheckpointWithTheSameMetrics) {
   const json got = read_json_file((dir / "killed" / "runs" / (id + ".json")).string());
   EXPECT_TRUE(got.at("timing").at("resumed").get<bool>());
   EXPECT_FALSE(ref.at("timing").at("resumed").get<bool>());
-  EXPECT_TRUE(got.at("deterministic").get<bool>());
+  testing::expect_deterministic_run(got);
   EXPECT_EQ(got.at("metrics"), ref.at("metrics"));
   EXPECT_FALSE(fs::exists(ckpt)) << "a finished run removes its resume checkpoint";
 }

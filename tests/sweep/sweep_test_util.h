@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sweep/build_id.h"
 #include "sweep/runner.h"
 
 namespace shoal::sweep::testing {
@@ -63,6 +64,21 @@ inline std::size_t count_record_files(const std::filesystem::path& dir) {
   for (const auto& e : std::filesystem::directory_iterator(dir / "runs", ec))
     n += e.path().extension() == ".json";
   return n;
+}
+
+// Whether this build marks records deterministic: one from a clean commit (CI's) does, one from a
+// working tree with uncommitted changes (a developer's before committing) does not
+// (sweep/build_id.h).
+inline bool clean_build() { return unrebuildable_reason(build_commit()).empty(); }
+
+// Expects the record of a run that is a function of its parameters and seed: "deterministic":
+// true from a clean build; from another, false, with "run_deterministic": true and the reason.
+inline void expect_deterministic_run(const nlohmann::json& record) {
+  EXPECT_EQ(record.at("deterministic").get<bool>(), clean_build()) << record.dump();
+  if (!clean_build()) {
+    EXPECT_TRUE(record.at("run_deterministic").get<bool>()) << record.dump();
+    EXPECT_EQ(record.at("unrebuildable"), unrebuildable_reason(build_commit()));
+  }
 }
 
 inline std::string read_file(const std::filesystem::path& p) {

@@ -125,7 +125,7 @@ TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
   EXPECT_EQ(m.at("train_levels").at("count"), 0);
   EXPECT_EQ(m.at("test_curve").at("steps").front(), 0);
   EXPECT_GE(m.at("test_curve").at("steps").size(), 3u);
-  EXPECT_TRUE(r.at("deterministic").get<bool>());
+  sweep::testing::expect_deterministic_run(r);
   const std::string csv =
       sweep::testing::read_file(dir / "pre" / m.at("per_level").get<std::string>());
   EXPECT_EQ(csv.rfind("set,repeat,level,episodes,successes\ntrain,4,", 0), 0u) << csv;
