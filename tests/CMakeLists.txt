@@ -107,7 +107,8 @@ add_executable(shoal_tests
   learners/a3c/a3c_resume_test.cpp
   learners/a3c/a3c_episode_ends_test.cpp
   learners/a3c/a3c_batched_backward_test.cpp
-  learners/a3c/rank_tests_test.cpp)
+  learners/a3c/rank_tests_test.cpp
+  learners/golden_hashes_test.cpp)
 target_include_directories(shoal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shoal_tests PRIVATE SHOAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(shoal_tests PRIVATE shoal_envs GTest::gtest_main shoal_options)
@@ -120,6 +121,9 @@ set_source_files_properties(sweep/kill_test.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
 set_source_files_properties(sweep/a3c_sweep_test.cpp PROPERTIES COMPILE_DEFINITIONS
   "SHOAL_CLI=\"$<TARGET_FILE:shoal>\";$<$<BOOL:${SHOAL_WITH_MPI}>:SHOAL_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\">")
+# The golden hashes are compared with, and SHOAL_UPDATE_GOLDEN=1 rewrites, the committed file.
+set_source_files_properties(learners/golden_hashes_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SHOAL_GOLDEN_FILE=\"${CMAKE_CURRENT_SOURCE_DIR}/learners/golden_hashes.json\"")
 add_dependencies(shoal_tests shoal)
 target_link_libraries(shoal_tests PRIVATE shoal_world_model)
 target_link_libraries(shoal_tests PRIVATE shoal_a3c)
