@@ -1,9 +1,9 @@
 #pragma once
 // The committed golden parameter hashes of short deterministic learner runs
 // (tests/learners/golden_hashes.json, docs/a3c.md and docs/world_model.md "What determinism
-// covers"). The bits a learner trains to depend on its arithmetic, the compiler and the CPU's
-// instruction set (-march=native picks the vector paths), so the file holds one set of hashes per
-// build kind. A hash that differs from the committed one fails its test with what to do; a build
+// covers"). The bits a learner trains to depend on its arithmetic and on the CPU's instruction
+// set (-march=native picks the vector paths), so the file holds one set of hashes per build
+// kind. A hash that differs from the committed one fails its test with what to do; a build
 // kind with no hashes yet skips (there is nothing to compare with) and says how to record them.
 // SHOAL_UPDATE_GOLDEN=1 rewrites this build kind's hashes instead of comparing.
 
@@ -24,32 +24,22 @@ namespace shoal::testing {
 inline const char* const kGoldenUpdateCommand =
     "SHOAL_UPDATE_GOLDEN=1 build/release/tests/shoal_tests --gtest_filter='GoldenHashes.*'";
 
-// What determines the bits besides the source: the compiler and its major version, the vector
-// ISA the build targets and whether the build is sanitized.
+// What determines the bits besides the source: the vector ISA the build targets (-march=native
+// picks the AVX-512 or AVX2 kernels and the vector width of Eigen's products). Not the compiler
+// nor the sanitizers: gcc 12 -O3 and clang 14 -O2 with ASan + UBSan gave the same four hashes
+// on the dev container's Zen 4 (docs/a3c.md, "What determinism covers"), as IEEE arithmetic
+// without contraction (-ffp-contract=off) and without fast-math must. A compiler that gives
+// other bits is a finding: add it to the kind here, with its hashes, and say so in those docs.
 inline std::string build_kind() {
-#if defined(__clang__)
-  std::string kind = "clang " + std::to_string(__clang_major__);
-#elif defined(__GNUC__)
-  std::string kind = "gcc " + std::to_string(__GNUC__);
-#else
-  std::string kind = "other compiler";
-#endif
 #if defined(__AVX512F__)
-  kind += ", avx512";
+  std::string kind = "avx512";
 #elif defined(__AVX2__)
-  kind += ", avx2";
+  std::string kind = "avx2";
 #else
-  kind += ", sse2";
+  std::string kind = "sse2";
 #endif
 #if defined(__FMA__)
   kind += " fma";
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-  kind += ", asan";
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-  kind += ", asan";
-#endif
 #endif
   return kind;
 }
