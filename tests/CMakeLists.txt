@@ -105,6 +105,7 @@ add_executable(shoal_tests
   learners/a3c/a3c_generalization_test.cpp
   learners/a3c/a3c_conv_learning_test.cpp
   learners/a3c/a3c_resume_test.cpp
+  learners/a3c/a3c_selection_test.cpp
   learners/a3c/a3c_episode_ends_test.cpp
   learners/a3c/a3c_batched_backward_test.cpp
   learners/a3c/rank_tests_test.cpp

@@ -14,10 +14,17 @@ namespace {
 
 // The curve so far and where it stands, kept in the resume checkpoint's `extra`.
 nlohmann::json curve_json(const RunResult& r) {
-  return {{"curve_steps", r.curve_steps},
-          {"curve_success", r.curve_success},
-          {"probe_steps", r.probe_steps},
-          {"probe_values", r.probe_values}};
+  return {{"curve_steps", r.curve_steps},      {"curve_success", r.curve_success},
+          {"probe_steps", r.probe_steps},      {"probe_values", r.probe_values},
+          {"select_values", r.select_values},  {"selected_at", r.selected_at},
+          {"selected_value", r.selected_value}};
+}
+
+// The selected parameters beside a resume checkpoint, named by their probe step: a checkpoint
+// names the step it pairs with, and the older file goes only after the newer checkpoint is
+// written, so an interruption at any point leaves a checkpoint whose selection exists.
+std::string selected_sidecar(const RunSpec& spec, std::int64_t step) {
+  return spec.resume_path + ".selected-" + std::to_string(step);
 }
 
 void sample_curve(const Trainer& t, RunResult& r) {
@@ -26,14 +33,28 @@ void sample_curve(const Trainer& t, RunResult& r) {
   r.curve_success.push_back(p.running_success);
 }
 
+// One probe now: the probe's score and, with a selection score, the best parameters so far.
+void probe_now(const Trainer& t, const RunSpec& spec, RunResult& r) {
+  const std::int64_t steps = t.progress().steps;
+  r.probe_steps.push_back(steps);
+  r.probe_values.push_back(spec.probe(t.params()));
+  if (!spec.select) return;
+  const double v = spec.select(t.params());
+  r.select_values.push_back(v);
+  if (r.selected_at < 0 || v > r.selected_value) {
+    r.selected_at = steps;
+    r.selected_value = v;
+    r.selected_params.assign(t.params().begin(), t.params().end());
+  }
+}
+
 // The probe at step 0 and at the first sample past each multiple of probe_every.
 void maybe_probe(const Trainer& t, const RunSpec& spec, RunResult& r) {
   if (!spec.probe || spec.probe_every <= 0) return;
   const std::int64_t steps = t.progress().steps;
   if (!r.probe_steps.empty() && steps / spec.probe_every == r.probe_steps.back() / spec.probe_every)
     return;
-  r.probe_steps.push_back(steps);
-  r.probe_values.push_back(spec.probe(t.params()));
+  probe_now(t, spec, r);
 }
 
 // Resumes from spec.resume_path when it exists, else starts from spec.init_params or scratch.
@@ -45,6 +66,21 @@ void start(Trainer& t, const RunSpec& spec, RunResult& r) {
     if (extra.contains("probe_steps")) {
       r.probe_steps = extra.at("probe_steps").get<std::vector<std::int64_t>>();
       r.probe_values = extra.at("probe_values").get<std::vector<double>>();
+    }
+    // The selection so far, from the parameters saved beside the checkpoint. A checkpoint
+    // written without a selection resumes into a run with one as a FileError: the probes
+    // before it were not scored, so the selection could not be the same as an uninterrupted
+    // run's.
+    if (spec.select) {
+      if (extra.value("selected_at", std::int64_t{-1}) < 0 && !r.probe_steps.empty())
+        throw FileError(spec.resume_path +
+                        ": written by a run without model selection; remove "
+                        "it to train this run from the start");
+      r.select_values = extra.value("select_values", std::vector<double>{});
+      r.selected_at = extra.value("selected_at", std::int64_t{-1});
+      r.selected_value = extra.value("selected_value", 0.0);
+      if (r.selected_at >= 0)
+        r.selected_params = load_params(selected_sidecar(spec, r.selected_at), t.config());
     }
     r.resumed = true;
     return;
@@ -122,6 +158,7 @@ RunResult train_run(const RunSpec& spec) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t steps0 = t.progress().steps;
   std::int64_t last_checkpoint = steps0;
+  std::int64_t sidecar_step = r.selected_at;  // the selection file the last checkpoint names
   for (;;) {
     const TrainProgress p = t.progress();
     if (p.steps >= spec.max_steps || (spec.stop_at_threshold && p.converged_at >= 0)) break;
@@ -135,15 +172,18 @@ RunResult train_run(const RunSpec& spec) {
     const std::int64_t now = t.progress().steps;
     if (spec.checkpoint_every > 0 && !spec.resume_path.empty() &&
         now - last_checkpoint >= spec.checkpoint_every) {
+      if (r.selected_at >= 0 && r.selected_at != sidecar_step)
+        save_params(selected_sidecar(spec, r.selected_at), cfg, r.selected_params);
       t.save(spec.resume_path, curve_json(r));
+      if (sidecar_step >= 0 && sidecar_step != r.selected_at)
+        std::filesystem::remove(selected_sidecar(spec, sidecar_step));
+      sidecar_step = r.selected_at;
       last_checkpoint = now;
     }
   }
   if (spec.probe && spec.probe_every > 0 &&
-      (r.probe_steps.empty() || r.probe_steps.back() != t.progress().steps)) {
-    r.probe_steps.push_back(t.progress().steps);
-    r.probe_values.push_back(spec.probe(t.params()));
-  }
+      (r.probe_steps.empty() || r.probe_steps.back() != t.progress().steps))
+    probe_now(t, spec, r);
   for (std::size_t k = 0; k < r.probe_values.size() && spec.probe_stop > 0; ++k)
     if (r.probe_values[k] >= spec.probe_stop) {
       r.probe_converged_at = r.probe_steps[k];
@@ -159,7 +199,12 @@ RunResult train_run(const RunSpec& spec) {
   r.steps_per_s = r.seconds > 0 ? static_cast<double>(p.steps - steps0) / r.seconds : 0;
   r.params.assign(t.params().begin(), t.params().end());
   if (!spec.final_params.empty()) save_params(spec.final_params, cfg, r.params);
-  if (!spec.resume_path.empty()) std::filesystem::remove(spec.resume_path);
+  if (!spec.selected_params_path.empty() && r.selected_at >= 0)
+    save_params(spec.selected_params_path, cfg, r.selected_params);
+  if (!spec.resume_path.empty()) {
+    std::filesystem::remove(spec.resume_path);
+    if (sidecar_step >= 0) std::filesystem::remove(selected_sidecar(spec, sidecar_step));
+  }
   return r;
 }
 

@@ -42,6 +42,14 @@ struct RunSpec {
   std::int64_t probe_every = 0;
   // > 0: stop once a probe reaches it (RunResult::probe_converged_at).
   double probe_stop = 0;
+  // Optional model selection: at every probe the parameters are also scored by `select` (e.g.
+  // success on a validation range disjoint from the training and the test levels), and the
+  // best-scoring ones (the earliest of equals) are kept as RunResult::selected_params. A resume
+  // checkpoint keeps them beside it (resume_path + ".selected-<step>"), so a resumed run selects
+  // the same parameters. `selected_params_path` ("" = nowhere) is where they are written at the
+  // end.
+  std::function<double(std::span<const float>)> select;
+  std::string selected_params_path;
 };
 
 struct RunResult {
@@ -56,6 +64,11 @@ struct RunResult {
   bool resumed = false;                  // continued from a resume checkpoint
   double seconds = 0, steps_per_s = 0;
   std::vector<float> params;
+  // With RunSpec::select: its score at every probe, and the parameters that scored best.
+  std::vector<double> select_values;  // one per probe_steps entry
+  std::int64_t selected_at = -1;      // the probe step of selected_params; -1: no selection
+  double selected_value = 0;
+  std::vector<float> selected_params;
 };
 
 // Trains one run as described above. FileError for unreadable checkpoints or logs.

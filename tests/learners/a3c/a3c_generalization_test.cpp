@@ -153,6 +153,37 @@ TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
   EXPECT_TRUE(t.is_number_integer() || f.at("metrics").at("censored_at") == 3000) << f.dump();
 }
 
+// With a validation range the record also scores the parameters that the validation probes
+// picked, and keeps them beside the final ones.
+TEST(A3cGeneralize, ValidationRangeSelectsParameters) {
+  const auto dir = sweep::testing::scratch_dir();
+  const auto rep =
+      run(tiny_sweep(dir, {{"select_start", 50}, {"select_count", 8}, {"keep_checkpoint", true}}));
+  ASSERT_EQ(rep.failed, 0);
+  const json r = sweep::read_json_file(fs::directory_iterator(dir / "runs")->path().string());
+  const json& m = r.at("metrics");
+  const json& sel = m.at("selected");
+  const auto& steps = m.at("test_curve").at("steps");
+  EXPECT_EQ(m.at("validation_curve").at("steps"), steps);
+  const auto& values = m.at("validation_curve").at("success");
+  ASSERT_EQ(values.size(), steps.size());
+  // The earliest probe with the highest validation score.
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < values.size(); ++k)
+    if (values[k].get<double>() > values[best].get<double>()) best = k;
+  EXPECT_EQ(sel.at("steps"), steps[best]);
+  EXPECT_EQ(sel.at("validation"), values[best]);
+  for (const char* set : {"train", "test", "target", "shipped"})
+    EXPECT_LE(sel.at("success").at(set).at("r1").get<double>(), 1.0) << set;
+  EXPECT_EQ(m.at("validation_levels").at("start"), 50);
+  EXPECT_TRUE(fs::exists(dir / sel.at("kept_checkpoint").get<std::string>()));
+  EXPECT_TRUE(fs::exists(dir / sel.at("per_level").get<std::string>()));
+  if (sel.at("steps") == m.at("steps")) {
+    EXPECT_EQ(sel.at("params_hash"), m.at("params_hash"));
+  }
+  sweep::testing::expect_deterministic_run(r);
+}
+
 // The committed curriculum fine-tuning names runs its pre-training config makes, seed by seed,
 // and every committed generalization config passes the kind's checks.
 TEST(A3cGeneralize, CommittedConfigsAreConsistent) {
@@ -171,7 +202,8 @@ TEST(A3cGeneralize, CommittedConfigsAreConsistent) {
     EXPECT_TRUE(ids.count(sweep::run_id("a3c_generalize", e.at("params"), r.seed))) << r.seed;
   }
   EXPECT_EQ(experts, 5);
-  for (const char* name : {"kong_generalization.json", "kong_generalization_egocentric.json"})
+  for (const char* name : {"kong_generalization.json", "kong_generalization_egocentric.json",
+                           "kong_generalization_long.json", "kong_generalization_select.json"})
     EXPECT_FALSE(
         sweep::expand(sweep::parse_sweep_config(sweep::read_json_file(dir + name), name)).empty());
 }
@@ -193,6 +225,11 @@ TEST(A3cGeneralize, BadParametersAreNamed) {
   expect_error({{"config", {{"env", {{"maps", json::array()}}}}}},
                "'config.env.maps' is set by the run");
   expect_error({{"expert", {{"store", "x"}}}}, "needs 'store'");
+  expect_error({{"select_start", 4}, {"select_count", 8}},
+               "validation levels [4, 12) overlap the test");
+  expect_error({{"select_start", 96}, {"select_count", 8}}, "overlap the training levels [100,");
+  expect_error({{"select_start", 50}, {"select_count", 8}, {"probe_every", 0}},
+               "'select_count' > 0 needs 'probe_every' > 0");
 }
 
 }  // namespace
