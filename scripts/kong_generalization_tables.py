@@ -6,7 +6,10 @@ per store: a Markdown table of success on the training levels, the test levels, 
 target map and the other ten shipped maps per number of training levels n (mean, 95% CI of the
 mean by Student's t, per-seed values) at action repeat 4 and 1; results.csv with one row per run
 and set; train_test.svg (train and test success against n, log x, with an "unlimited" point);
-test_curves.svg (test success against agent steps, one line per run). Only the standard library.
+test_curves.svg (test success against agent steps, one line per run). For stores whose runs
+select parameters on a validation range (select_count > 0), a second table puts the selected
+parameters beside the final ones, seed by seed; results.csv then has their rows with sets named
+"selected:<set>". Only the standard library.
 
     scripts/kong_generalization_tables.py                  # every store under docs/results/kong_generalization
     scripts/kong_generalization_tables.py STORE [STORE ...]
@@ -74,6 +77,31 @@ def table(runs):
     return "\n".join(lines)
 
 
+def selection_table(runs):
+    """Final against validation-selected parameters, per run (stores with model selection)."""
+    rs = sorted([r for r in runs if "selected" in r["m"]], key=lambda r: (r["n"], r["seed"]))
+    if not rs:
+        return ""
+    lines = ["**Model selection on the validation range** (final parameters → selected ones)\n",
+             "| n | seed | selected at (M steps) | validation | test r4 | test r1 | target r4 | "
+             "target r1 | other shipped r4 |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rs:
+        m, sel = r["m"], r["m"]["selected"]
+        cell = lambda s, rep: f"{m['success'][s][rep]:.3f} → {sel['success'][s][rep]:.3f}"
+        lines.append(f"| {n_label(r['n'])} | {r['seed']} | {sel['steps'] / 1e6:.1f} | "
+                     f"{sel['validation']:.3f} | {cell('test', 'r4')} | {cell('test', 'r1')} | "
+                     f"{cell('target', 'r4')} | {cell('target', 'r1')} | {cell('shipped', 'r4')} |")
+    for key in ("test", "target"):
+        f_m, f_ci = mean_ci([r["m"]["success"][key]["r4"] for r in rs])
+        s_m, s_ci = mean_ci([r["m"]["selected"]["success"][key]["r4"] for r in rs])
+        fmt = lambda m, ci: f"{m:.3f}" + ("" if math.isnan(ci) else f" ± {ci:.3f}")
+        lines.append(f"\nMean {key} success at repeat 4 over {len(rs)} runs: final "
+                     f"{fmt(f_m, f_ci)}, selected {fmt(s_m, s_ci)}.")
+    lines.append("")
+    return "\n".join(lines)
+
+
 def write_csv(runs, path):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -83,6 +111,11 @@ def write_csv(runs, path):
                 for rep, v in sorted(by_rep.items()):
                     w.writerow([r["id"], r["setup"], r["n"], r["seed"], s, rep[1], f"{v:.4f}",
                                 r["m"]["steps"], r["commit"]])
+            sel = r["m"].get("selected")
+            for s, by_rep in sorted(sel["success"].items()) if sel else []:
+                for rep, v in sorted(by_rep.items()):
+                    w.writerow([r["id"], r["setup"], r["n"], r["seed"], "selected:" + s, rep[1],
+                                f"{v:.4f}", sel["steps"], r["commit"]])
 
 
 def svg_frame(width, height, title, xlabel, ylabel):
@@ -183,6 +216,7 @@ def main():
             continue
         print(f"## {store}: {len(runs)} runs\n")
         print(table(runs))
+        print(selection_table(runs))
         write_csv(runs, os.path.join(store, "results.csv"))
         plot_train_test(runs, os.path.join(store, "train_test.svg"))
         plot_curves(runs, os.path.join(store, "test_curves.svg"))
