@@ -1,6 +1,11 @@
 #include "io/text_file.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +15,45 @@
 #include "io/mnist_files.h"
 
 namespace shoal {
+namespace {
+
+[[noreturn]] void fail_errno(const std::string& path, const std::string& what) {
+  throw FileError(path + ": " + what + ": " + std::strerror(errno));
+}
+
+void fsync_dir(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) fail_errno(dir, "cannot open the folder");
+  const int rc = ::fsync(fd);
+  ::close(fd);
+  if (rc != 0) fail_errno(dir, "cannot sync the folder");
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  // The pid keeps two writers (a stale one and this one) off each other's temporary files.
+  const std::string tmp = path + kAtomicTempMarker + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) fail_errno(tmp, "cannot create");
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      ::close(fd);
+      fail_errno(tmp, "cannot write");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    fail_errno(tmp, "cannot sync");
+  }
+  ::close(fd);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail_errno(path, "cannot rename " + tmp + " to it");
+  fsync_dir(std::filesystem::path(path).parent_path().string());
+}
 
 std::string read_text_file(const std::string& path) {
   // A folder opens as a stream on Linux and fails only on the first read.

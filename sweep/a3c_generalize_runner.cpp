@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "learners/a3c/experiment.h"
 #include "learners/a3c/generalization.h"
+#include "learners/a3c/report.h"
 #include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
 
@@ -305,10 +306,7 @@ RunnerKind a3c_generalize_runner() {
   RunnerKind k{
       "A3C + ICM on a range of generated Monster Kong levels, scored on unseen ones "
       "(docs/generalization.md)",
-      d,
-      run,
-      validate,
-      {}};
+      d, run, validate, a3c::write_generalize_report};
   k.deterministic = false;
   return k;
 }

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/experiment.h"
+#include "learners/a3c/report.h"
 #include "sweep/build_id.h"
 #include "sweep/grid.h"
 
@@ -339,7 +340,7 @@ RunnerKind a3c_pretrain_runner() {
   d["variant"] = "rpp";
   d["maps"] = json::array();
   RunnerKind k{"A3C + ICM expert pre-training on a category's concept maps (docs/a3c.md)", d,
-               run_pretrain, validate_pretrain, a3c_pretrain_report};
+               run_pretrain, validate_pretrain, a3c::write_pretrain_report};
   k.deterministic = false;
   return k;
 }
@@ -349,7 +350,7 @@ RunnerKind a3c_finetune_runner() {
   d["target"] = "monster_kong/target.csv";
   d["expert"] = json::object();
   RunnerKind k{"A3C + ICM on the target map from an expert or from scratch (docs/a3c.md)", d,
-               run_finetune, validate_finetune, a3c_finetune_report};
+               run_finetune, validate_finetune, a3c::write_finetune_report};
   k.deterministic = false;
   return k;
 }

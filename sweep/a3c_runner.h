@@ -36,11 +36,4 @@ RunnerKind a3c_finetune_runner();
 // and expert.seed or the run's own seed. "" for the baseline (expert {}).
 std::string a3c_expert_run_id(const nlohmann::json& params, std::uint64_t seed);
 
-// The reports, from the records in run order (sweep/a3c_report.cpp): table1.json/.csv and the
-// pre-training curves; table2.json/.csv, curves and heat maps of the fine-tuning runs.
-std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
-                                             const std::vector<nlohmann::json>& records);
-std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
-                                             const std::vector<nlohmann::json>& records);
-
 }  // namespace shoal::sweep

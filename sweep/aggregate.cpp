@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/svg_plot.h"
+#include "io/text_file.h"
 #include "sweep/store.h"
 
 namespace shoal::sweep {

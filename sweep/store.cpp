@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "io/text_file.h"
 
 namespace shoal::sweep {
 namespace {
@@ -17,14 +18,6 @@ namespace fs = std::filesystem;
 
 [[noreturn]] void fail_errno(const std::string& path, const std::string& what) {
   throw FileError(path + ": " + what + ": " + std::strerror(errno));
-}
-
-void fsync_dir(const std::string& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) fail_errno(dir, "cannot open the folder");
-  const int rc = ::fsync(fd);
-  ::close(fd);
-  if (rc != 0) fail_errno(dir, "cannot sync the folder");
 }
 
 std::string read_all(const std::string& path) {
@@ -46,33 +39,7 @@ std::string read_all(const std::string& path) {
   return text;
 }
 
-const char* const kTempMarker = ".tmp.";
-
 }  // namespace
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  // The pid keeps two writers (a stale one and this one) off each other's temporary files.
-  const std::string tmp = path + kTempMarker + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) fail_errno(tmp, "cannot create");
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      ::close(fd);
-      fail_errno(tmp, "cannot write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    fail_errno(tmp, "cannot sync");
-  }
-  ::close(fd);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) fail_errno(path, "cannot rename " + tmp + " to it");
-  fsync_dir(fs::path(path).parent_path().string());
-}
 
 ResultStore::ResultStore(std::string dir) : dir_(std::move(dir)) {
   std::error_code ec;
@@ -98,7 +65,7 @@ std::map<std::string, nlohmann::json> ResultStore::load() const {
     const std::string name = entry.path().filename().string();
     const std::string path = entry.path().string();
     // A temporary file is a write that a kill interrupted before its rename.
-    if (name.find(kTempMarker) != std::string::npos) {
+    if (name.find(kAtomicTempMarker) != std::string::npos) {
       fs::remove(entry.path());
       continue;
     }

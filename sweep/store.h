@@ -47,8 +47,4 @@ class ResultStore {
   int lock_fd_ = -1;
 };
 
-// Writes text to path through a temporary file, fsync and rename: readers (and a crash) see the
-// old content or the new, never a mix. FileError naming the path on failure.
-void write_file_atomically(const std::string& path, const std::string& text);
-
 }  // namespace shoal::sweep

@@ -9,6 +9,7 @@
 #include "batch_envs/config.h"
 #include "core/error.h"
 #include "core/parallel_for.h"
+#include "io/text_file.h"
 #include "sweep/aggregate.h"
 #include "sweep/build_id.h"
 #include "sweep/progress.h"

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "io/text_file.h"
 #include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
 #include "sweep/store.h"

@@ -151,6 +151,16 @@ TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
   EXPECT_FALSE(f.at("deterministic").get<bool>());
   const json& t = f.at("metrics").at("test_steps_to_threshold");
   EXPECT_TRUE(t.is_number_integer() || f.at("metrics").at("censored_at") == 3000) << f.dump();
+
+  // The report of runs with a test threshold has Table 2's columns, one row per arm; a store
+  // of fixed-budget runs has none.
+  EXPECT_FALSE(fs::exists(dir / "pre" / "steps_to_test_threshold.csv"));
+  const std::string table = sweep::testing::read_file(dir / "fine" / "steps_to_test_threshold.csv");
+  EXPECT_EQ(table.rfind("setup,arm,n,converged,censored,", 0), 0u) << table;
+  EXPECT_NE(table.find("\negocentric,sync,concepts expert,1,"), std::string::npos) << table;
+  const json report =
+      sweep::read_json_file((dir / "fine" / "steps_to_test_threshold.json").string());
+  EXPECT_EQ(report.at("setups").at("egocentric,sync").at("concepts expert").at("n"), 1);
 }
 
 // With a validation range the record also scores the parameters that the validation probes

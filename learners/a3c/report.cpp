@@ -1,22 +1,21 @@
-// The curriculum experiment's tables and figures from the records of its sweeps: table1.json /
-// .csv (pre-training), table2.json / .csv (fine-tuning against the baseline), learning curves
-// (SVG) and the action-probability heat maps of the baseline and each expert on the target map.
+#include "learners/a3c/report.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
 #include "io/svg_plot.h"
+#include "io/text_file.h"
 #include "learners/a3c/evaluate.h"
 #include "learners/a3c/experiment.h"
 #include "learners/a3c/rank_tests.h"
 #include "learners/a3c/stats.h"
-#include "sweep/a3c_runner.h"
-#include "sweep/store.h"
 
-namespace shoal::sweep {
+namespace shoal::a3c {
 namespace {
 
 using nlohmann::json;
@@ -41,13 +40,13 @@ std::vector<Group> group_records(const std::vector<json>& records) {
 }
 
 // A run's steps to the threshold as a censored value (censored at its cap).
-a3c::CensoredValue steps_of(const json& r) {
+CensoredValue steps_of(const json& r) {
   const json& m = r.at("metrics");
   if (m.at("converged").get<bool>()) return {m.at("steps_to_threshold").get<double>(), false};
   return {m.at("censored_at").get<double>(), true};
 }
 
-json steps_json(const a3c::CensoredValue& v) {
+json steps_json(const CensoredValue& v) {
   if (v.censored) return {{"censored_at", static_cast<std::int64_t>(v.value)}};
   return static_cast<std::int64_t>(v.value);
 }
@@ -61,7 +60,7 @@ std::string file_tag(std::string s) {
 // Per-arm statistics of steps to the threshold. Mean, std, t interval and Welch treat a censored
 // run as if it converged at its cap, so they are flagged (`censored_counted_at_cap`); the rank
 // statistics are exact with censoring at a common cap, which ranks above every converged run.
-json arm_summary(const std::vector<a3c::CensoredValue>& v) {
+json arm_summary(const std::vector<CensoredValue>& v) {
   std::vector<double> x;
   std::int64_t censored = 0;
   for (const auto& c : v) {
@@ -69,9 +68,9 @@ json arm_summary(const std::vector<a3c::CensoredValue>& v) {
     censored += c.censored;
   }
   const Summary s = summarize(x);
-  const a3c::Quartiles q = a3c::quartiles(x);
-  const auto km = a3c::kaplan_meier_median(v);
-  const a3c::MedianInterval mi = a3c::median_interval(x);
+  const Quartiles q = quartiles(x);
+  const auto km = kaplan_meier_median(v);
+  const MedianInterval mi = median_interval(x);
   return {{"n", s.n},
           {"converged", s.n - censored},
           {"censored", censored},
@@ -87,24 +86,23 @@ json arm_summary(const std::vector<a3c::CensoredValue>& v) {
           {"km_median", km ? json(*km) : json(nullptr)}};
 }
 
-json comparison(const std::vector<a3c::CensoredValue>& base,
-                const std::vector<a3c::CensoredValue>& arm) {
+json comparison(const std::vector<CensoredValue>& base, const std::vector<CensoredValue>& arm) {
   std::vector<double> b, a;
   for (const auto& c : base) b.push_back(c.value);
   for (const auto& c : arm) a.push_back(c.value);
   json j;
   if (b.size() >= 2 && a.size() >= 2) {
-    const auto w = a3c::welch_t_test(b, a);
+    const auto w = welch_t_test(b, a);
     j["welch_baseline_minus_arm"] = {{"t", w.t},
                                      {"df", w.df},
                                      {"p", w.p_two_sided},
                                      {"diff", w.diff},
                                      {"ci95", {w.ci_low, w.ci_high}}};
   }
-  const auto mw = a3c::mann_whitney_u(b, a);
+  const auto mw = mann_whitney_u(b, a);
   j["mann_whitney"] = {
       {"u_baseline", mw.u}, {"z", mw.z}, {"p", mw.p_two_sided}, {"exact", mw.exact}};
-  const auto g = a3c::gehan_test(base, arm);
+  const auto g = gehan_test(base, arm);
   j["gehan"] = {{"w_baseline", g.w}, {"variance", g.variance}, {"z", g.z}, {"p", g.p_two_sided}};
   return j;
 }
@@ -131,7 +129,7 @@ std::string num(double v) {
   return o.str();
 }
 
-std::string per_seed(const std::vector<a3c::CensoredValue>& v) {
+std::string per_seed(const std::vector<CensoredValue>& v) {
   std::string s;
   for (const auto& c : v)
     s += (s.empty() ? "" : ";") + (c.censored ? ">" : std::string()) +
@@ -169,8 +167,8 @@ void write_text(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
-                                             const std::vector<json>& records) {
+std::vector<std::string> write_pretrain_report(const std::string& out_dir,
+                                               const std::vector<json>& records) {
   std::vector<std::string> files;
   json table = {{"what",
                  "expert pre-training on the concept maps: sampled-policy success after "
@@ -182,7 +180,7 @@ std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
       "pretrain_success_min,pretrain_success_max,steps_to_threshold_per_seed,km_median\n";
   for (const Group& g : group_records(records)) {
     std::vector<double> success;
-    std::vector<a3c::CensoredValue> steps;
+    std::vector<CensoredValue> steps;
     json runs = json::array();
     for (const auto& r : g.records) {
       success.push_back(r.at("metrics").at("pretrain_success").get<double>());
@@ -190,7 +188,7 @@ std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
       runs.push_back(run_row(r));
     }
     const Summary s = summarize(success);
-    const a3c::Quartiles q = a3c::quartiles(success);
+    const Quartiles q = quartiles(success);
     const auto [lo, hi] = std::minmax_element(success.begin(), success.end());
     json arm = {{"runs", runs},
                 {"pretrain_success",
@@ -203,7 +201,7 @@ std::vector<std::string> a3c_pretrain_report(const std::string& out_dir,
                   {"max", *hi}}},
                 {"steps_to_threshold", arm_summary(steps)}};
     table["setups"][g.setup][g.arm] = arm;
-    const auto km = a3c::kaplan_meier_median(steps);
+    const auto km = kaplan_meier_median(steps);
     csv += g.setup + "," + g.arm + "," + std::to_string(s.n) + "," + num(s.mean) + "," +
            num(s.std) + "," + num(q.median) + "," + num(*lo) + "," + num(*hi) + "," +
            per_seed(steps) + "," + (km ? num(*km) : "not reached") + "\n";
@@ -225,21 +223,20 @@ std::vector<std::string> write_heat_maps(const std::string& out_dir, const Group
   std::vector<std::string> files;
   const json& r = g.records.front();
   const json& m = r.at("metrics");
-  const a3c::A3cConfig cfg = a3c::parse_a3c_config(m.at("config"));
+  const A3cConfig cfg = parse_a3c_config(m.at("config"));
   const std::string stem =
       (fs::path(out_dir) / ("heatmap_" + file_tag(g.setup) + "_" + file_tag(g.arm))).string();
   const std::string final_ckpt =
       (fs::path(out_dir) / m.at("checkpoint").get<std::string>()).string();
   if (fs::exists(final_ckpt)) {
-    a3c::write_heat_map_png(stem + ".png",
-                            a3c::action_heat_map(cfg, a3c::load_params(final_ckpt, cfg)));
+    write_heat_map_png(stem + ".png", action_heat_map(cfg, load_params(final_ckpt, cfg)));
     files.push_back(stem + ".png");
   }
   if (m.contains("expert") && m["expert"].is_object()) {
     const std::string expert = m["expert"].at("checkpoint");
     if (fs::exists(expert)) {
-      a3c::write_heat_map_png(stem + "_before_finetuning.png",
-                              a3c::action_heat_map(cfg, a3c::load_params(expert, cfg)));
+      write_heat_map_png(stem + "_before_finetuning.png",
+                         action_heat_map(cfg, load_params(expert, cfg)));
       files.push_back(stem + "_before_finetuning.png");
     }
   }
@@ -253,7 +250,7 @@ namespace {
 // One arm of table 2: its summary, runs, experts' pre-training and (not the baseline) the tests
 // against the baseline of the same setup.
 json finetune_arm(const Group& g, const std::vector<Group>& groups) {
-  std::vector<a3c::CensoredValue> steps;
+  std::vector<CensoredValue> steps;
   json runs = json::array(), pre = json::array();
   std::int64_t failed = 0;
   for (const auto& r : g.records) {
@@ -276,7 +273,7 @@ json finetune_arm(const Group& g, const std::vector<Group>& groups) {
     return b.setup == g.setup && b.arm == "baseline";
   });
   if (base != groups.end() && g.arm != "baseline") {
-    std::vector<a3c::CensoredValue> b;
+    std::vector<CensoredValue> b;
     for (const auto& r : base->records) b.push_back(steps_of(r));
     arm["vs_baseline"] = comparison(b, steps);
   }
@@ -316,8 +313,8 @@ std::string table2_row(const std::string& setup, const std::string& name, const 
 
 }  // namespace
 
-std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
-                                             const std::vector<json>& records) {
+std::vector<std::string> write_finetune_report(const std::string& out_dir,
+                                               const std::vector<json>& records) {
   std::vector<std::string> files;
   json table = {{"what",
                  "agent steps on the target map until the running success of the last "
@@ -341,4 +338,67 @@ std::vector<std::string> a3c_finetune_report(const std::string& out_dir,
   return files;
 }
 
-}  // namespace shoal::sweep
+namespace {
+
+// A generalization run's steps until its test probe first reached the threshold, censored at its
+// cap; nullopt for a run without a threshold (a fixed budget).
+std::optional<CensoredValue> test_steps_of(const json& r) {
+  const json& m = r.at("metrics");
+  const json& t = m.value("test_steps_to_threshold", json(nullptr));
+  if (t.is_number()) return CensoredValue{t.get<double>(), false};
+  const json& c = m.value("censored_at", json(nullptr));
+  if (c.is_number()) return CensoredValue{c.get<double>(), true};
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<std::string> write_generalize_report(const std::string& out_dir,
+                                                 const std::vector<json>& records) {
+  // Only the runs with a test threshold ('stop_at_test') have steps to compare.
+  std::vector<json> timed;
+  for (const auto& r : records)
+    if (test_steps_of(r)) timed.push_back(r);
+  if (timed.empty()) return {};
+  json table = {{"what",
+                 "agent steps of a run (fine-tuning steps for an expert's arm) until its probe on "
+                 "the test levels first reached the threshold; a run that did not is censored at "
+                 "its cap. Tests against the arm 'scratch' of the same setup"},
+                {"setups", json::object()}};
+  std::string csv = kTable2Header;
+  const auto groups = group_records(timed);
+  for (const Group& g : groups) {
+    std::vector<CensoredValue> steps;
+    json runs = json::array();
+    for (const auto& r : g.records) {
+      steps.push_back(*test_steps_of(r));
+      const json& m = r.at("metrics");
+      runs.push_back({{"id", r.at("id")},
+                      {"seed", r.at("seed")},
+                      {"steps_to_threshold", steps_json(steps.back())},
+                      {"expert", m.value("expert", json(nullptr))},
+                      {"success", m.at("success")},
+                      {"commit", r.at("timing").value("commit", "unknown")}});
+    }
+    json arm = arm_summary(steps);
+    arm["runs"] = runs;
+    arm["steps_per_seed"] = per_seed(steps);
+    const auto base = std::find_if(groups.begin(), groups.end(), [&](const Group& b) {
+      return b.setup == g.setup && b.arm == "scratch";
+    });
+    if (base != groups.end() && g.arm != "scratch") {
+      std::vector<CensoredValue> b;
+      for (const auto& r : base->records) b.push_back(*test_steps_of(r));
+      arm["vs_baseline"] = comparison(b, steps);
+    }
+    table["setups"][g.setup][g.arm] = arm;
+    csv += table2_row(g.setup, g.arm, arm);
+  }
+  const std::string json_path = (fs::path(out_dir) / "steps_to_test_threshold.json").string();
+  write_text(json_path, table.dump(2) + "\n");
+  const std::string csv_path = (fs::path(out_dir) / "steps_to_test_threshold.csv").string();
+  write_text(csv_path, csv);
+  return {json_path, csv_path};
+}
+
+}  // namespace shoal::a3c
