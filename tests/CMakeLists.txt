@@ -91,6 +91,7 @@ add_executable(shoal_tests
   sweep/build_id_test.cpp
   learners/world_model/rollout_test.cpp
   learners/world_model/model_test.cpp
+  learners/world_model/encoder_test.cpp
   learners/world_model/cluster_test.cpp
   learners/world_model/training_test.cpp
   learners/world_model/planner_test.cpp

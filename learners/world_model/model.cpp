@@ -14,7 +14,10 @@ constexpr std::int64_t kPixels = kSide * kSide;
 constexpr std::int64_t kKernel = 5;
 constexpr std::int64_t kStride = 2;
 constexpr std::int64_t kEncodeChunk = 64;  // images per encoder call in encode_parallel
-constexpr std::int64_t kEncodeBlock = 4;   // images per convolution block (see encode)
+constexpr std::int64_t kEncodeBlock = 4;   // images per im2col block (see encode)
+constexpr std::int64_t kPanel = 4;         // columns of Eigen's GEMM panels (see encode)
+
+std::int64_t round_up(std::int64_t n, std::int64_t m) { return (n + m - 1) / m * m; }
 
 nn::ImageShape after_conv(nn::ImageShape in, std::int64_t channels) {
   return {(in.height + kStride - 1) / kStride, (in.width + kStride - 1) / kStride, channels};
@@ -40,13 +43,17 @@ std::int64_t SequenceBatch::valid_steps() const {
 
 // Member initialisers run in declaration order, so each layer registers its tensors in turn:
 // E's, then T's, then G's.
-WorldModel::WorldModel(const ModelShape& s)
+WorldModel::WorldModel(const ModelShape& s, ConvKernels kernels)
     : shape_(s),
       c1_(layout_, "enc.conv1", {kSide, kSide, 1}, s.channels, kKernel, kStride),
       c2_(layout_, "enc.conv2", after_conv({kSide, kSide, 1}, s.channels), s.channels, kKernel,
           kStride),
       c3_(layout_, "enc.conv3", after_conv(after_conv({kSide, kSide, 1}, s.channels), s.channels),
           s.channels, kKernel, kStride),
+      // conv1's input is the image: it needs no input gradient.
+      direct_{kernels == ConvKernels::Auto && nn::direct_conv_fits(c1_, false),
+              kernels == ConvKernels::Auto && nn::direct_conv_fits(c2_, true),
+              kernels == ConvKernels::Auto && nn::direct_conv_fits(c3_, true)},
       fc_(layout_, "enc.fc", c3_.out_shape().size(), s.latent),
       encoder_end_(layout_.size()),
       gru_(layout_, "trans.gru", s.num_actions, s.latent),
@@ -65,41 +72,73 @@ void WorldModel::init(std::span<float> params, std::uint64_t seed) const {
   g2_.init_glorot(params, seed);
 }
 
-// The convolutions run over blocks of kEncodeBlock images, each block through all three layers
-// before the next: a block's im2col matrices (conv2's is 157 kB per image) and outputs then stay
-// in the core's L2 cache, where an im2col of the whole batch would stream through memory twice
-// (written, then packed by the GEMM). Only the layer outputs are kept for backward, which
-// rebuilds each block's im2col matrix instead of reading a stored one back from memory. Two or
-// four images per block measured fastest (docs/world_model.md); with 8 or 16 the backward pass's
-// im2col and its gradient no longer fit in L2 together. Four, because then every GEMM's column
-// count (196, 784 or 64 per block) is a multiple of Eigen's 4-column panels, and a last partial
-// block is padded with blank images: an image's latent is then computed the same way wherever it
-// sits in a batch (a panel's tail columns take another code path with other rounding), so plans
-// and losses do not depend on how images are batched.
+const nn::Conv2d& WorldModel::conv(int k) const { return k == 0 ? c1_ : k == 1 ? c2_ : c3_; }
+
+void WorldModel::conv_elu_forward(int k, const float* params, const nn::ConstRef& x, nn::Matrix& y,
+                                  EncoderCache& c) const {
+  if (direct_[k])
+    nn::conv_forward_direct(conv(k), params, x, y, c.s[k]);
+  else
+    conv(k).forward(params, x, y, c.cols);
+  nn::activate(nn::Activation::Elu, y);
+}
+
+void WorldModel::conv_backward(int k, const float* params, const nn::ConstRef& x,
+                               const nn::ConstRef& dy, float* grads, nn::Matrix* dx,
+                               EncoderCache& c) const {
+  if (direct_[k]) {
+    nn::conv_backward_direct(conv(k), params, x, dy, grads, dx, c.s[k]);
+    return;
+  }
+  conv(k).im2col(x, c.cols);
+  conv(k).backward(params, c.cols, dy, grads, dx, c.dcols);
+}
+
+std::int64_t WorldModel::encode_group() const {
+  return direct_[0] && direct_[1] && direct_[2] ? 1 : kEncodeBlock;
+}
+
+// Each group of images goes through all three layers before the next, and only the layer outputs
+// are kept for backward. The three layers have the same channel count, so they take one path:
+// - The direct kernels (the default 32 channels) sum each output in one fixed order, image by
+//   image, whatever else is in the batch. A group is one image: its activations stay in L1/L2
+//   between the layers, and ELU runs on that image alone, so which of its floats fall in Eigen's
+//   scalar tail (another exp, other rounding) does not depend on its neighbours. No blank images
+//   are encoded.
+// - im2col + GEMM (channel counts the direct kernels do not take, e.g. the tests' 4) goes by
+//   blocks of kEncodeBlock images: a block's im2col matrices (conv2's is 157 kB per image at 32
+//   channels) stay in L2, and backward rebuilds them instead of reading stored ones back from
+//   memory (two or four images per block measured fastest, docs/world_model.md). Four, because
+//   then every GEMM's column count (196, 784 or 64 per block) is a multiple of Eigen's 4-column
+//   panels: a panel's tail columns take another code path with other rounding. A last partial
+//   block is padded with blank images.
+// fc is one GEMM over all images, its columns padded to whole panels (with zeros, or the blank
+// images' outputs) for the same reason. An image's latent is then the same bits wherever it sits
+// in a batch of any size, so plans and losses do not depend on how images are batched.
 void WorldModel::encode(const float* params, const std::uint8_t* const* images, std::int64_t n,
                         float* out, EncoderCache& c) const {
-  const std::int64_t padded = (n + kEncodeBlock - 1) / kEncodeBlock * kEncodeBlock;
-  c.x.resize(kPixels, padded);
+  const std::int64_t group = encode_group(), convs = round_up(n, group);
+  const std::int64_t cols = round_up(n, std::max(group, kPanel));
+  c.x.resize(kPixels, cols);
   for (std::int64_t b = 0; b < n; ++b)
     for (std::int64_t p = 0; p < kPixels; ++p)
       c.x(p, b) = static_cast<float>(images[b][p]) * (1.0f / 255.0f);
-  c.x.rightCols(padded - n).setZero();
-  c.a1.resize(c1_.out_shape().size(), padded);
-  c.a2.resize(c2_.out_shape().size(), padded);
-  c.a3.resize(c3_.out_shape().size(), padded);
-  for (std::int64_t b0 = 0; b0 < padded; b0 += kEncodeBlock) {
-    c1_.forward(params, c.x.middleCols(b0, kEncodeBlock), c.y, c.cols);
-    nn::activate(nn::Activation::Elu, c.y);
-    c.a1.middleCols(b0, kEncodeBlock) = c.y;
-    c2_.forward(params, c.a1.middleCols(b0, kEncodeBlock), c.y, c.cols);
-    nn::activate(nn::Activation::Elu, c.y);
-    c.a2.middleCols(b0, kEncodeBlock) = c.y;
-    c3_.forward(params, c.a2.middleCols(b0, kEncodeBlock), c.y, c.cols);
-    nn::activate(nn::Activation::Elu, c.y);
-    c.a3.middleCols(b0, kEncodeBlock) = c.y;
+  c.x.rightCols(cols - n).setZero();
+  c.a1.resize(c1_.out_shape().size(), cols);
+  c.a2.resize(c2_.out_shape().size(), cols);
+  c.a3.resize(c3_.out_shape().size(), cols);
+  for (std::int64_t b0 = 0; b0 < convs; b0 += group) {
+    conv_elu_forward(0, params, c.x.middleCols(b0, group), c.y1, c);
+    conv_elu_forward(1, params, c.y1, c.y2, c);
+    conv_elu_forward(2, params, c.y2, c.y3, c);
+    c.a1.middleCols(b0, group) = c.y1;
+    c.a2.middleCols(b0, group) = c.y2;
+    c.a3.middleCols(b0, group) = c.y3;
   }
+  c.a3.rightCols(cols - convs).setZero();
   c.n = n;
-  fc_.forward(params, c.a3.leftCols(n), c.z);
+  fc_.forward(params, c.a3, c.z);
+  c.z.conservativeResize(Eigen::NoChange, n);
   if (out) std::memcpy(out, c.z.data(), sizeof(float) * shape_.latent * n);
 }
 
@@ -128,23 +167,29 @@ WorldModel::EncoderFlops WorldModel::encoder_flops() const {
 
 void WorldModel::encoder_backward(const float* params, EncoderCache& c, const nn::Matrix& dz,
                                   float* grads) const {
-  const std::int64_t n = c.n, padded = c.x.cols();
+  const std::int64_t n = c.n;
   fc_.backward(params, c.a3.leftCols(n), dz, grads, &c.d3);
   nn::activation_backward(nn::Activation::Elu, c.a3.leftCols(n), c.d3);
-  // The blank images of encode's padding get a zero gradient, so they add nothing.
+  const auto layers = [&](std::int64_t b0, std::int64_t m) {
+    conv_backward(2, params, c.a2.middleCols(b0, m), c.d3.middleCols(b0, m), grads, &c.d2, c);
+    nn::activation_backward(nn::Activation::Elu, c.a2.middleCols(b0, m), c.d2);
+    conv_backward(1, params, c.a1.middleCols(b0, m), c.d2, grads, &c.d1, c);
+    nn::activation_backward(nn::Activation::Elu, c.a1.middleCols(b0, m), c.d1);
+    conv_backward(0, params, c.x.middleCols(b0, m), c.d1, grads, nullptr, c);
+  };
+  // The direct kernels take the whole batch per layer: they add the weight gradient image by
+  // image in batch order however the batch is split, and one call compares their transposed
+  // weight with the current one (100 kB at 32 channels) once, not once per image.
+  if (encode_group() == 1) {
+    if (n > 0) layers(0, n);
+    return;
+  }
+  // im2col blocks as in encode, the weight gradients added up over the blocks in order. The blank
+  // images of the padding get a zero gradient, so they add nothing.
+  const std::int64_t padded = round_up(n, kEncodeBlock);
   c.d3.conservativeResize(Eigen::NoChange, padded);
   c.d3.rightCols(padded - n).setZero();
-  // Block by block, as in encode; the weight gradients add up over the blocks in order.
-  for (std::int64_t b0 = 0; b0 < padded; b0 += kEncodeBlock) {
-    c3_.im2col(c.a2.middleCols(b0, kEncodeBlock), c.cols);
-    c3_.backward(params, c.cols, c.d3.middleCols(b0, kEncodeBlock), grads, &c.d2, c.dcols);
-    nn::activation_backward(nn::Activation::Elu, c.a2.middleCols(b0, kEncodeBlock), c.d2);
-    c2_.im2col(c.a1.middleCols(b0, kEncodeBlock), c.cols);
-    c2_.backward(params, c.cols, c.d2, grads, &c.d1, c.dcols);
-    nn::activation_backward(nn::Activation::Elu, c.a1.middleCols(b0, kEncodeBlock), c.d1);
-    c1_.im2col(c.x.middleCols(b0, kEncodeBlock), c.cols);
-    c1_.backward(params, c.cols, c.d1, grads, nullptr, c.dcols);
-  }
+  for (std::int64_t b0 = 0; b0 < padded; b0 += kEncodeBlock) layers(b0, kEncodeBlock);
 }
 
 LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pixels,

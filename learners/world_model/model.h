@@ -11,6 +11,7 @@
 // one contiguous range. T's forward pass is the rollout kernel (rollout.h), shared with the
 // planner and NMI evaluation; its backward pass is nn::GruCell::backward on the kernel's record.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -19,6 +20,7 @@
 
 #include "core/parallel_for.h"
 #include "learners/nn/conv2d.h"
+#include "learners/nn/conv_direct.h"
 #include "learners/nn/gru.h"
 #include "learners/nn/linear.h"
 #include "learners/nn/tensor.h"
@@ -80,10 +82,12 @@ struct LossParts {
 
 // Scratch of one encoder pass (reused between calls; one per thread).
 struct EncoderCache {
-  std::int64_t n = 0;           // images of the last encode; x and a1-a3 hold n padded up
-  nn::Matrix x, a1, a2, a3, z;  // the input and every layer's output, (size x n padded)
-  nn::Matrix cols, y, dcols;    // one block's im2col matrix, layer output, and their gradient
-  nn::Matrix d3, d2, d1;        // d3: (a3 size x n); d2, d1: one block's
+  std::int64_t n = 0;  // images of the last encode; x and a1-a3 hold them, padded (see encode)
+  nn::Matrix x, a1, a2, a3, z;       // the input and every layer's output, (size x images)
+  nn::Matrix y1, y2, y3;             // one group's layer outputs (an image, or an im2col block)
+  nn::Matrix cols, dcols;            // im2col path: one block's im2col matrix and its gradient
+  nn::Matrix d3, d2, d1;             // d3: (a3 size x images); d2, d1: one group's
+  std::array<nn::ConvScratch, 3> s;  // direct path: each layer's buffers
 };
 
 // Scratch of one sequence-loss evaluation (one per thread).
@@ -97,9 +101,18 @@ struct LossWorkspace {
   RolloutScratch rollout;
 };
 
+// The kernels of E's convolutions.
+enum class ConvKernels {
+  // The direct kernels (nn/conv_direct.h) on every layer whose shape they take (channels 8, 16,
+  // 24 or 32), im2col + GEMM (nn::Conv2d) on the others.
+  Auto,
+  // im2col + GEMM on every layer: the reference the tests hold the direct kernels to.
+  Im2col,
+};
+
 class WorldModel {
  public:
-  explicit WorldModel(const ModelShape& shape);
+  explicit WorldModel(const ModelShape& shape, ConvKernels kernels = ConvKernels::Auto);
 
   const ModelShape& shape() const { return shape_; }
   const nn::ParamLayout& layout() const { return layout_; }
@@ -110,6 +123,8 @@ class WorldModel {
   const nn::GruCell& gru() const { return gru_; }
   const nn::Linear& goal_fc1() const { return g1_; }
   const nn::Linear& goal_fc2() const { return g2_; }
+  // Whether conv layer k (0-2) runs on the direct kernels (else im2col + GEMM).
+  bool direct_conv(int k) const { return direct_[k]; }
 
   // Glorot initialisation from a seed (the same seed gives the same parameters).
   void init(std::span<float> params, std::uint64_t seed) const;
@@ -156,10 +171,20 @@ class WorldModel {
                         LossWorkspace& ws) const;
   void backward(const float* params, const LossChunk& chunk, const LossOptions& options,
                 float* grads, LossWorkspace& ws) const;
+  // Conv layer k on the kernels chosen for it: forward followed by ELU, and backward (the
+  // gradient reaching its output, already through ELU).
+  const nn::Conv2d& conv(int k) const;
+  void conv_elu_forward(int k, const float* params, const nn::ConstRef& x, nn::Matrix& y,
+                        EncoderCache& c) const;
+  void conv_backward(int k, const float* params, const nn::ConstRef& x, const nn::ConstRef& dy,
+                     float* grads, nn::Matrix* dx, EncoderCache& c) const;
+  // Images per group of encode: one when every layer is direct, else an im2col block.
+  std::int64_t encode_group() const;
 
   ModelShape shape_;
   nn::ParamLayout layout_;
   nn::Conv2d c1_, c2_, c3_;
+  std::array<bool, 3> direct_;
   nn::Linear fc_;
   std::int64_t encoder_end_;
   nn::GruCell gru_;

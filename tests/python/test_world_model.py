@@ -25,18 +25,27 @@ def write_glyph_idx(directory, per_digit=12):
         f.write(struct.pack(">II", 0x801, n) + labels.tobytes())
 
 
-@pytest.fixture(scope="module")
-def trained(tmp_path_factory):
+def train_tiny(tmp_path_factory, channels):
     d = tmp_path_factory.mktemp("wm")
     write_glyph_idx(d)
     ckpt = str(d / "model.ckpt")
-    config = {"data_dir": str(d), "latent": 16, "channels": 4, "goal_hidden": 16, "h_max": 2,
-              "batch": 32, "initial_games": 40, "round_subsequences": 640, "samples": 1280,
-              "lr": 3e-3, "threads": 2, "eval_every_rounds": 0, "checkpoint_every_rounds": 0,
-              "progress": False, "log": "", "checkpoint": ckpt}
+    config = {"data_dir": str(d), "latent": 16, "channels": channels, "goal_hidden": 16,
+              "h_max": 2, "batch": 32, "initial_games": 40, "round_subsequences": 640,
+              "samples": 1280, "lr": 3e-3, "threads": 2, "eval_every_rounds": 0,
+              "checkpoint_every_rounds": 0, "progress": False, "log": "", "checkpoint": ckpt}
     stats = shoal.train_world_model(json.dumps(config))
     assert stats["samples"] == 1280
     return str(d), ckpt
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    return train_tiny(tmp_path_factory, 4)  # the encoder on im2col + GEMM
+
+
+@pytest.fixture(scope="module")
+def trained_direct(tmp_path_factory):
+    return train_tiny(tmp_path_factory, 8)  # the encoder on the direct conv kernels
 
 
 def game_batch(data_dir, n, seed=3):
@@ -62,15 +71,20 @@ def test_plan_shapes_and_ranges(trained):
     assert z.shape == (24, 16) and z.dtype == np.float32 and np.isfinite(z).all()
 
 
-def test_plans_do_not_depend_on_the_batch(trained):
-    data_dir, ckpt = trained
+@pytest.mark.parametrize("model", ["trained", "trained_direct"])
+def test_plans_do_not_depend_on_the_batch(model, request):
+    data_dir, ckpt = request.getfixturevalue(model)
     one = shoal.WorldModelPlanner(ckpt, num_threads=1)
     two = shoal.WorldModelPlanner(ckpt, num_threads=2)
     _, obs, goals = game_batch(data_dir, 16)
     full = two.plan(obs, goals)
-    part = one.plan(obs[5:9].copy(), goals[5:9].copy())
-    for f, p in zip(full, part):
-        np.testing.assert_array_equal(f[5:9], p)
+    # Four games, and three (fewer than a GEMM panel of the encoder's fc layer).
+    for lo, hi in ((5, 9), (5, 8)):
+        part = one.plan(obs[lo:hi].copy(), goals[lo:hi].copy())
+        for f, p in zip(full, part):
+            np.testing.assert_array_equal(f[lo:hi], p)
+    z = two.encode(obs)
+    np.testing.assert_array_equal(one.encode(obs[5:8].copy()), z[5:8])
 
 
 def test_bad_inputs(trained):

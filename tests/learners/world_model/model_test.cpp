@@ -16,9 +16,11 @@
 namespace shoal::wm {
 namespace {
 
-// A hand-made batch over 12 random images: mixed lengths, padding, goals at several offsets.
-struct GradFixture : ::testing::Test {
-  WorldModel model{testing::small_shape()};
+// A hand-made batch over 12 random images: mixed lengths, padding, goals at several offsets, on
+// a model with `Channels` conv channels.
+template <int64_t Channels>
+struct GradCase : ::testing::Test {
+  WorldModel model{ModelShape{4, 16, Channels, 16}};
   ParamVector params = testing::random_params(model, 11);
   std::vector<uint8_t> pixels = std::vector<uint8_t>(12 * 784);
   SequenceBatch batch;
@@ -65,6 +67,10 @@ struct GradFixture : ::testing::Test {
   }
 };
 
+// 4 channels: the encoder on im2col + GEMM; 8: on the direct kernels.
+using GradFixture = GradCase<4>;
+using DirectGradFixture = GradCase<8>;
+
 TEST_F(GradFixture, Encoder) { check(0, model.encoder_end(), 150); }
 TEST_F(GradFixture, Transition) { check(model.encoder_end(), model.transition_end(), 150); }
 TEST_F(GradFixture, GoalHead) { check(model.transition_end(), model.num_params(), 150); }
@@ -81,6 +87,12 @@ TEST_F(GradFixture, StopGradientOnlyCutsTheTargetPath) {
   for (int64_t i = 0; i < e; ++i) diff += std::abs(full[i] - stopped[i]);
   EXPECT_GT(diff, 1e-4);
 }
+
+TEST_F(DirectGradFixture, Encoder) {
+  ASSERT_TRUE(model.direct_conv(0) && model.direct_conv(1) && model.direct_conv(2));
+  check(0, model.encoder_end(), 150);
+}
+TEST_F(DirectGradFixture, WholeSequenceLoss) { check(0, model.num_params(), 200); }
 
 TEST_F(GradFixture, PaddingDoesNotChangeTheLoss) {
   const double before = loss();
@@ -160,11 +172,12 @@ TEST(WorldModelTrainer, CosineRunStepsWithTheScheduledRate) {
 }
 
 // Batch gradients are summed over fixed chunks in chunk order: 1 and 2 threads give the same bits,
-// and so do the parameters after a few optimizer steps.
-TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdentical) {
+// and so do the parameters after a few optimizer steps; with the encoder on im2col + GEMM (4
+// channels) and on the direct kernels (8).
+void expect_one_and_two_threads_bit_identical(int64_t channels) {
   const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
   const auto make = [&](int threads) {
-    nlohmann::json c = {{"data_dir", dir},     {"latent", 16},       {"channels", 4},
+    nlohmann::json c = {{"data_dir", dir},     {"latent", 16},       {"channels", channels},
                         {"goal_hidden", 16},   {"batch", 12},        {"chunk", 4},
                         {"initial_games", 20}, {"threads", threads}, {"progress", false},
                         {"log", ""},           {"checkpoint", ""}};
@@ -184,6 +197,13 @@ TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdentical) {
   ASSERT_EQ(t1->params().size(), t2->params().size());
   for (std::size_t i = 0; i < t1->params().size(); ++i)
     ASSERT_EQ(t1->params()[i], t2->params()[i]) << "parameter " << i;
+}
+
+TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdentical) {
+  expect_one_and_two_threads_bit_identical(4);
+}
+TEST(WorldModelTrainer, OneAndTwoThreadsAreBitIdenticalOnDirectKernels) {
+  expect_one_and_two_threads_bit_identical(8);
 }
 
 TEST(WorldModelTrainer, CheckpointRoundTripAndBadFile) {
