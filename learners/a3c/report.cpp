@@ -161,8 +161,14 @@ std::string write_curves(const std::string& dir, const std::string& what, const 
   return path;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  write_file_atomically(path, text);
+// <stem>.json and <stem>.csv of a table in out_dir, written atomically; returns their paths.
+std::vector<std::string> write_table(const std::string& out_dir, const std::string& stem,
+                                     const json& table, const std::string& csv) {
+  const std::string json_path = (fs::path(out_dir) / (stem + ".json")).string();
+  write_file_atomically(json_path, table.dump(2) + "\n");
+  const std::string csv_path = (fs::path(out_dir) / (stem + ".csv")).string();
+  write_file_atomically(csv_path, csv);
+  return {json_path, csv_path};
 }
 
 }  // namespace
@@ -207,11 +213,8 @@ std::vector<std::string> write_pretrain_report(const std::string& out_dir,
            per_seed(steps) + "," + (km ? num(*km) : "not reached") + "\n";
     files.push_back(write_curves(out_dir, "pretrain", g));
   }
-  const std::string json_path = (fs::path(out_dir) / "table1.json").string();
-  write_text(json_path, table.dump(2) + "\n");
-  const std::string csv_path = (fs::path(out_dir) / "table1.csv").string();
-  write_text(csv_path, csv);
-  files.insert(files.begin(), {json_path, csv_path});
+  const auto tables = write_table(out_dir, "table1", table, csv);
+  files.insert(files.begin(), tables.begin(), tables.end());
   return files;
 }
 
@@ -330,11 +333,8 @@ std::vector<std::string> write_finetune_report(const std::string& out_dir,
     files.push_back(write_curves(out_dir, "target", g));
     for (auto& f : write_heat_maps(out_dir, g)) files.push_back(f);
   }
-  const std::string json_path = (fs::path(out_dir) / "table2.json").string();
-  write_text(json_path, table.dump(2) + "\n");
-  const std::string csv_path = (fs::path(out_dir) / "table2.csv").string();
-  write_text(csv_path, csv);
-  files.insert(files.begin(), {json_path, csv_path});
+  const auto tables = write_table(out_dir, "table2", table, csv);
+  files.insert(files.begin(), tables.begin(), tables.end());
   return files;
 }
 
@@ -394,11 +394,7 @@ std::vector<std::string> write_generalize_report(const std::string& out_dir,
     table["setups"][g.setup][g.arm] = arm;
     csv += table2_row(g.setup, g.arm, arm);
   }
-  const std::string json_path = (fs::path(out_dir) / "steps_to_test_threshold.json").string();
-  write_text(json_path, table.dump(2) + "\n");
-  const std::string csv_path = (fs::path(out_dir) / "steps_to_test_threshold.csv").string();
-  write_text(csv_path, csv);
-  return {json_path, csv_path};
+  return write_table(out_dir, "steps_to_test_threshold", table, csv);
 }
 
 }  // namespace shoal::a3c
