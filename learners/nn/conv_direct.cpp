@@ -23,6 +23,8 @@ struct Avx512 {
   static constexpr std::int64_t kLanes = 16;
   static constexpr int kPixels = 6;  // output pixels per register block
   static constexpr int kTaps = 6;    // weight-gradient taps per register block
+  static constexpr int kRegs = 32;   // vector registers
+  static constexpr int kAcc = 16;    // at most this many accumulators per block
   using T = __m512;
   static T zero() { return _mm512_setzero_ps(); }
   static T load(const float* p) { return _mm512_loadu_ps(p); }
@@ -40,6 +42,8 @@ struct Lanes8 {
   static constexpr std::int64_t kLanes = 8;
   static constexpr int kPixels = 2;
   static constexpr int kTaps = 3;
+  static constexpr int kRegs = 16;
+  static constexpr int kAcc = 8;
   using T = __m256;
   static T zero() { return _mm256_setzero_ps(); }
   static T load(const float* p) { return _mm256_loadu_ps(p); }
@@ -54,6 +58,8 @@ struct Lanes8 {
   static constexpr std::int64_t kLanes = 8;
   static constexpr int kPixels = 2;
   static constexpr int kTaps = 3;
+  static constexpr int kRegs = 16;
+  static constexpr int kAcc = 8;
   struct T {
     float f[kLanes];
   };
@@ -143,33 +149,6 @@ void crop_image(const Geometry& g, const float* padded, float* image) {
   }
 }
 
-// P output pixels (one stride apart) of NV * 8 channels: src is the padded image at the first
-// pixel's top-left tap, dst the first pixel's outputs.
-template <class V, int NV, int P>
-inline void forward_pixels(const Geometry& g, const float* w, const float* bias, const float* src,
-                           float* dst) {
-  typename V::T acc[P][NV];
-  for (int p = 0; p < P; ++p)
-    for (int v = 0; v < NV; ++v) acc[p][v] = V::load(bias + v * V::kLanes);
-  // One kernel row's taps (kx, c) are k * c consecutive floats of the padded row and k * c
-  // consecutive weight columns.
-  const std::int64_t run = g.k * g.c, step = g.s * g.c;
-  for (std::int64_t ky = 0; ky < g.k; ++ky) {
-    const float* xr = src + ky * g.row();
-    const float* wr = w + ky * run * g.co;
-    for (std::int64_t q = 0; q < run; ++q) {
-      typename V::T wv[NV];
-      for (int v = 0; v < NV; ++v) V::hold(wv[v] = V::load(wr + q * g.co + v * V::kLanes));
-      for (int p = 0; p < P; ++p) {
-        const typename V::T xv = V::broadcast(xr + p * step + q);
-        for (int v = 0; v < NV; ++v) acc[p][v] = V::fma(wv[v], xv, acc[p][v]);
-      }
-    }
-  }
-  for (int p = 0; p < P; ++p)
-    for (int v = 0; v < NV; ++v) V::store(dst + p * g.co + v * V::kLanes, acc[p][v]);
-}
-
 // Runs block<Q>(first) over n items split into ceil(n / P) blocks as even as possible (Q is
 // n / blocks or one more, at most P): 21 pixels in blocks of at most 6 go as 6 5 5 5.
 // A block of one pixel would leave the accumulators' fma chains latency-bound.
@@ -194,63 +173,113 @@ inline void in_blocks(std::int64_t n, F&& block) {
   }
 }
 
+// P output pixels, consecutive in row-major order (a block may go on into the next row, so that
+// a 7 x 7 image runs as 6 and 5 pixel blocks rather than 4 and 3 per row): src[p] is pixel p's
+// top-left tap in the padded image, dst the first pixel's outputs (the others follow it).
+template <class V, int NV, int P>
+inline void forward_pixels(const Geometry& g, const float* w, const float* bias,
+                           const float* const* src, float* dst) {
+  constexpr std::int64_t kCo = NV * V::kLanes;
+  typename V::T acc[P][NV];
+  for (int p = 0; p < P; ++p)
+    for (int v = 0; v < NV; ++v) acc[p][v] = V::load(bias + v * V::kLanes);
+  // One kernel row's taps (kx, c) are k * c consecutive floats of the padded row and k * c
+  // consecutive weight columns.
+  const std::int64_t run = g.k * g.c, row = g.row(), k = g.k;
+  const float* xs[P];
+  for (int p = 0; p < P; ++p) xs[p] = src[p];
+  const float* wr = w;
+  for (std::int64_t ky = 0; ky < k; ++ky) {
+    for (std::int64_t q = 0; q < run; ++q) {
+      typename V::T wv[NV];
+      for (int v = 0; v < NV; ++v) V::hold(wv[v] = V::load(wr + q * kCo + v * V::kLanes));
+      for (int p = 0; p < P; ++p) {
+        const typename V::T xv = V::broadcast(xs[p] + q);
+        for (int v = 0; v < NV; ++v) acc[p][v] = V::fma(wv[v], xv, acc[p][v]);
+      }
+    }
+    wr += run * kCo;
+    for (int p = 0; p < P; ++p) xs[p] += row;
+  }
+  for (int p = 0; p < P; ++p)
+    for (int v = 0; v < NV; ++v) V::store(dst + p * kCo + v * V::kLanes, acc[p][v]);
+}
+
 template <class V, int NV>
 void forward_image(const Geometry& g, const float* w, const float* bias, const float* padded,
                    float* out) {
-  for (std::int64_t oy = 0; oy < g.oh; ++oy) {
-    const float* src = padded + oy * g.s * g.row();
-    float* dst = out + oy * g.ow * g.co;
-    in_blocks<V::kPixels>(g.ow, [&]<int P>(std::int64_t ox) {
-      forward_pixels<V, NV, P>(g, w, bias, src + ox * g.s * g.c, dst + ox * g.co);
-    });
-  }
+  const std::int64_t ow = g.ow, pixel_step = g.s * g.c, row_step = g.s * g.row();
+  in_blocks<V::kPixels>(g.oh * ow, [&]<int P>(std::int64_t first) {
+    const float* src[P];
+    for (int p = 0; p < P; ++p) {
+      const std::int64_t i = first + p, oy = i / ow, ox = i - oy * ow;
+      src[p] = padded + oy * row_step + ox * pixel_step;
+    }
+    forward_pixels<V, NV, P>(g, w, bias, src, out + first * NV * V::kLanes);
+  });
 }
 
-// The weight gradient of R consecutive taps (q0 .. q0 + R - 1 of kernel row ky) over one
-// sample's pixels, added into their gradient columns gw.
+// The weight gradient of R consecutive taps (in (ky, kx, c) order, a block may span kernel
+// rows) over one sample's pixels, added into their gradient columns gw (consecutive too). off[r]
+// is tap r's float offset from a pixel's top-left tap in the padded image.
 template <class V, int NV, int R>
 inline void weight_grad_taps(const Geometry& g, const float* dy, const float* padded,
-                             std::int64_t ky, std::int64_t q0, float* gw) {
+                             const std::int64_t* off, float* gw) {
+  constexpr std::int64_t kCo = NV * V::kLanes;
   typename V::T acc[R][NV];
   for (int r = 0; r < R; ++r)
     for (int v = 0; v < NV; ++v) acc[r][v] = V::zero();
-  for (std::int64_t oy = 0; oy < g.oh; ++oy) {
-    const float* xr = padded + (oy * g.s + ky) * g.row() + q0;
-    const float* d = dy + oy * g.ow * g.co;
-    for (std::int64_t ox = 0; ox < g.ow; ++ox) {
-      const float* xp = xr + ox * g.s * g.c;
+  // The offsets in registers: each pixel's taps are then one base register plus an index.
+  std::int64_t o[R];
+  for (int r = 0; r < R; ++r) o[r] = off[r];
+  const std::int64_t oh = g.oh, ow = g.ow, pixel_step = g.s * g.c, row_step = g.s * g.row();
+  const float* d = dy;
+  for (std::int64_t oy = 0; oy < oh; ++oy) {
+    const float* xp = padded + oy * row_step;
+    for (std::int64_t ox = 0; ox < ow; ++ox, xp += pixel_step, d += kCo) {
       typename V::T xv[R];
-      for (int r = 0; r < R; ++r) xv[r] = V::broadcast(xp + r);
+      for (int r = 0; r < R; ++r) xv[r] = V::broadcast(xp + o[r]);
       for (int v = 0; v < NV; ++v) {
-        const typename V::T dv = V::load(d + ox * g.co + v * V::kLanes);
+        const typename V::T dv = V::load(d + v * V::kLanes);
         for (int r = 0; r < R; ++r) acc[r][v] = V::fma(dv, xv[r], acc[r][v]);
       }
     }
   }
   for (int r = 0; r < R; ++r)
     for (int v = 0; v < NV; ++v) {
-      float* o = gw + r * g.co + v * V::kLanes;
-      V::store(o, V::add(V::load(o), acc[r][v]));
+      float* out = gw + r * kCo + v * V::kLanes;
+      V::store(out, V::add(V::load(out), acc[r][v]));
     }
 }
 
+// tap_off holds the k * k * c taps' offsets (ky * row + kx * c + ci) in (ky, kx, c) order.
 template <class V, int NV>
-void weight_grad_image(const Geometry& g, const float* dy, const float* padded, float* gw,
-                       float* gb) {
-  const std::int64_t run = g.k * g.c;
-  for (std::int64_t ky = 0; ky < g.k; ++ky) {
-    float* row = gw + ky * run * g.co;
-    std::int64_t q = 0;
-    for (; q + V::kTaps <= run; q += V::kTaps)
-      weight_grad_taps<V, NV, V::kTaps>(g, dy, padded, ky, q, row + q * g.co);
-    for (; q < run; ++q) weight_grad_taps<V, NV, 1>(g, dy, padded, ky, q, row + q * g.co);
-  }
+void weight_grad_image(const Geometry& g, const float* dy, const float* padded,
+                       const std::int64_t* tap_off, float* gw, float* gb) {
+  constexpr std::int64_t kCo = NV * V::kLanes;
+  // Every tap's sum is its own, so blocks may take taps of several kernel rows: conv1 of the
+  // world model (one input channel) then runs 25 taps as 5 blocks of 5 instead of 25 of 1.
+  in_blocks<V::kTaps>(g.k * g.k * g.c, [&]<int R>(std::int64_t first) {
+    weight_grad_taps<V, NV, R>(g, dy, padded, tap_off + first, gw + first * kCo);
+  });
   typename V::T acc[NV];
   for (int v = 0; v < NV; ++v) acc[v] = V::zero();
   for (std::int64_t p = 0; p < g.oh * g.ow; ++p)
-    for (int v = 0; v < NV; ++v) acc[v] = V::add(acc[v], V::load(dy + p * g.co + v * V::kLanes));
+    for (int v = 0; v < NV; ++v) acc[v] = V::add(acc[v], V::load(dy + p * kCo + v * V::kLanes));
   for (int v = 0; v < NV; ++v)
     V::store(gb + v * V::kLanes, V::add(V::load(gb + v * V::kLanes), acc[v]));
+}
+
+// The taps' offsets from a pixel's top-left tap in the padded image, in (ky, kx, c) order; with
+// per_channel false one per (ky, kx), to its first channel.
+std::vector<std::int64_t> tap_offsets(const Geometry& g, bool per_channel) {
+  std::vector<std::int64_t> off;
+  const std::int64_t n = per_channel ? g.c : 1;
+  off.reserve(static_cast<std::size_t>(g.k * g.k * n));
+  for (std::int64_t ky = 0; ky < g.k; ++ky)
+    for (std::int64_t kx = 0; kx < g.k; ++kx)
+      for (std::int64_t ci = 0; ci < n; ++ci) off.push_back(ky * g.row() + kx * g.c + ci);
+  return off;
 }
 
 // The weight as k*k taps of (out_channels x in_channels), in_channels fastest.
@@ -261,42 +290,74 @@ void transpose_taps(const Geometry& g, const float* w, float* wt) {
         wt[(tap * g.co + o) * g.c + ci] = w[(tap * g.c + ci) * g.co + o];
 }
 
-// The input gradient of P output pixels (one stride apart) with NI * 8 input channels: d is the
-// first pixel's output gradient, dst the padded gradient image at its top-left tap.
+// How many taps the input gradient computes at once for a block of P pixels with NI vectors of
+// input channels: as many as keep at most kAcc accumulators and, with the taps' weight vectors
+// and a broadcast, fit the registers (at most 4). A short block (the 3 of a 7 pixel row) then
+// still runs enough independent fma chains.
 template <class V, int NI, int P>
-inline void input_grad_pixels(const Geometry& g, const float* wt, const float* d, float* dst) {
-  for (std::int64_t ky = 0; ky < g.k; ++ky) {
-    for (std::int64_t kx = 0; kx < g.k; ++kx) {
-      const float* wtap = wt + (ky * g.k + kx) * g.co * g.c;
-      typename V::T acc[P][NI];
-      for (int p = 0; p < P; ++p)
-        for (int v = 0; v < NI; ++v) acc[p][v] = V::zero();
-      for (std::int64_t o = 0; o < g.co; ++o) {
-        typename V::T wv[NI];
-        for (int v = 0; v < NI; ++v) V::hold(wv[v] = V::load(wtap + o * g.c + v * V::kLanes));
-        for (int p = 0; p < P; ++p) {
-          const typename V::T dv = V::broadcast(d + p * g.co + o);
-          for (int v = 0; v < NI; ++v) acc[p][v] = V::fma(wv[v], dv, acc[p][v]);
-        }
-      }
-      // The pixels' taps land on different input pixels, added one pixel after the other.
-      for (int p = 0; p < P; ++p) {
-        float* o = dst + ky * g.row() + (p * g.s + kx) * g.c;
-        for (int v = 0; v < NI; ++v)
-          V::store(o + v * V::kLanes, V::add(V::load(o + v * V::kLanes), acc[p][v]));
-      }
-    }
-  }
+constexpr int input_grad_taps() {
+  int t = 1;
+  while (t < 4 && (t + 1) * P * NI <= V::kAcc && (t + 1) * NI * (P + 1) + 1 <= V::kRegs - 3) ++t;
+  return t;
 }
 
+// The input gradient of T consecutive taps (wt the first one's transposed weight, off their
+// offsets) for P output pixels of one row, one stride apart: d is the first pixel's output
+// gradient, dst the padded gradient image at its top-left tap. The sums go into dst tap after
+// tap, each tap's pixels left to right, as one tap at a time would add them.
+template <class V, int NI, int P, int T>
+[[gnu::noinline]] void input_grad_taps(std::int64_t co, std::int64_t pixel_step, const float* wt,
+                                       const std::int64_t* off, const float* d, float* dst) {
+  constexpr std::int64_t kC = NI * V::kLanes;
+  typename V::T acc[T][P][NI];
+  for (int t = 0; t < T; ++t)
+    for (int p = 0; p < P; ++p)
+      for (int v = 0; v < NI; ++v) acc[t][p][v] = V::zero();
+  const std::int64_t tap_size = co * kC;
+  for (std::int64_t o = 0; o < co; ++o, wt += kC) {
+    typename V::T wv[T][NI];
+    for (int t = 0; t < T; ++t)
+      for (int v = 0; v < NI; ++v) V::hold(wv[t][v] = V::load(wt + t * tap_size + v * V::kLanes));
+    for (int p = 0; p < P; ++p) {
+      const typename V::T dv = V::broadcast(d + p * co + o);
+      for (int t = 0; t < T; ++t)
+        for (int v = 0; v < NI; ++v) acc[t][p][v] = V::fma(wv[t][v], dv, acc[t][p][v]);
+    }
+  }
+  for (int t = 0; t < T; ++t)
+    for (int p = 0; p < P; ++p) {
+      float* out = dst + off[t] + p * pixel_step;
+      for (int v = 0; v < NI; ++v)
+        V::store(out + v * V::kLanes, V::add(V::load(out + v * V::kLanes), acc[t][p][v]));
+    }
+}
+
+// All k * k taps of a block of P pixels, T at a time and the rest one by one, in (ky, kx) order.
+template <class V, int NI, int P>
+inline void input_grad_pixels(const Geometry& g, const float* wt, const std::int64_t* off,
+                              const float* d, float* dst) {
+  constexpr int T = input_grad_taps<V, NI, P>();
+  const std::int64_t taps = g.k * g.k, co = g.co, pixel_step = g.s * g.c;
+  const std::int64_t tap_size = co * NI * V::kLanes;
+  std::int64_t t = 0;
+  for (; t + T <= taps; t += T)
+    input_grad_taps<V, NI, P, T>(co, pixel_step, wt + t * tap_size, off + t, d, dst);
+  for (; t < taps; ++t)
+    input_grad_taps<V, NI, P, 1>(co, pixel_step, wt + t * tap_size, off + t, d, dst);
+}
+
+// The input gradient's order, which its bits depend on: output rows top to bottom, each row's
+// pixels in blocks of V::kPixels (split as in_blocks does), a block's taps in (ky, kx) order.
+// tap_off holds one offset per (ky, kx) (tap_offsets with per_channel false).
 template <class V, int NI>
-void input_grad_image(const Geometry& g, const float* wt, const float* dy, float* dpadded) {
+void input_grad_image(const Geometry& g, const float* wt, const std::int64_t* tap_off,
+                      const float* dy, float* dpadded) {
   std::fill(dpadded, dpadded + g.padded_size(), 0.0f);
   for (std::int64_t oy = 0; oy < g.oh; ++oy) {
     float* dst = dpadded + oy * g.s * g.row();
     const float* d = dy + oy * g.ow * g.co;
     in_blocks<V::kPixels>(g.ow, [&]<int P>(std::int64_t ox) {
-      input_grad_pixels<V, NI, P>(g, wt, d + ox * g.co, dst + ox * g.s * g.c);
+      input_grad_pixels<V, NI, P>(g, wt, tap_off, d + ox * g.co, dst + ox * g.s * g.c);
     });
   }
 }
@@ -378,10 +439,12 @@ void conv_backward_direct(const Conv2d& conv, const float* params, const ConstRe
   scratch.padded.resize(static_cast<std::size_t>(g.padded_size()));
   float* gw = grads + conv.weight().offset;
   float* gb = grads + conv.bias().offset;
+  const std::vector<std::int64_t> weight_taps = tap_offsets(g, true);
   with_vectors(g.co, [&]<class V, int NV>() {
     for (std::int64_t b = 0; b < x.cols(); ++b) {
       pad_image(g, x.col(b).data(), scratch.padded.data());
-      weight_grad_image<V, NV>(g, dy.col(b).data(), scratch.padded.data(), gw, gb);
+      weight_grad_image<V, NV>(g, dy.col(b).data(), scratch.padded.data(), weight_taps.data(), gw,
+                               gb);
     }
   });
   if (dx == nullptr) return;
@@ -398,9 +461,11 @@ void conv_backward_direct(const Conv2d& conv, const float* params, const ConstRe
   }
   scratch.dpadded.resize(static_cast<std::size_t>(g.padded_size()));
   dx->resize(conv.in_shape().size(), x.cols());
+  const std::vector<std::int64_t> input_taps = tap_offsets(g, false);
   with_vectors(g.c, [&]<class V, int NI>() {
     for (std::int64_t b = 0; b < x.cols(); ++b) {
-      input_grad_image<V, NI>(g, scratch.wt.data(), dy.col(b).data(), scratch.dpadded.data());
+      input_grad_image<V, NI>(g, scratch.wt.data(), input_taps.data(), dy.col(b).data(),
+                              scratch.dpadded.data());
       crop_image(g, scratch.dpadded.data(), dx->col(b).data());
     }
   });
