@@ -175,6 +175,7 @@ struct EvalArgs {
   std::int64_t episodes = 200;
   std::uint64_t seed = 3'000'000'000ull;  // the sweeps' evaluation seeds start here
   std::string per_level;                  // CSV of each level's (or map's) episodes and wins
+  std::string heatmap;                    // PNG of the action probabilities on the first map
 };
 
 // A trained checkpoint (either format) under the evaluation protocol, or another one: the config
@@ -222,6 +223,8 @@ void run_eval(const EvalArgs& a) {
     for (const auto& [g, c] : groups) csv << g << ',' << c.first << ',' << c.second << '\n';
     if (!csv) throw FileError(a.per_level + ": cannot write the per-level CSV");
   }
+  if (!a.heatmap.empty())
+    a3c::write_heat_map_png(a.heatmap, a3c::action_heat_map(cfg, params));
   std::printf(
       "%lld of %lld episodes won (%.3f), mean length %.1f actions; action_repeat %s, "
       "max_episode_steps %s, %s %s\n",
@@ -264,6 +267,9 @@ void add_a3c_command(CLI::App& app) {
   e->add_option("--seed", ev->seed, "Seed of the first episode")->capture_default_str();
   e->add_option("--per-level", ev->per_level,
                 "Write each level's (or map's) episodes and successes to this CSV");
+  e->add_option("--heatmap", ev->heatmap,
+                "Write the action-probability heat map (the player at every free cell of the "
+                "first map or level) to this PNG");
   e->callback([ev] { run_eval(*ev); });
 
   auto cur = std::make_shared<CurriculumArgs>();

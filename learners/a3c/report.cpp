@@ -220,6 +220,21 @@ std::vector<std::string> write_pretrain_report(const std::string& out_dir,
 
 namespace {
 
+// The checkpoint of a fine-tuning record's expert: its artifacts' copy where this machine has
+// it, else the copy its pre-training sweep kept in <store>/experts/ (committed); "" if neither.
+std::string expert_checkpoint_of(const json& record) {
+  const json& e = record.at("metrics").at("expert");
+  const std::string artifact = e.at("checkpoint");
+  if (fs::exists(artifact)) return artifact;
+  const json& p = record.value("params", json::object());
+  if (!p.contains("expert") || !p["expert"].is_object() || !p["expert"].contains("store") ||
+      !e.contains("id"))
+    return "";
+  const fs::path kept = fs::path(p["expert"]["store"].get<std::string>()) / "experts" /
+                        (e["id"].get<std::string>() + ".ckpt");
+  return fs::exists(kept) ? kept.string() : "";
+}
+
 // Fig. 7 of the curriculum paper: action probabilities over the target map, for the first seed
 // of every arm after fine-tuning (and, for an expert, before it).
 std::vector<std::string> write_heat_maps(const std::string& out_dir, const Group& g) {
@@ -236,8 +251,8 @@ std::vector<std::string> write_heat_maps(const std::string& out_dir, const Group
     files.push_back(stem + ".png");
   }
   if (m.contains("expert") && m["expert"].is_object()) {
-    const std::string expert = m["expert"].at("checkpoint");
-    if (fs::exists(expert)) {
+    const std::string expert = expert_checkpoint_of(r);
+    if (!expert.empty()) {
       write_heat_map_png(stem + "_before_finetuning.png",
                          action_heat_map(cfg, load_params(expert, cfg)));
       files.push_back(stem + "_before_finetuning.png");

@@ -13,6 +13,10 @@
 
 #include "core/error.h"
 #include "io/text_file.h"
+#include "learners/a3c/a3c_config.h"
+#include "learners/a3c/evaluate.h"
+#include "learners/a3c/experiment.h"
+#include "learners/nn/checkpoint.h"
 #include "sweep/a3c_runner.h"
 #include "sweep/grid.h"
 #include "sweep/store.h"
@@ -326,6 +330,15 @@ TEST(SweepA3c, EvalCommandGivesTheRecordedEvaluation) {
                                        " --episodes 50 --config '{\"eval_max_episode_steps\": 1}'");
   ASSERT_EQ(code2, 0) << capped;
   EXPECT_NE(capped.find("mean length 1.0 actions"), std::string::npos) << capped;
+  // --heatmap draws the checkpoint's action probabilities as the sweep reports draw them.
+  const fs::path png = dir / "heat.png", want_png = dir / "want.png";
+  const auto [drawn, code3] = capture(std::string(SHOAL_CLI) + " a3c eval " + ckpt +
+                                      " --episodes 1 --heatmap " + png.string());
+  ASSERT_EQ(code3, 0) << drawn;
+  const a3c::A3cConfig cfg = a3c::parse_a3c_config(nn::load_checkpoint(ckpt).meta.at("config"));
+  a3c::write_heat_map_png(want_png.string(),
+                          a3c::action_heat_map(cfg, a3c::load_params(ckpt, cfg)));
+  EXPECT_EQ(read_text_file(png.string()), read_text_file(want_png.string()));
 
   const fs::path bad = dir / "not_a_checkpoint.ckpt";
   std::ofstream(bad) << "hello";
