@@ -223,8 +223,7 @@ void run_eval(const EvalArgs& a) {
     for (const auto& [g, c] : groups) csv << g << ',' << c.first << ',' << c.second << '\n';
     if (!csv) throw FileError(a.per_level + ": cannot write the per-level CSV");
   }
-  if (!a.heatmap.empty())
-    a3c::write_heat_map_png(a.heatmap, a3c::action_heat_map(cfg, params));
+  if (!a.heatmap.empty()) a3c::write_heat_map_png(a.heatmap, a3c::action_heat_map(cfg, params));
   std::printf(
       "%lld of %lld episodes won (%.3f), mean length %.1f actions; action_repeat %s, "
       "max_episode_steps %s, %s %s\n",

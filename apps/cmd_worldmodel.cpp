@@ -29,6 +29,7 @@ struct TrainArgs {
   int threads = 2;
   uint64_t seed = 1;
   bool eval = false;
+  bool resume = false;  // keep <out>/resume.ckpt and continue from it
 };
 
 struct EvalArgs {
@@ -52,6 +53,7 @@ json train_config(const TrainArgs& a, const std::string& out) {
   c["seed"] = a.seed;
   c["log"] = (fs::path(out) / "train.jsonl").string();
   c["checkpoint"] = (fs::path(out) / "model.ckpt").string();
+  if (a.resume) c["resume"] = (fs::path(out) / "resume.ckpt").string();
   return c;
 }
 
@@ -190,6 +192,9 @@ void add_train(CLI::App* cmd) {
   t->add_option("--lr", ta->lr, "Adam learning rate (default: config, 1e-4)");
   t->add_option("--threads", ta->threads, "Threads")->capture_default_str();
   t->add_option("--seed", ta->seed, "Seed")->capture_default_str();
+  t->add_flag("--resume", ta->resume,
+              "Continue from <out>/resume.ckpt when it is there, and write it every "
+              "checkpoint_every_rounds rounds (same final parameters as an uninterrupted run)");
   t->add_flag("--eval", ta->eval, "Evaluate (500 games, NMI) after training");
   t->callback([ta] {
     run_train(*ta, ta->out);

@@ -1,6 +1,7 @@
 #include "sweep/worldmodel_runner.h"
 
 #include <chrono>
+#include <filesystem>
 
 #include "batch_envs/config.h"
 #include "core/error.h"
@@ -30,6 +31,7 @@ const char* const kReserved[] = {"ops",
                                  "time_budget_s",
                                  "log",
                                  "checkpoint",
+                                 "resume",
                                  "progress",
                                  "eval_every_rounds",
                                  "checkpoint_every_rounds"};
@@ -83,9 +85,23 @@ void validate(const json& p) {
   config_int(kKind, p, "kmeans_iterations", 1, 1 << 20);
 }
 
+// Rounds between a sweep run's resume files (10 rounds: 100,000 subsequences, a minute or two).
+constexpr std::int64_t kResumeEveryRounds = 10;
+
 RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ctx) {
   validate(p);
-  wm::Trainer trainer(wm::parse_config(learner_config(p, mix_seed(seed), ctx.threads)));
+  json config = learner_config(p, mix_seed(seed), ctx.threads);
+  // Inside a sweep a run keeps a resume file in its artifacts, so that a run killed mid-way (a
+  // session's end) continues where it was and ends with the same bits (Trainer::resume).
+  std::filesystem::path resume;
+  if (!ctx.out_dir.empty() && !ctx.run_id.empty()) {
+    const auto dir = std::filesystem::path(ctx.out_dir) / "artifacts" / ctx.run_id;
+    std::filesystem::create_directories(dir);
+    resume = dir / "resume.ckpt";
+    config["resume"] = resume.string();
+    config["checkpoint_every_rounds"] = kResumeEveryRounds;
+  }
+  wm::Trainer trainer(wm::parse_config(config));
   const double train_s = trainer.run();
 
   wm::ModelEvalOptions eo;
@@ -117,8 +133,11 @@ RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ct
   if (ev.nmi) m["nmi"] = ev.nmi->nmi;
   out.timing["train_seconds"] = train_s;
   out.timing["eval_seconds"] = ev.seconds;
-  out.timing["samples_per_s"] =
-      train_s > 0 ? static_cast<double>(trainer.samples()) / train_s : 0.0;
+  // This process's rate: a resumed run trained only the samples after its resume file.
+  const auto trained_here = trainer.samples() - trainer.resumed_samples();
+  out.timing["samples_per_s"] = train_s > 0 ? static_cast<double>(trained_here) / train_s : 0.0;
+  out.timing["resumed"] = trainer.resumed();
+  if (!resume.empty()) std::filesystem::remove(resume);  // the record is what is kept
   return out;
 }
 

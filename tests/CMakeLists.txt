@@ -98,6 +98,7 @@ add_executable(shoal_tests
   learners/world_model/games_test.cpp
   learners/world_model/loss_reference_test.cpp
   learners/world_model/split_test.cpp
+  learners/world_model/resume_test.cpp
   sweep/worldmodel_sweep_test.cpp
   sweep/a3c_sweep_test.cpp
   learners/a3c/a3c_loss_test.cpp

@@ -35,6 +35,8 @@ class Adam {
   std::int64_t steps() const { return t_; }
   std::span<float> first_moment() { return m_; }
   std::span<float> second_moment() { return v_; }
+  std::span<const float> first_moment() const { return m_; }
+  std::span<const float> second_moment() const { return v_; }
   // Restores the step count (with the moments, through the spans above) when resuming.
   void set_steps(std::int64_t t) { t_ = t; }
   const AdamConfig& config() const { return config_; }

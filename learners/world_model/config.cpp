@@ -39,6 +39,7 @@ nlohmann::json WorldModelConfig::to_json() const {
           {"checkpoint_every_rounds", checkpoint_every_rounds},
           {"log", log_path},
           {"checkpoint", checkpoint_path},
+          {"resume", resume_path},
           {"progress", progress}};
 }
 
@@ -89,6 +90,7 @@ WorldModelConfig parse_config(const nlohmann::json& user) {
   w.checkpoint_every_rounds = config_int(kWho, c, "checkpoint_every_rounds", 0, 1 << 24);
   w.log_path = config_string(kWho, c, "log");
   w.checkpoint_path = config_string(kWho, c, "checkpoint");
+  w.resume_path = config_string(kWho, c, "resume");
   w.progress = c.at("progress").get<bool>();
   if (w.initial_games > w.buffer_games)
     throw ConfigError(std::string(kWho) + ": initial_games = " + std::to_string(w.initial_games) +

@@ -51,6 +51,10 @@ struct WorldModelConfig {
   std::int64_t checkpoint_every_rounds = 10;
   std::string log_path = "worldmodel_train.jsonl";
   std::string checkpoint_path = "worldmodel.ckpt";
+  // A resume file ("" = none): training continues from it when it exists, and writes it every
+  // checkpoint_every_rounds rounds (Trainer::run), so that an interrupted run ends with the
+  // same parameters as one that was not.
+  std::string resume_path;
   bool progress = true;  // a progress line on stderr
 
   nlohmann::json to_json() const;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <numbers>
 
@@ -109,19 +110,85 @@ nn::Checkpoint Trainer::checkpoint() const {
 
 void Trainer::save(const std::string& path) const { nn::save_checkpoint(path, checkpoint()); }
 
+namespace {
+
+// The config keys that do not change what is trained (how it is run, logged and checked).
+bool run_control(const std::string& key) {
+  static const char* const kKeys[] = {
+      "threads", "time_budget_s", "eval_games", "eval_every_rounds", "checkpoint_every_rounds",
+      "log",     "checkpoint",    "resume",     "progress",          "data_dir"};
+  for (const char* k : kKeys)
+    if (key == k) return true;
+  return false;
+}
+
+}  // namespace
+
+void Trainer::save_resume(const std::string& path) const {
+  nn::Checkpoint ck = checkpoint();
+  ck.meta["resume"] = {{"rounds", rounds_}, {"in_round", in_round_}};
+  nn::add_array(ck, "adam.m", adam_.first_moment());
+  nn::add_array(ck, "adam.v", adam_.second_moment());
+  nn::save_checkpoint(path, ck);
+}
+
+void Trainer::replay_games(std::int64_t rounds) {
+  buffer_ = GameBuffer(config_.buffer_games);
+  games_made_ = 0;
+  add_games(config_.initial_games);
+  for (std::int64_t r = 0; r < rounds; ++r) add_games(config_.games_per_round);
+}
+
+bool Trainer::resume(const std::string& path) {
+  if (!std::filesystem::exists(path)) return false;
+  const nn::Checkpoint ck = nn::load_checkpoint(path);
+  if (!ck.meta.contains("kind") || ck.meta["kind"] != "shoal.world_model" ||
+      !ck.meta.contains("resume"))
+    throw FileError(path + ": not a world-model resume file (written by Trainer::save_resume)");
+  const nlohmann::json was = ck.meta.at("config"), now = config_.to_json();
+  for (const auto& [key, value] : now.items())
+    if (!run_control(key) && (!was.contains(key) || was[key] != value))
+      throw FileError(path + ": resume file of another training setup: config key '" + key +
+                      "' = " + (was.contains(key) ? was[key].dump() : std::string("(absent)")) +
+                      " there, " + value.dump() + " here");
+  nn::read_parameters(ck, "wm.", model_.layout(), params_, path);
+  nn::read_array(ck, "adam.m", adam_.first_moment(), path);
+  nn::read_array(ck, "adam.v", adam_.second_moment(), path);
+  adam_.set_steps(ck.meta.at("adam_steps").get<std::int64_t>());
+  samples_ = ck.meta.at("samples").get<std::int64_t>();
+  batches_ = ck.meta.at("batches").get<std::int64_t>();
+  rounds_ = ck.meta["resume"].at("rounds").get<std::int64_t>();
+  in_round_ = ck.meta["resume"].at("in_round").get<std::int64_t>();
+  replay_games(rounds_);
+  if (games_made_ != ck.meta.at("games").get<std::int64_t>())
+    throw FileError(path + ": resume file says " + ck.meta.at("games").dump() + " games after " +
+                    std::to_string(rounds_) + " rounds; this setup makes " +
+                    std::to_string(games_made_));
+  resumed_samples_ = samples_;
+  resumed_ = true;
+  return true;
+}
+
 double Trainer::run() {
   const auto t0 = std::chrono::steady_clock::now();
+  if (!resumed_ && !config_.resume_path.empty()) resume(config_.resume_path);
   std::ofstream log;
   if (!config_.log_path.empty()) {
-    log.open(config_.log_path);
+    // A resumed run goes on with the log it had.
+    log.open(config_.log_path, resumed_ ? std::ios::app : std::ios::trunc);
     if (!log) throw FileError(config_.log_path + ": cannot write the training log");
-    log << nlohmann::json{{"event", "config"}, {"config", config_.to_json()}}.dump() << "\n";
+    log << nlohmann::json{{"event", resumed_ ? "resume" : "config"},
+                          {"config", config_.to_json()},
+                          {"samples", samples_}}
+               .dump()
+        << "\n";
   }
-  add_games(config_.initial_games);
+  if (!resumed_) add_games(config_.initial_games);
   SequenceBatch batch;
   LossParts window;
   double window_norm = 0;
-  std::int64_t window_n = 0, round = 0, in_round = 0;
+  std::int64_t window_n = 0;
+  const std::int64_t samples_at_start = samples_;
   const auto out_of_time = [&] {
     return config_.time_budget_s > 0 && seconds_since(t0) >= config_.time_budget_s;
   };
@@ -133,13 +200,13 @@ double Trainer::run() {
     window.consistency += s.loss.consistency;
     window_norm += s.grad_norm;
     ++window_n;
-    in_round += batch.size;
+    in_round_ += batch.size;
     if (batches_ % kLogEvery == 0) {
       const double el = seconds_since(t0);
       const nlohmann::json line = {{"event", "train"},
                                    {"batch", batches_},
                                    {"samples", samples_},
-                                   {"round", round},
+                                   {"round", rounds_},
                                    {"games", games_made_},
                                    {"loss", window.total() / window_n},
                                    {"goal_bce", window.goal_bce / window_n},
@@ -147,29 +214,29 @@ double Trainer::run() {
                                    {"grad_norm", window_norm / window_n},
                                    {"lr", adam_.config().lr},
                                    {"elapsed_s", el},
-                                   {"samples_per_s", samples_ / el}};
+                                   {"samples_per_s", (samples_ - samples_at_start) / el}};
       if (log) log << line.dump() << "\n" << std::flush;
       if (config_.progress)
-        std::fprintf(stderr,
-                     "\r[worldmodel] %lld samples  loss %.4f (bce %.4f, cons %.4f)  %.0f/s  %.0fs ",
-                     static_cast<long long>(samples_), window.total() / window_n,
-                     window.goal_bce / window_n, window.consistency / window_n, samples_ / el, el);
+        std::fprintf(
+            stderr, "\r[worldmodel] %lld samples  loss %.4f (bce %.4f, cons %.4f)  %.0f/s  %.0fs ",
+            static_cast<long long>(samples_), window.total() / window_n, window.goal_bce / window_n,
+            window.consistency / window_n, (samples_ - samples_at_start) / el, el);
       window = {};
       window_norm = 0;
       window_n = 0;
     }
     // End of a round: more games, and the periodic planner check and checkpoint.
-    if (in_round >= config_.round_subsequences) {
-      in_round = 0;
-      ++round;
+    if (in_round_ >= config_.round_subsequences) {
+      in_round_ = 0;
+      ++rounds_;
       add_games(config_.games_per_round);
       if (config_.eval_every_rounds > 0 && config_.eval_games > 0 &&
-          round % config_.eval_every_rounds == 0) {
+          rounds_ % config_.eval_every_rounds == 0) {
         const PlannerEval e =
             evaluate_planner(model_, params_.data(), *eval_source_, config_.eval_games, kEvalSeed,
                              5, {config_.threads, 0});
         const nlohmann::json line = {{"event", "eval"},
-                                     {"round", round},
+                                     {"round", rounds_},
                                      {"samples", samples_},
                                      {"games", e.games},
                                      {"split", split_.name},
@@ -179,9 +246,10 @@ double Trainer::run() {
         if (log) log << line.dump() << "\n" << std::flush;
         if (config_.progress) std::fprintf(stderr, " planner %.3f\n", e.success_rate());
       }
-      if (config_.checkpoint_every_rounds > 0 && round % config_.checkpoint_every_rounds == 0 &&
-          !config_.checkpoint_path.empty())
-        save(config_.checkpoint_path);
+      if (config_.checkpoint_every_rounds > 0 && rounds_ % config_.checkpoint_every_rounds == 0) {
+        if (!config_.checkpoint_path.empty()) save(config_.checkpoint_path);
+        if (!config_.resume_path.empty()) save_resume(config_.resume_path);
+      }
     }
   }
   const double seconds = seconds_since(t0);

@@ -57,8 +57,25 @@ class Trainer {
   nn::Checkpoint checkpoint() const;
   void save(const std::string& path) const;
 
+  // Training state as data: checkpoint() plus Adam's moments and step count and the data
+  // pipeline's position (rounds done, subsequences into the current one). Games are a pure
+  // function of the seed and their index, so the replay buffer is rebuilt, not stored.
+  void save_resume(const std::string& path) const;
+  // Continues from a file save_resume wrote, before run(); false (nothing changed) when the
+  // file does not exist. A file of another training setup (any config key but run control:
+  // threads, budgets, logging, checkpoint paths, evaluations) or a corrupted one is a FileError
+  // naming the path and, for a setup, the key. run() then trains on to the budget, and the
+  // parameters end bit for bit as those of an uninterrupted run.
+  bool resume(const std::string& path);
+  bool resumed() const { return resumed_; }
+  // Subsequences trained before this process resumed (0 when it did not).
+  std::int64_t resumed_samples() const { return resumed_samples_; }
+  std::int64_t rounds() const { return rounds_; }
+
  private:
   void add_games(std::int64_t count);
+  // The replay buffer and game count after `rounds` rounds, made again from the seed.
+  void replay_games(std::int64_t rounds);
 
   WorldModelConfig config_;
   DataSplit split_;
@@ -72,6 +89,9 @@ class Trainer {
   std::vector<LossParts> chunk_loss_;
   ParamVector grads_;
   std::int64_t samples_ = 0, batches_ = 0, games_made_ = 0;
+  std::int64_t rounds_ = 0, in_round_ = 0;  // rounds done; subsequences into the current one
+  std::int64_t resumed_samples_ = 0;
+  bool resumed_ = false;
 };
 
 // A model restored from a checkpoint written by Trainer::save. A checkpoint from before the

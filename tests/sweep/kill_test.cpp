@@ -131,6 +131,39 @@ TEST(SweepKill, WorldModelSweepResumesWithoutLosingOrDuplicatingACell) {
     EXPECT_EQ(rows[i].substr(rows[i].size() - 2), ",2") << rows[i];
 }
 
+// A world-model run killed after it wrote a resume file continues from it on the rerun and
+// stores the record an uninterrupted run stores.
+TEST(SweepKill, WorldModelRunKilledMidwayResumesToTheSameRecord) {
+  const auto dir = testing::scratch_dir();
+  json fixed = testing::tiny_worldmodel_params(testing::write_glyph_data(dir));
+  fixed["samples"] = 6400;  // 100 rounds of 64: resume files after rounds 10, 20, ...
+  fixed["learner"]["round_subsequences"] = 64;
+  const json c = {{"name", "wm_resume"}, {"runner", "worldmodel"}, {"grid", json::object()},
+                  {"fixed", fixed},      {"seeds", {3}},           {"num_threads", 1}};
+  const fs::path config = dir / "wm_resume.json";
+  std::ofstream(config) << c.dump(2);
+  ASSERT_EQ(wait_exit_code(spawn(sweep_args(config, dir / "ref"))), 0);
+  const auto reference = testing::records_without_timing(dir / "ref");
+  ASSERT_EQ(reference.size(), 1u);
+
+  const std::string id = expand(load_sweep_config(config.string()))[0].id;
+  const fs::path resume = dir / "killed" / "artifacts" / id / "resume.ckpt";
+  const pid_t pid = spawn(sweep_args(config, dir / "killed"));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(resume) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(wait_exit_code(pid), 128 + SIGKILL) << "the run ended before it was killed";
+  ASSERT_TRUE(fs::exists(resume));
+  EXPECT_EQ(testing::count_record_files(dir / "killed"), 0u);
+
+  ASSERT_EQ(wait_exit_code(spawn(sweep_args(config, dir / "killed"))), 0);
+  expect_same_records(config, dir / "killed", reference);
+  const json record = read_json_file((dir / "killed" / "runs" / (id + ".json")).string());
+  EXPECT_TRUE(record.at("timing").at("resumed").get<bool>());
+  EXPECT_FALSE(fs::exists(resume)) << "the resume file outlived its record";
+}
+
 #ifdef SHOAL_MPIEXEC
 TEST(SweepMpi, TwoRanksGiveTheRecordsOfOne) {
   const auto dir = testing::scratch_dir();
