@@ -239,8 +239,12 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
           .success();
     };
   std::string expert_id;
-  if (!p.at("expert").empty())
+  // From an expert, the run is redone elsewhere only from the copy committed in experts/.
+  bool expert_committed = true;
+  if (!p.at("expert").empty()) {
     spec.init_params = expert_checkpoint(p.at("expert"), seed, expert_id);
+    expert_committed = fs::path(spec.init_params).parent_path().filename() == "experts";
+  }
   const a3c::RunResult r = a3c::train_run(spec);
 
   RunOutput out;
@@ -289,7 +293,9 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   out.timing["train_seconds"] = r.seconds;
   out.timing["steps_per_s"] = r.steps_per_s;
   out.timing["resumed"] = r.resumed;  // the build's commit is added by execute_run
-  out.deterministic = cfg.workers == 1 && !r.resumed && expert_id.empty();
+  // One worker is a pure function of the parameters, the seed and the expert's file; a resume
+  // continues with the same bits (the checkpoint holds the batch's state, docs/architecture.md).
+  out.deterministic = cfg.workers == 1 && expert_committed;
   return out;
 }
 

@@ -148,7 +148,24 @@ TEST(A3cGeneralize, TinySweepWritesRecordsCurvesAndPerLevelCsvs) {
       sweep::read_json_file(fs::directory_iterator(dir / "fine" / "runs")->path().string());
   EXPECT_EQ(f.at("metrics").at("arm"), "concepts expert");
   EXPECT_EQ(f.at("metrics").at("expert"), record.stem().string());
-  EXPECT_FALSE(f.at("deterministic").get<bool>());
+  // One worker from the expert's committed copy (experts/): as deterministic as the build.
+  // From a copy only this machine has (artifacts/), it cannot be redone elsewhere.
+  sweep::testing::expect_deterministic_run(f);
+  {
+    const fs::path kept = dir / "pre" / m.at("kept_checkpoint").get<std::string>();
+    const fs::path moved = dir / "kept.ckpt";
+    fs::rename(kept, moved);
+    const auto local = run(tiny_sweep(
+        dir / "fine_local",
+        {{"expert",
+          {{"store", (dir / "pre").string()}, {"params", pre_params}, {"arm", "concepts expert"}}},
+         {"stop_at_test", 0.01}}));
+    fs::rename(moved, kept);
+    ASSERT_EQ(local.failed, 0);
+    const json g =
+        sweep::read_json_file(fs::directory_iterator(dir / "fine_local" / "runs")->path().string());
+    EXPECT_FALSE(g.at("deterministic").get<bool>());
+  }
   const json& t = f.at("metrics").at("test_steps_to_threshold");
   EXPECT_TRUE(t.is_number_integer() || f.at("metrics").at("censored_at") == 3000) << f.dump();
 
