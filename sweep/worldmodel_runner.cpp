@@ -85,7 +85,8 @@ void validate(const json& p) {
   config_int(kKind, p, "kmeans_iterations", 1, 1 << 20);
 }
 
-// Rounds between a sweep run's resume files (10 rounds: 100,000 subsequences, a minute or two).
+// Rounds between a sweep run's resume files (10 rounds: 100,000 subsequences, about half a
+// minute on one core).
 constexpr std::int64_t kResumeEveryRounds = 10;
 
 RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ctx) {
