@@ -232,6 +232,11 @@ void run_eval(const EvalArgs& a) {
       env.value("max_episode_steps", nlohmann::json()).dump().c_str(),
       env.contains("levels") ? "levels" : "maps",
       env.value(env.contains("levels") ? "levels" : "maps", nlohmann::json()).dump().c_str());
+  const a3c::EpisodeEnds ends = a3c::count_ends(outcomes);
+  std::printf("ends: %lld won, %lld fire, %lld monster, %lld other losses, %lld time limit\n",
+              static_cast<long long>(ends.won), static_cast<long long>(ends.fire),
+              static_cast<long long>(ends.monster), static_cast<long long>(ends.lost),
+              static_cast<long long>(ends.time_limit));
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 #pragma once
 // What Monster Kong's observations and maps mean, for anyone who reads them (the map parser, the
-// kernels, learners that encode observations): the cell codes of maps and `grid` rows, and the
-// size of the `symbolic` row's tail (its bytes are listed in envs/monster_kong/symbolic.h).
+// kernels, learners that encode observations or read episode ends): the cell codes of maps and
+// `grid` rows, the size of the `symbolic` row's tail (its bytes are listed in
+// envs/monster_kong/symbolic.h), and why an episode ended (info "cause").
 
 #include <cstdint>
 
@@ -18,6 +19,15 @@ enum KongCode : uint8_t {
   kKongFire = 12,
   kKongPrincess = 20,
   kKongPlayer = 21,
+};
+
+// Why an episode ended (info "cause"); the time limit is the runner's and reported as truncated,
+// with cause kKongRunning.
+enum KongCause : int32_t {
+  kKongRunning = 0,
+  kKongWin = 1,
+  kKongBurnt = 2,   // touched fire
+  kKongCaught = 3,  // touched a monster from the side or below
 };
 
 // A `symbolic` row is rows * cols cell codes followed by this many bytes of the player's state.

@@ -41,14 +41,6 @@ enum KongAction : int32_t {
   kKongStay = 5
 };
 
-// Why an episode ended (info "cause"); the time limit is the runner's and reported as truncated.
-enum KongCause : int32_t {
-  kKongRunning = 0,
-  kKongWin = 1,
-  kKongBurnt = 2,   // touched fire
-  kKongCaught = 3,  // touched a monster from the side or below
-};
-
 // Flag bits of a layout cell.
 inline constexpr uint8_t kKongWallBit = 1, kKongLadderBit = 2, kKongFireBit = 4,
                          kKongMonsterBit = 8;

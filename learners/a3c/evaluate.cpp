@@ -6,6 +6,7 @@
 #include "batch_envs/registry.h"
 #include "core/error.h"
 #include "core/rng.h"
+#include "envs/monster_kong/codes.h"
 #include "io/bitmap_font.h"
 #include "io/png.h"
 
@@ -56,6 +57,7 @@ std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<co
   const auto has = [&](const char* k) {
     return std::find(keys.begin(), keys.end(), k) != keys.end();
   };
+  const bool has_cause = has("cause");
   for (std::int64_t b = 0; b < episodes && has("level") && has("map"); ++b) {
     const std::int32_t level = env->info("level")[b];
     out[b].group = level >= 0 ? level : env->info("map")[b];
@@ -92,6 +94,8 @@ std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<co
     env->step(actions);
     const auto term = env->terminated(), trunc = env->truncated();
     const auto rew = env->reward();
+    // SameStep has already reset the ended envs: their episodes' info is in final_info.
+    const auto causes = has_cause ? env->final_info("cause") : std::span<const std::int32_t>{};
     for (std::int64_t b = 0; b < episodes; ++b) {
       if (term[b] || trunc[b]) {
         h.col(b).setZero();
@@ -102,9 +106,28 @@ std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<co
       --left;
       out[b].success = term[b] && rew[b] > 0;
       out[b].length = env->episode_length()[b];
+      out[b].timed_out = trunc[b] && !term[b];
+      if (has_cause) out[b].cause = causes[b];
     }
   }
   return out;
+}
+
+EpisodeEnds count_ends(std::span<const EpisodeOutcome> outcomes) {
+  EpisodeEnds e;
+  for (const EpisodeOutcome& o : outcomes) {
+    if (o.success)
+      ++e.won;
+    else if (o.timed_out)
+      ++e.time_limit;
+    else if (o.cause == kKongBurnt)
+      ++e.fire;
+    else if (o.cause == kKongCaught)
+      ++e.monster;
+    else
+      ++e.lost;
+  }
+  return e;
 }
 
 HeatMap action_heat_map(const A3cConfig& cfg, std::span<const float> params) {

@@ -31,12 +31,24 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
                            std::int64_t episodes, std::uint64_t seed);
 
 // One evaluation episode: the level id it played (info "level"; the map index for a map set;
-// 0 for other envs), whether it was a success, and its length in agent steps.
+// 0 for other envs), whether it was a success, its length in agent steps, whether the time limit
+// ended it (truncated and not terminated), and the env's info "cause" of its end where the env
+// has that key (Monster Kong: 1 win, 2 fire, 3 monster, 0 the time limit; -1 for other envs).
 struct EpisodeOutcome {
   std::int32_t group = 0;
   bool success = false;
   std::int64_t length = 0;
+  bool timed_out = false;
+  std::int32_t cause = -1;
 };
+
+// How a set of episodes ended: won, burnt by fire, caught by a monster (Monster Kong's info
+// "cause"), lost otherwise (a terminated episode of an env without that key), or cut by the
+// time limit. The five add up to the episodes.
+struct EpisodeEnds {
+  std::int64_t won = 0, fire = 0, monster = 0, lost = 0, time_limit = 0;
+};
+EpisodeEnds count_ends(std::span<const EpisodeOutcome> outcomes);
 
 // evaluate_policy's episodes on any env config of cfg.env_id (e.g. a level range or a map that
 // the policy was not trained on), one outcome per episode in env order.
