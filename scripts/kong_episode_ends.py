@@ -10,6 +10,11 @@ three settings: repeat 4 with 500 actions (the training protocol), repeat 1 with
 one CSV row per (checkpoint, set, setting) with the episodes won, burnt by fire, caught by a
 monster and cut by the time limit. Only the standard library.
 
+A checkpoint kept by an `a3c_generalize` sweep (STORE/experts/<run id>.ckpt or
+<run id>.selected.ckpt) is evaluated on its record's episodes (seeds 3,000,000,000 + the run's
+seed, as the sweep scores them), and the settings the record has (repeat 4 and 1 at 500 actions)
+are checked against it: a difference is an error. Other checkpoints use `a3c eval`'s seeds.
+
     scripts/kong_episode_ends.py OUT.csv CHECKPOINT [CHECKPOINT ...]
     SHOAL=build/shoal EPISODES=500 scripts/kong_episode_ends.py ...
 """
@@ -25,15 +30,32 @@ SETS = {
     "test": {"levels": {"family": "target", "start": 0, "count": 500}},
 }
 SETTINGS = [(4, 500), (1, 500), (1, 2000)]  # (action repeat, action cap)
+EVAL_SEED = 3_000_000_000  # the sweeps' first evaluation seed (sweep/a3c_runner.h)
 WON = re.compile(r"^(\d+) of (\d+) episodes won \(([0-9.]+)\), mean length ([0-9.]+) actions")
 ENDS = re.compile(r"^ends: (\d+) won, (\d+) fire, (\d+) monster, (\d+) other losses, "
                   r"(\d+) time limit")
 
 
-def evaluate(shoal, checkpoint, episodes, env, repeat, cap):
+def stored_run(checkpoint):
+    """The record's success by set and repeat and its seed, for a sweep's kept checkpoint."""
+    store = os.path.dirname(os.path.dirname(os.path.abspath(checkpoint)))
+    name = os.path.basename(checkpoint)
+    run_id = name.split(".")[0]
+    path = os.path.join(store, "runs", run_id + ".json")
+    if not os.path.exists(path):
+        return None, None
+    with open(path) as f:
+        record = json.load(f)
+    metrics = record["metrics"]
+    success = metrics["selected"]["success"] if ".selected." in name else metrics["success"]
+    return record["seed"], success
+
+
+def evaluate(shoal, checkpoint, episodes, env, repeat, cap, seed):
     config = {"eval_action_repeat": repeat, "eval_max_episode_steps": cap, "env": env}
+    seed_arg = [] if seed is None else ["--seed", str(EVAL_SEED + seed)]
     out = subprocess.run([shoal, "a3c", "eval", checkpoint, "--episodes", str(episodes),
-                          "--config", json.dumps(config)],
+                          "--config", json.dumps(config)] + seed_arg,
                          check=True, capture_output=True, text=True).stdout
     won = ends = None
     for line in out.splitlines():
@@ -51,11 +73,17 @@ def main():
     episodes = int(os.environ.get("EPISODES", "500"))
     rows = []
     for checkpoint in sys.argv[2:]:
+        seed, recorded = stored_run(checkpoint)
         for name, env in SETS.items():
             for repeat, cap in SETTINGS:
                 n, length, (won, fire, monster, other, limit) = evaluate(
-                    shoal, checkpoint, episodes, env, repeat, cap)
-                rows.append({"checkpoint": checkpoint, "set": name, "repeat": repeat,
+                    shoal, checkpoint, episodes, env, repeat, cap, seed)
+                if recorded is not None and cap == 500 and n == 500:
+                    want = recorded[name][f"r{repeat}"]
+                    if abs(won / n - want) > 1e-9:
+                        sys.exit(f"{checkpoint} {name} repeat {repeat}: {won / n} won, its "
+                                 f"record says {want}")
+                rows.append({"checkpoint": checkpoint, "seed": seed, "set": name, "repeat": repeat,
                              "cap": cap, "episodes": n, "won": won, "fire": fire,
                              "monster": monster, "other": other, "time_limit": limit,
                              "mean_length": f"{length:.1f}"})
