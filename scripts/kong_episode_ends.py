@@ -47,8 +47,11 @@ def stored_run(checkpoint):
     with open(path) as f:
         record = json.load(f)
     metrics = record["metrics"]
-    success = metrics["selected"]["success"] if ".selected." in name else metrics["success"]
-    return record["seed"], success
+    if ".selected." in name:
+        if not isinstance(metrics.get("selected"), dict):
+            sys.exit(f"{checkpoint}: its record {path} has no selected parameters")
+        return record["seed"], metrics["selected"]["success"]
+    return record["seed"], metrics["success"]
 
 
 def evaluate(shoal, checkpoint, episodes, env, repeat, cap, seed):
