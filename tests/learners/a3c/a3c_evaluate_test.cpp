@@ -45,43 +45,38 @@ std::vector<EpisodeOutcome> play(const std::string& map, std::int64_t cap) {
   return evaluate_episodes(cfg, t.params(), eval_env_config(cfg), 200, 11);
 }
 
-void expect_consistent(const std::vector<EpisodeOutcome>& out, std::int64_t cap) {
+// 200 episodes of at most 40 actions on the map: every outcome's flags agree with its cause,
+// and the tally has only `end` (one of EpisodeEnds' counters) and time limits, some of `end`.
+void expect_only(const std::string& map, std::int64_t EpisodeEnds::*end) {
+  constexpr std::int64_t kCap = 40, kEpisodes = 200;
+  const auto out = play(map, kCap);
+  ASSERT_EQ(static_cast<std::int64_t>(out.size()), kEpisodes);
   for (const EpisodeOutcome& o : out) {
     EXPECT_EQ(o.success, o.cause == kKongWin);
     EXPECT_EQ(o.timed_out, o.cause == kKongRunning);
+    // A win or death on the last action is terminated, not timed out.
     if (o.timed_out) {
-      EXPECT_EQ(o.length, cap);
+      EXPECT_EQ(o.length, kCap);
     }
-    EXPECT_LE(o.length, cap);
+    EXPECT_LE(o.length, kCap);
   }
+  const EpisodeEnds e = count_ends(out);
+  EXPECT_GT(e.*end, 0);
+  EXPECT_EQ(e.*end + e.time_limit, kEpisodes);
 }
 
 TEST(A3cEvaluate, FireMapEndsInFireOrTheTimeLimit) {
-  const auto out = play(write_map("fire", kWalledPrincess, "21,0,0,12,12,12,0,0,1,1"), 40);
-  expect_consistent(out, 40);
-  const EpisodeEnds e = count_ends(out);
-  EXPECT_EQ(e.won + e.monster + e.lost, 0);
-  EXPECT_GT(e.fire, 0);
-  EXPECT_GT(e.time_limit, 0);
-  EXPECT_EQ(e.fire + e.time_limit, 200);
+  expect_only(write_map("fire", kWalledPrincess, "21,0,0,12,12,12,0,0,1,1"), &EpisodeEnds::fire);
 }
 
 TEST(A3cEvaluate, MonsterMapEndsByAMonsterOrTheTimeLimit) {
-  const auto out = play(write_map("monster", kWalledPrincess, "21,0,0,11,0,0,0,0,1,1"), 40);
-  expect_consistent(out, 40);
-  const EpisodeEnds e = count_ends(out);
-  EXPECT_EQ(e.won + e.fire + e.lost, 0);
-  EXPECT_GT(e.monster, 0);
-  EXPECT_EQ(e.monster + e.time_limit, 200);
+  expect_only(write_map("monster", kWalledPrincess, "21,0,0,11,0,0,0,0,1,1"),
+              &EpisodeEnds::monster);
 }
 
 TEST(A3cEvaluate, PrincessMapEndsInWinsOrTheTimeLimit) {
-  const auto out = play(write_map("princess", "0,0,0,0,0,0,0,0,0,0", "21,0,0,20,0,0,0,0,0,0"), 40);
-  expect_consistent(out, 40);
-  const EpisodeEnds e = count_ends(out);
-  EXPECT_EQ(e.fire + e.monster + e.lost, 0);
-  EXPECT_GT(e.won, 0);
-  EXPECT_EQ(e.won + e.time_limit, 200);
+  expect_only(write_map("princess", "0,0,0,0,0,0,0,0,0,0", "21,0,0,20,0,0,0,0,0,0"),
+              &EpisodeEnds::won);
 }
 
 }  // namespace
