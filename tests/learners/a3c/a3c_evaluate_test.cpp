@@ -31,7 +31,7 @@ std::string write_map(const std::string& name, const std::string& upper, const s
 // Every map needs a princess: where one must not be reached, she sits walled in at the top right.
 const char* const kWalledPrincess = "0,0,0,0,0,0,0,0,1,20";
 
-std::vector<EpisodeOutcome> play(const std::string& map, std::int64_t cap) {
+std::vector<EpisodeOutcome> play(const std::string& map, std::int64_t cap, std::int64_t episodes) {
   const auto cfg =
       parse_a3c_config(a3c_preset("mlp", {{"workers", 1},
                                           {"envs_per_worker", 4},
@@ -42,14 +42,14 @@ std::vector<EpisodeOutcome> play(const std::string& map, std::int64_t cap) {
                                           {"eval_max_episode_steps", 0},
                                           {"env", {{"maps", {map}}, {"max_episode_steps", cap}}}}));
   Trainer t(cfg);
-  return evaluate_episodes(cfg, t.params(), eval_env_config(cfg), 200, 11);
+  return evaluate_episodes(cfg, t.params(), eval_env_config(cfg), episodes, 11);
 }
 
 // 200 episodes of at most 40 actions on the map: every outcome's flags agree with its cause,
 // and the tally has only `end` (one of EpisodeEnds' counters) and time limits, some of `end`.
 void expect_only(const std::string& map, std::int64_t EpisodeEnds::*end) {
   constexpr std::int64_t kCap = 40, kEpisodes = 200;
-  const auto out = play(map, kCap);
+  const auto out = play(map, kCap, kEpisodes);
   ASSERT_EQ(static_cast<std::int64_t>(out.size()), kEpisodes);
   for (const EpisodeOutcome& o : out) {
     EXPECT_EQ(o.success, o.cause == kKongWin);
