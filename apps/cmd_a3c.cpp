@@ -34,7 +34,9 @@ nlohmann::json config_of(const Common& c) {
 
 void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("--preset", c.preset,
-                  "Presets, ','-joined: conv (pixels), mlp (grid) or symbolic (network and obs); "
+                  "Presets, ','-joined: conv (pixels), camera (pixels centred on the player), mlp "
+                  "(grid), symbolic or egocentric (the symbolic map centred on the player) "
+                  "(network and obs); "
                   "schedule reference (16 workers x 1 env, the reference A3C-ICM), fast or sync "
                   "(fast on one worker, deterministic). "
                   "E.g. symbolic,reference; see docs/a3c.md")

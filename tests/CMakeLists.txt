@@ -68,6 +68,7 @@ add_executable(shoal_tests
   envs/monster_kong/monster_kong_scenario_test.cpp
   envs/monster_kong/monster_kong_maps_test.cpp
   envs/monster_kong/levels_test.cpp
+  envs/monster_kong/monster_kong_camera_test.cpp
   envs/monster_kong/monster_kong_render_test.cpp
   envs/monster_kong/monster_kong_symbolic_test.cpp
   envs/monster_kong/monster_kong_lanes_test.cpp

@@ -12,6 +12,7 @@
 #include "core/aligned_buffer.h"
 #include "core/rng.h"
 #include "core/step_result.h"
+#include "envs/monster_kong/camera.h"
 #include "envs/monster_kong/kernel.h"
 #include "envs/monster_kong/lanes.h"
 #include "envs/monster_kong/render.h"
@@ -33,7 +34,8 @@ struct MonsterKongModel {
   // planes and backgrounds are mutable: env i's reset rewrites entry i, on the thread that steps
   // env i, and nothing else reads entry i.
   mutable std::vector<KongLayout> layouts;
-  mutable std::vector<std::vector<uint8_t>> backgrounds;  // (layouts) static S x S frames (Pixels)
+  // (layouts) static S x S frames (Pixels with the whole-screen view; empty with the camera)
+  mutable std::vector<std::vector<uint8_t>> backgrounds;
   std::vector<uint64_t> map_cdf;  // (maps) cumulative draw thresholds in [0, 2^32], last = 2^32
   int32_t rows = 0, cols = 0;     // every map of a set has this size
   int32_t level_start = -1;       // a level range: the id of map 0 (map k is level start + k)
@@ -44,7 +46,8 @@ struct MonsterKongModel {
   bool rpp = false, spr = false, fm = false;
   KongObs obs = KongObs::Pixels;
   int32_t frame_stack = 4;
-  KongSampler sampler;         // Pixels only
+  KongSampler sampler;         // Pixels only: over the screen, or the camera's window
+  bool player_camera = false;  // Pixels: frames centred on the player (envs/monster_kong/camera.h)
   mutable KongSpanTable span;  // box lookups of the 16-lane frame (kong_span_table of the layouts)
 
   int32_t num_maps() const { return static_cast<int32_t>(map_cdf.size()); }
@@ -127,6 +130,19 @@ inline void kong_player_cell(const KongLayout& l, const KongBody& b, uint8_t& ro
   col = static_cast<uint8_t>(px / kKongCell);
 }
 
+// A reset's pixel stack: the first frame (whole screen or player camera) in every slot. (Written
+// inside kong_write_full_obs's switch it made GCC 12 report a false overflow in the grid loop.)
+inline void kong_write_first_stack(const MonsterKongModel& m, const KongLayout& l, int32_t layout,
+                                   const KongBody& b, uint8_t* row) {
+  const std::size_t frame = static_cast<std::size_t>(m.sampler.size) * m.sampler.size;
+  if (m.player_camera)
+    kong_render_camera(l, m.params, m.sampler, b, b.alive, kong_box_origin(b.x, m.params.player_w),
+                       kong_box_origin(b.y, m.params.player_h), row);
+  else
+    kong_render_gray(l, m.params, m.sampler, m.backgrounds[layout].data(), b, row);
+  for (int32_t k = 1; k < m.frame_stack; ++k) std::memcpy(row + k * frame, row, frame);
+}
+
 // Writes the whole observation row of env state b (at reset, and for Rgb every step).
 inline void kong_write_full_obs(const MonsterKongModel& m, const KongLayout& l, int32_t layout,
                                 const KongBody& b, uint8_t* row) {
@@ -150,12 +166,9 @@ inline void kong_write_full_obs(const MonsterKongModel& m, const KongLayout& l, 
         kong_player_cell(l, b, row[cells], row[cells + 1]);
       break;
     }
-    case KongObs::Pixels: {
-      const std::size_t frame = static_cast<std::size_t>(m.sampler.size) * m.sampler.size;
-      kong_render_gray(l, m.params, m.sampler, m.backgrounds[layout].data(), b, row);
-      for (int32_t k = 1; k < m.frame_stack; ++k) std::memcpy(row + k * frame, row, frame);
+    case KongObs::Pixels:
+      kong_write_first_stack(m, l, layout, b, row);
       break;
-    }
     case KongObs::Rgb:
       kong_render_rgb(l, m.params, b, row);
       break;
@@ -168,7 +181,8 @@ inline void kong_build_env_level(const MonsterKongModel& m, int64_t i, int64_t i
   KongLayout& l = m.layouts[i];
   m.make_level(id, mirror, l);
   if (!m.span.empty()) kong_span_planes(m.span, static_cast<int32_t>(i), l);
-  if (m.obs == KongObs::Pixels) kong_background_into(l, m.sampler, m.backgrounds[i].data());
+  if (m.obs == KongObs::Pixels && !m.player_camera)
+    kong_background_into(l, m.sampler, m.backgrounds[i].data());
 }
 
 // An unlimited range's reset: level start + floor(w0 * count / 2^32), mirrored by FM. Returns
@@ -426,6 +440,10 @@ class MonsterKongStepper {
   // copy of that picture and the new one drawn: a few dozen bytes instead of a whole frame.
   void write_stack(int64_t i, const KongLayout& l, int32_t layout, const KongBody& b,
                    uint8_t* row) const {
+    if (m_.player_camera) {
+      write_camera_stack(i, l, b, row);
+      return;
+    }
     const KongSampler& sampler = m_.sampler;
     const std::size_t frame = static_cast<std::size_t>(sampler.size) * sampler.size;
     const int32_t h = history_;
@@ -479,9 +497,38 @@ class MonsterKongStepper {
       sampler.fill(slot, slot_box_[k], kKongGrayPlayer);
       stream_final((k + 1) * frame);
     }
-    // The history moves one frame on. The default stack (h = 3) is spelled out, since the
-    // compiler turns the general loop into three library calls to move 8 bytes each (in a
-    // timed A/B the two were within the noise; this way executes fewer instructions).
+    shift_history(i, b, player_left, player_top);
+  }
+
+  // Pixels with the player camera: every frame of the stack drawn whole, centred where the
+  // player was (no static picture to keep: the background moves with the player), then the
+  // stack streamed out and the history shifted.
+  void write_camera_stack(int64_t i, const KongLayout& l, const KongBody& b, uint8_t* row) const {
+    const KongSampler& sampler = m_.sampler;
+    const std::size_t frame = static_cast<std::size_t>(sampler.size) * sampler.size;
+    const int32_t h = history_;
+    const int32_t* left = hist_left_ + i * h;
+    const int32_t* top = hist_top_ + i * h;
+    const uint32_t* alive = hist_alive_ + i * h;
+    const int32_t player_left = kong_box_origin(b.x, p_.player_w);
+    const int32_t player_top = kong_box_origin(b.y, p_.player_h);
+    uint8_t* out = scratch_.data();
+    for (int32_t k = 0; k < h; ++k)
+      kong_render_camera(l, p_, sampler, b, alive[k], left[k], top[k], out + k * frame);
+    kong_render_camera(l, p_, sampler, b, b.alive, player_left, player_top, out + h * frame);
+    stream_copy(row, out, row_bytes_);
+    shift_history(i, b, player_left, player_top);
+  }
+
+  // The history moves one frame on: the newest frame's player box and monsters join it.
+  void shift_history(int64_t i, const KongBody& b, int32_t player_left, int32_t player_top) const {
+    const int32_t h = history_;
+    int32_t* left = hist_left_ + i * h;
+    int32_t* top = hist_top_ + i * h;
+    uint32_t* alive = hist_alive_ + i * h;
+    // The default stack (h = 3) is spelled out, since the compiler turns the general loop into
+    // three library calls to move 8 bytes each (in a timed A/B the two were within the noise;
+    // this way executes fewer instructions).
     if (h == 3) {
       left[0] = left[1];
       left[1] = left[2];

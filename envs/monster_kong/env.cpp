@@ -27,6 +27,7 @@ nlohmann::json defaults(const std::string& preset) {
                       {"levels", nlohmann::json::object()},
                       {"obs", "pixels"},
                       {"obs_size", 42},
+                      {"camera", "map"},
                       {"frame_stack", 4},
                       {"action_repeat", 4},
                       {"max_episode_frames", 2001},
@@ -324,11 +325,26 @@ MonsterKongModel build_monster_kong_model(const EnvSpec& spec, int64_t num_envs)
   }
   m.span = kong_span_table(m.layouts);
 
-  // Pixel observations: the sampler and one static background per layout.
+  // Pixel observations: the sampler and, for the whole-screen view, one static background per
+  // layout (the player camera's background moves with the player: envs/monster_kong/camera.h).
+  const std::string camera = config_string(kId, c, "camera");
+  if (camera != "map" && camera != "player")
+    throw ConfigError(std::string(kId) + ": config key 'camera' = \"" + camera +
+                      "\" must be \"map\" (the whole screen) or \"player\" (a window centred on "
+                      "the player)");
+  if (camera == "player" && m.obs != KongObs::Pixels)
+    throw ConfigError(std::string(kId) +
+                      ": config key 'camera' = \"player\" needs \"obs\": \"pixels\" (obs is \"" +
+                      config_string(kId, c, "obs") + "\")");
   if (m.obs == KongObs::Pixels) {
     const auto size = static_cast<int32_t>(config_int(kId, c, "obs_size", 8, 256));
-    m.sampler = KongSampler(size, kong_screen_width(m.cols), kong_screen_height(m.rows));
-    for (const auto& l : m.layouts) m.backgrounds.push_back(kong_background(l, m.sampler));
+    m.player_camera = camera == "player";
+    if (m.player_camera) {
+      m.sampler = kong_camera_sampler(size, m.rows, m.cols);
+    } else {
+      m.sampler = KongSampler(size, kong_screen_width(m.cols), kong_screen_height(m.rows));
+      for (const auto& l : m.layouts) m.backgrounds.push_back(kong_background(l, m.sampler));
+    }
   }
   return m;
 }

@@ -141,6 +141,16 @@ nlohmann::json network_preset(const std::string& name) {
     return {{"encoder", "conv"},
             {"envs_per_worker", 32},
             {"env", {{"obs", "pixels"}, {"max_episode_steps", 500}}}};
+  // "conv" through the player camera (envs/monster_kong/camera.h): the frame follows the player,
+  // as "egocentric" does for the symbolic map (docs/generalization.md). The same 42 x 42 input
+  // (and network) as "conv", so that only the view differs: 11 px a sample over the window's
+  // 460 px, against 5.5 over the 230-px screen; a 15-px cell still covers at least one.
+  if (name == "camera")
+    return {
+        {"encoder", "conv"},
+        {"envs_per_worker", 32},
+        {"env",
+         {{"obs", "pixels"}, {"camera", "player"}, {"obs_size", 42}, {"max_episode_steps", 500}}}};
   if (name == "mlp")
     return {{"encoder", "mlp"},
             {"envs_per_worker", 16},
@@ -233,7 +243,7 @@ nlohmann::json a3c_preset(const std::string& names, const nlohmann::json& overri
   for (const auto& n : list)
     if (!network_preset(n).is_null()) {
       j.merge_patch(network_preset(n));
-      small_network = small_network || n != "conv";
+      small_network = small_network || (n != "conv" && n != "camera");
     } else {
       schedule_named = true;
     }
@@ -244,8 +254,8 @@ nlohmann::json a3c_preset(const std::string& names, const nlohmann::json& overri
     if (s.is_null())
       throw ConfigError(
           "a3c: preset '" + n +
-          "' must be one of \"conv\", \"mlp\", \"symbolic\", \"egocentric\" (network) or "
-          "\"reference\", \"fast\", \"sync\" (schedule)");
+          "' must be one of \"conv\", \"camera\", \"mlp\", \"symbolic\", \"egocentric\" (network) "
+          "or \"reference\", \"fast\", \"sync\" (schedule)");
     j.merge_patch(s);
   }
   j.merge_patch(rest);

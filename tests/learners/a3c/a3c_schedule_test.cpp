@@ -75,6 +75,14 @@ TEST(A3cPresets, ReferenceScheduleOnTheSymbolicNetwork) {
   const A3cConfig conv = parse_a3c_config(a3c_preset("conv", {}));
   EXPECT_EQ(conv.envs_per_worker, 32);
   EXPECT_DOUBLE_EQ(conv.loss_scale, 1);
+  // "camera" is "conv" (its schedule too) through the player camera, at its 42 x 42.
+  nlohmann::json camera = to_json(parse_a3c_config(a3c_preset("camera", {})));
+  EXPECT_EQ(camera.at("env").at("camera"), "player");
+  EXPECT_EQ(camera.at("env").at("obs_size"), 42);
+  camera["env"].erase("camera");
+  camera["env"].erase("obs_size");
+  EXPECT_EQ(camera, to_json(conv));
+  EXPECT_EQ(make_model(parse_a3c_config(a3c_preset("camera,sync", {})))->input_size(), 4 * 42 * 42);
 }
 
 TEST(A3cPresets, BadNamesAndKeysAreNamed) {
