@@ -9,6 +9,7 @@
 
 #include "batch_envs/registry.h"
 #include "batch_envs/vector_env.h"
+#include "core/rng.h"
 #include "envs/monster_kong/env.h"
 #include "envs/monster_kong/level_solver.h"
 #include "envs/monster_kong/map_file.h"
@@ -36,6 +37,14 @@ inline std::unique_ptr<BatchEnv> make_kong(int64_t n, nlohmann::json config,
   options.config = std::move(config);
   options.parallel = parallel;
   return make_env("MonsterKong-v0", options);
+}
+
+// Uniform random actions for every env of step t, from env i's policy stream (key i, `salt`).
+inline void random_kong_actions(std::vector<int32_t>& actions, uint32_t salt, int t) {
+  for (std::size_t i = 0; i < actions.size(); ++i) {
+    CounterRng rng(static_cast<uint64_t>(i), salt, static_cast<uint32_t>(t), RngStream::Policy);
+    actions[i] = static_cast<int32_t>(rng.uniform_int(kKongNumActions));
+  }
 }
 
 inline const MonsterKongState& kong_state(const BatchEnv& env) {

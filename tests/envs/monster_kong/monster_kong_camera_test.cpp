@@ -144,10 +144,7 @@ TEST(MonsterKongCamera, StackIsTheLastFourCameraRendersOfTheState) {
     std::vector<int32_t> actions(n);
     int64_t resets = 0;
     for (int t = 1; t <= 100; ++t) {
-      for (int64_t i = 0; i < n; ++i) {
-        CounterRng rng(static_cast<uint64_t>(i), 2, static_cast<uint32_t>(t), RngStream::Policy);
-        actions[i] = static_cast<int32_t>(rng.uniform_int(kKongNumActions));
-      }
+      random_kong_actions(actions, 2, t);
       env->step(actions);
       const auto obs = env->observation<uint8_t>();
       const auto& s = kong_state(*env);
