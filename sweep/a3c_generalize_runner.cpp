@@ -208,6 +208,9 @@ a3c::RunSpec run_spec(const json& p, const json& config, const RunFiles& f) {
     fs::create_directories(f.dir);
     fs::create_directories(f.store / "logs");
     spec.resume_path = (f.dir / "resume.ckpt").string();
+    // Kept until the record is made: the evaluation of every level set at two repeats takes
+    // minutes, and a run killed in it must not train again.
+    spec.keep_final_checkpoint = true;
     spec.final_params = (f.dir / "final.ckpt").string();
     spec.log_path = (f.store / "logs" / (f.id + ".jsonl")).string();
     if (p.at("select_count").get<std::int64_t>() > 0)
@@ -296,6 +299,7 @@ RunOutput run(const json& p, std::uint64_t seed, const RunContext& ctx) {
   // One worker is a pure function of the parameters, the seed and the expert's file; a resume
   // continues with the same bits (the checkpoint holds the batch's state, docs/architecture.md).
   out.deterministic = cfg.workers == 1 && expert_committed;
+  a3c::finish_run(spec, r);
   return out;
 }
 

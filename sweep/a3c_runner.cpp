@@ -113,6 +113,8 @@ a3c::RunSpec run_spec(const char* kind, const json& p, const json& config, const
   s.checkpoint_every =
       every == 0 ? std::max<std::int64_t>(1, s.max_steps / 10) : std::max<std::int64_t>(0, every);
   s.resume_path = f.resume;
+  // Kept until the record is made: a run killed in its evaluation does not train again.
+  s.keep_final_checkpoint = true;
   s.final_params = f.final_params;
   s.log_path = f.log;
   return s;
@@ -182,6 +184,7 @@ RunOutput run_pretrain(const json& p, std::uint64_t seed, const RunContext& ctx)
     keep_expert(ctx, f.final_params);
     m["kept_checkpoint"] = kept_expert_rel(ctx.run_id);
   }
+  a3c::finish_run(spec, r);
   return out;
 }
 
@@ -315,6 +318,7 @@ RunOutput run_finetune(const json& p, std::uint64_t seed, const RunContext& ctx)
     // A fine-tuning is redone only from an expert that can be redone too.
     out.deterministic = out.deterministic && redoable_by(expert.record, build_commit());
   }
+  a3c::finish_run(spec, r);
   return out;
 }
 

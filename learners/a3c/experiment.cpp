@@ -201,11 +201,25 @@ RunResult train_run(const RunSpec& spec) {
   if (!spec.final_params.empty()) save_params(spec.final_params, cfg, r.params);
   if (!spec.selected_params_path.empty() && r.selected_at >= 0)
     save_params(spec.selected_params_path, cfg, r.selected_params);
-  if (!spec.resume_path.empty()) {
+  if (!spec.resume_path.empty() && spec.keep_final_checkpoint && spec.checkpoint_every > 0) {
+    // The final state, probes and selection included: started again, the loop above ends at
+    // once, the final probe is not repeated, and the result is the same.
+    if (r.selected_at >= 0 && r.selected_at != sidecar_step)
+      save_params(selected_sidecar(spec, r.selected_at), cfg, r.selected_params);
+    t.save(spec.resume_path, curve_json(r));
+    if (sidecar_step >= 0 && sidecar_step != r.selected_at)
+      std::filesystem::remove(selected_sidecar(spec, sidecar_step));
+  } else if (!spec.resume_path.empty()) {
     std::filesystem::remove(spec.resume_path);
     if (sidecar_step >= 0) std::filesystem::remove(selected_sidecar(spec, sidecar_step));
   }
   return r;
+}
+
+void finish_run(const RunSpec& spec, const RunResult& r) {
+  if (spec.resume_path.empty()) return;
+  std::filesystem::remove(spec.resume_path);
+  if (r.selected_at >= 0) std::filesystem::remove(selected_sidecar(spec, r.selected_at));
 }
 
 }  // namespace shoal::a3c

@@ -31,7 +31,12 @@ struct RunSpec {
   double threshold = 0.8;
   std::int64_t curve_points = 100;    // curve samples over the cap (at least 1)
   std::int64_t checkpoint_every = 0;  // steps between resume checkpoints; 0: none
-  std::string resume_path;   // resume checkpoint ("" = none); removed when the run finishes
+  std::string resume_path;  // resume checkpoint ("" = none); removed when the run finishes
+  // With a resume path: the run ends by writing a checkpoint of its final state instead of
+  // removing it, and the caller removes it with finish_run once it has used the result. A run
+  // killed in what the caller does next (a sweep's evaluation, minutes) then starts again at
+  // its end; without it the file is gone by then and the run trains again from scratch.
+  bool keep_final_checkpoint = false;
   std::string log_path;      // JSONL training log, appended ("" = none)
   std::string init_params;   // a parameter checkpoint to start from ("" = from scratch)
   std::string final_params;  // where to write the final parameters ("" = nowhere)
@@ -73,6 +78,10 @@ struct RunResult {
 
 // Trains one run as described above. FileError for unreadable checkpoints or logs.
 RunResult train_run(const RunSpec& spec);
+
+// Removes the final checkpoint that train_run kept (RunSpec::keep_final_checkpoint) and the
+// selected parameters beside it; nothing when there is none.
+void finish_run(const RunSpec& spec, const RunResult& r);
 
 // A parameter checkpoint (format "shoal-a3c-params": the config and the parameters only).
 void save_params(const std::string& path, const A3cConfig& cfg, std::span<const float> params);

@@ -208,6 +208,9 @@ TEST(A3cGeneralize, ValidationRangeSelectsParameters) {
   if (sel.at("steps") == m.at("steps")) {
     EXPECT_EQ(sel.at("params_hash"), m.at("params_hash"));
   }
+  // The final checkpoint kept through the evaluation is gone once the record is made.
+  for (const auto& e : fs::recursive_directory_iterator(dir / "artifacts"))
+    EXPECT_EQ(e.path().filename().string().find("resume.ckpt"), std::string::npos) << e.path();
   sweep::testing::expect_deterministic_run(r);
 }
 

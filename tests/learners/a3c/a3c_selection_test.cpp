@@ -1,6 +1,7 @@
 // Model selection in train_run: at every probe the parameters are scored by RunSpec::select and
 // the best-scoring ones (the earliest of equals) are kept; a run interrupted after a resume
-// checkpoint and started again selects what the uninterrupted run selects.
+// checkpoint and started again selects what the uninterrupted run selects, and so does one
+// started again after it finished (RunSpec::keep_final_checkpoint).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -86,6 +87,44 @@ TEST(A3cSelection, KeepsTheEarliestBestParameters) {
   EXPECT_EQ(resumed.selected_at, r.selected_at);
   EXPECT_EQ(resumed.selected_params, r.selected_params);
   EXPECT_EQ(resumed.params, r.params);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find("resume.ckpt"), std::string::npos) << e.path();
+  fs::remove_all(dir);
+}
+
+TEST(A3cSelection, AFinishedRunKeptForItsCallerStartsAgainAtItsEnd) {
+  // With keep_final_checkpoint a finished run leaves a checkpoint of its end, with the selection
+  // of its last probe (made after the last periodic checkpoint). Started again, as after a kill
+  // in the caller's evaluation, it neither trains nor probes and gives the same result.
+  const auto dir = fs::temp_directory_path() / "shoal_a3c_selection_kept";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  RunSpec spec = tiny_spec(dir);
+  spec.keep_final_checkpoint = true;
+  int calls = 0;
+  spec.select = [&](std::span<const float>) { return calls++ == 10 ? 1.0 : 0.5; };
+  const RunResult r = train_run(spec);
+  ASSERT_EQ(r.probe_steps.size(), 11u);
+  EXPECT_EQ(r.selected_at, r.probe_steps.back()) << "the last probe is the best";
+  ASSERT_TRUE(fs::exists(spec.resume_path)) << "kept for the caller";
+
+  spec.probe = [](std::span<const float>) -> double { throw std::runtime_error("probed again"); };
+  spec.select = spec.probe;
+  const RunResult again = train_run(spec);
+  EXPECT_TRUE(again.resumed);
+  EXPECT_EQ(again.steps, r.steps);
+  EXPECT_EQ(again.episodes, r.episodes);
+  EXPECT_EQ(again.final_success, r.final_success);
+  EXPECT_EQ(again.curve_steps, r.curve_steps);
+  EXPECT_EQ(again.curve_success, r.curve_success);
+  EXPECT_EQ(again.probe_steps, r.probe_steps);
+  EXPECT_EQ(again.probe_values, r.probe_values);
+  EXPECT_EQ(again.select_values, r.select_values);
+  EXPECT_EQ(again.selected_at, r.selected_at);
+  EXPECT_EQ(again.selected_params, r.selected_params);
+  EXPECT_EQ(again.params, r.params);
+
+  finish_run(spec, again);
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find("resume.ckpt"), std::string::npos) << e.path();
   fs::remove_all(dir);
