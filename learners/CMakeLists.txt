@@ -70,7 +70,7 @@ install(TARGETS shoal_world_model EXPORT shoalTargets)
 # A3C + ICM on Monster Kong (docs/a3c.md): asynchronous workers over learners/nn.
 add_library(shoal_a3c a3c/a3c_config.cpp a3c/a3c_loss.cpp a3c/networks.cpp a3c/model.cpp
   a3c/trainer.cpp a3c/evaluate.cpp a3c/stats.cpp a3c/rank_tests.cpp a3c/experiment.cpp a3c/bench.cpp
-  a3c/generalization.cpp a3c/report.cpp)
+  a3c/stride_stack.cpp a3c/generalization.cpp a3c/report.cpp)
 target_link_libraries(shoal_a3c PUBLIC shoal_envs shoal_io shoal::nn Eigen3::Eigen Threads::Threads PRIVATE shoal_options)
 # Workers are the parallelism: Eigen must not start OpenMP threads inside them.
 target_compile_definitions(shoal_a3c PUBLIC EIGEN_DONT_PARALLELIZE)

@@ -15,6 +15,10 @@ A checkpoint kept by an `a3c_generalize` sweep (STORE/experts/<run id>.ckpt or
 seed, as the sweep scores them), and the settings the record has (repeat 4 and 1 at 500 actions)
 are checked against it: a difference is an error. Other checkpoints use `a3c eval`'s seeds.
 
+SETTINGS="1:500:4,1:2000:4" replaces the three settings by others, as repeat:cap:stride, where
+stride is the evaluation's `eval_stack_every` (1 = the env's own frame stack; 4 at repeat 1 shows
+the frames of repeat 4 to a policy that acts every frame). The CSV has a stack_every column.
+
     scripts/kong_episode_ends.py OUT.csv CHECKPOINT [CHECKPOINT ...]
     SHOAL=build/shoal EPISODES=500 scripts/kong_episode_ends.py ...
 """
@@ -29,7 +33,7 @@ SETS = {
     "target": {"maps": ["monster_kong/target.csv"]},
     "test": {"levels": {"family": "target", "start": 0, "count": 500}},
 }
-SETTINGS = [(4, 500), (1, 500), (1, 2000)]  # (action repeat, action cap)
+SETTINGS = [(4, 500, 1), (1, 500, 1), (1, 2000, 1)]  # (action repeat, action cap, stack stride)
 EVAL_SEED = 3_000_000_000  # the sweeps' first evaluation seed (sweep/a3c_runner.h)
 WON = re.compile(r"^(\d+) of (\d+) episodes won \(([0-9.]+)\), mean length ([0-9.]+) actions")
 ENDS = re.compile(r"^ends: (\d+) won, (\d+) fire, (\d+) monster, (\d+) other losses, "
@@ -54,8 +58,23 @@ def stored_run(checkpoint):
     return record["seed"], metrics["success"]
 
 
-def evaluate(shoal, checkpoint, episodes, env, repeat, cap, seed):
+def settings():
+    text = os.environ.get("SETTINGS")
+    if not text:
+        return SETTINGS
+    try:
+        out = [tuple(int(x) for x in item.split(":")) for item in text.split(",")]
+    except ValueError:
+        out = []
+    if not out or any(len(t) != 3 or min(t) < 1 for t in out):
+        sys.exit(f"SETTINGS={text!r}: expected repeat:cap:stride items, e.g. 1:500:4,1:2000:4")
+    return out
+
+
+def evaluate(shoal, checkpoint, episodes, env, repeat, cap, stride, seed):
     config = {"eval_action_repeat": repeat, "eval_max_episode_steps": cap, "env": env}
+    if stride != 1:
+        config["eval_stack_every"] = stride
     seed_arg = [] if seed is None else ["--seed", str(EVAL_SEED + seed)]
     out = subprocess.run([shoal, "a3c", "eval", checkpoint, "--episodes", str(episodes),
                           "--config", json.dumps(config)] + seed_arg,
@@ -78,19 +97,20 @@ def main():
     for checkpoint in sys.argv[2:]:
         seed, recorded = stored_run(checkpoint)
         for name, env in SETS.items():
-            for repeat, cap in SETTINGS:
+            for repeat, cap, stride in settings():
                 n, length, (won, fire, monster, other, limit) = evaluate(
-                    shoal, checkpoint, episodes, env, repeat, cap, seed)
-                if recorded is not None and cap == 500 and n == 500:
+                    shoal, checkpoint, episodes, env, repeat, cap, stride, seed)
+                if recorded is not None and cap == 500 and n == 500 and stride == 1:
                     want = recorded[name][f"r{repeat}"]
                     if abs(won / n - want) > 1e-9:
                         sys.exit(f"{checkpoint} {name} repeat {repeat}: {won / n} won, its "
                                  f"record says {want}")
                 rows.append({"checkpoint": checkpoint, "seed": seed, "set": name, "repeat": repeat,
-                             "cap": cap, "episodes": n, "won": won, "fire": fire,
+                             "cap": cap, "stack_every": stride, "episodes": n, "won": won, "fire": fire,
                              "monster": monster, "other": other, "time_limit": limit,
                              "mean_length": f"{length:.1f}"})
-                print(f"{os.path.basename(checkpoint)} {name} repeat {repeat} cap {cap}: "
+                print(f"{os.path.basename(checkpoint)} {name} repeat {repeat} cap {cap} "
+                      f"stride {stride}: "
                       f"won {won / n:.3f} fire {fire / n:.3f} monster {monster / n:.3f} "
                       f"time {limit / n:.3f}", flush=True)
     with open(sys.argv[1], "w", newline="") as f:

@@ -109,6 +109,7 @@ add_executable(shoal_tests
   learners/a3c/a3c_conv_learning_test.cpp
   learners/a3c/a3c_resume_test.cpp
   learners/a3c/a3c_selection_test.cpp
+  learners/a3c/stride_stack_test.cpp
   learners/a3c/a3c_episode_ends_test.cpp
   learners/a3c/a3c_evaluate_test.cpp
   learners/a3c/a3c_batched_backward_test.cpp

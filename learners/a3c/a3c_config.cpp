@@ -55,7 +55,8 @@ nlohmann::json to_json(const A3cConfig& c) {
           {"success_window", c.success_window},
           {"log_interval_s", c.log_interval_s},
           {"eval_action_repeat", c.eval_action_repeat},
-          {"eval_max_episode_steps", c.eval_max_episode_steps}};
+          {"eval_max_episode_steps", c.eval_max_episode_steps},
+          {"eval_stack_every", c.eval_stack_every}};
 }
 
 A3cConfig parse_a3c_config(const nlohmann::json& user) {
@@ -123,6 +124,7 @@ A3cConfig parse_a3c_config(const nlohmann::json& user) {
   a.log_interval_s = in_range(c, "log_interval_s", 0, 1e9);
   a.eval_action_repeat = config_int(kWhat, c, "eval_action_repeat", 0, 64);
   a.eval_max_episode_steps = config_int(kWhat, c, "eval_max_episode_steps", 0, 1 << 30);
+  a.eval_stack_every = config_int(kWhat, c, "eval_stack_every", 1, 64);
   // A rollout cut at an episode end is one env's: the others of a batch would be cut too.
   if (a.cut_at_episode_end && a.envs_per_worker != 1)
     throw ConfigError(std::string(kWhat) + ": config key 'cut_at_episode_end' = true needs " +

@@ -56,6 +56,10 @@ struct A3cConfig {
   // caps an episode at 500 actions. 0 = the training env's value.
   std::int64_t eval_action_repeat = 1;
   std::int64_t eval_max_episode_steps = 500;
+  // Frame-stack observations only: the evaluation's stack shows every k-th agent step's frame
+  // instead of the last frame_stack ones (learners/a3c/stride_stack.h). 4 at action repeat 1
+  // shows a policy trained at repeat 4 the frames it was trained on, while it acts every frame.
+  std::int64_t eval_stack_every = 1;
 };
 
 // The defaults as JSON (the list of keys a config may set).

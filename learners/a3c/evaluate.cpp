@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "batch_envs/registry.h"
 #include "core/error.h"
@@ -9,6 +10,7 @@
 #include "envs/monster_kong/codes.h"
 #include "io/bitmap_font.h"
 #include "io/png.h"
+#include "learners/a3c/stride_stack.h"
 
 namespace shoal::a3c {
 
@@ -37,6 +39,26 @@ EvalResult evaluate_policy(const A3cConfig& cfg, std::span<const float> params,
   r.mean_length = lengths / static_cast<double>(episodes);
   return r;
 }
+
+namespace {
+
+// The strided stack of cfg.eval_stack_every, or none for 1. ConfigError for an observation that
+// is not a stack of uint8 frames.
+std::unique_ptr<StrideStack> stride_stack(const A3cConfig& cfg, const EnvSpec& spec,
+                                          std::int64_t envs) {
+  if (cfg.eval_stack_every <= 1) return nullptr;
+  const ArraySpec& o = spec.observation;
+  if (o.dtype != DType::UInt8 || o.shape.size() != 3 || o.shape[0] < 2)
+    throw ConfigError(
+        "a3c: config key 'eval_stack_every' = " + std::to_string(cfg.eval_stack_every) +
+        " needs an observation that is a stack of uint8 frames (frames x H x W, "
+        "e.g. MonsterKong-v0 with \"obs\": \"pixels\"); " +
+        spec.id + "'s is " + o.name + " with " + std::to_string(o.shape.size()) + " dimensions");
+  return std::make_unique<StrideStack>(envs, o.shape[0], o.shape[1] * o.shape[2],
+                                       cfg.eval_stack_every);
+}
+
+}  // namespace
 
 std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<const float> params,
                                               const nlohmann::json& env_config,
@@ -69,9 +91,24 @@ std::vector<EpisodeOutcome> evaluate_episodes(const A3cConfig& cfg, std::span<co
   std::vector<std::uint8_t> finished(static_cast<std::size_t>(episodes), 0);
   std::vector<std::int32_t> actions(static_cast<std::size_t>(episodes), 0);
   std::int64_t left = episodes;
+  const std::unique_ptr<StrideStack> strided = stride_stack(cfg, env->spec(), episodes);
+  std::vector<std::uint8_t> stack(strided ? row : 0);
   for (std::uint32_t t = 0; left > 0; ++t) {
     const std::byte* obs = env->observation_bytes().data();
-    for (std::int64_t b = 0; b < episodes; ++b) model->encode(obs + b * row, x.col(b).data());
+    for (std::int64_t b = 0; b < episodes; ++b) {
+      if (!strided) {
+        model->encode(obs + b * row, x.col(b).data());
+        continue;
+      }
+      // Only each env's first episode counts, so an autoreset env's stack may mix episodes.
+      const auto* frames = reinterpret_cast<const std::uint8_t*>(obs + b * row);
+      if (t == 0)
+        strided->start(b, frames);
+      else
+        strided->push(b, frames);
+      strided->write(b, stack.data());
+      model->encode(reinterpret_cast<const std::byte*>(stack.data()), x.col(b).data());
+    }
     model->policy().forward(params.data(), x, cache, &h, &c);
     if (model->policy().recurrent()) {
       h = cache.lstm.h;
