@@ -159,6 +159,15 @@ RunResult train_run(const RunSpec& spec) {
   const std::int64_t steps0 = t.progress().steps;
   std::int64_t last_checkpoint = steps0;
   std::int64_t sidecar_step = r.selected_at;  // the selection file the last checkpoint names
+  // A resume checkpoint of now, with its selection file; the one it replaces goes after it.
+  const auto save_checkpoint = [&] {
+    if (r.selected_at >= 0 && r.selected_at != sidecar_step)
+      save_params(selected_sidecar(spec, r.selected_at), cfg, r.selected_params);
+    t.save(spec.resume_path, curve_json(r));
+    if (sidecar_step >= 0 && sidecar_step != r.selected_at)
+      std::filesystem::remove(selected_sidecar(spec, sidecar_step));
+    sidecar_step = r.selected_at;
+  };
   for (;;) {
     const TrainProgress p = t.progress();
     if (p.steps >= spec.max_steps || (spec.stop_at_threshold && p.converged_at >= 0)) break;
@@ -172,12 +181,7 @@ RunResult train_run(const RunSpec& spec) {
     const std::int64_t now = t.progress().steps;
     if (spec.checkpoint_every > 0 && !spec.resume_path.empty() &&
         now - last_checkpoint >= spec.checkpoint_every) {
-      if (r.selected_at >= 0 && r.selected_at != sidecar_step)
-        save_params(selected_sidecar(spec, r.selected_at), cfg, r.selected_params);
-      t.save(spec.resume_path, curve_json(r));
-      if (sidecar_step >= 0 && sidecar_step != r.selected_at)
-        std::filesystem::remove(selected_sidecar(spec, sidecar_step));
-      sidecar_step = r.selected_at;
+      save_checkpoint();
       last_checkpoint = now;
     }
   }
@@ -204,11 +208,7 @@ RunResult train_run(const RunSpec& spec) {
   if (!spec.resume_path.empty() && spec.keep_final_checkpoint && spec.checkpoint_every > 0) {
     // The final state, probes and selection included: started again, the loop above ends at
     // once, the final probe is not repeated, and the result is the same.
-    if (r.selected_at >= 0 && r.selected_at != sidecar_step)
-      save_params(selected_sidecar(spec, r.selected_at), cfg, r.selected_params);
-    t.save(spec.resume_path, curve_json(r));
-    if (sidecar_step >= 0 && sidecar_step != r.selected_at)
-      std::filesystem::remove(selected_sidecar(spec, sidecar_step));
+    save_checkpoint();
   } else if (!spec.resume_path.empty()) {
     std::filesystem::remove(spec.resume_path);
     if (sidecar_step >= 0) std::filesystem::remove(selected_sidecar(spec, sidecar_step));
