@@ -2,7 +2,7 @@
 # result store, aggregation with Student-t confidence intervals, plots, and (SHOAL_WITH_MPI)
 # sharding across MPI ranks.
 option(SHOAL_WITH_MPI "Run sweeps across MPI ranks (OpenMPI)" OFF)
-add_library(shoal_sweep a3c_generalize_runner.cpp a3c_runner.cpp aggregate.cpp bench_runner.cpp build_id.cpp grid.cpp select.cpp nexting_runner.cpp
+add_library(shoal_sweep a3c_generalize_runner.cpp a3c_runner.cpp aggregate.cpp bench_runner.cpp build_id.cpp build_ledger.cpp grid.cpp select.cpp nexting_runner.cpp
   progress.cpp rollout_runner.cpp runner.cpp store.cpp sweep.cpp worldmodel_runner.cpp)
 add_library(shoal::sweep ALIAS shoal_sweep)
 target_link_libraries(shoal_sweep PUBLIC shoal_learners shoal_world_model shoal_a3c shoal_envs

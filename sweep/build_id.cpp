@@ -39,9 +39,20 @@ std::string unrebuildable_reason(const std::string& commit) {
   return "";
 }
 
+std::string several_builds_reason(const std::vector<std::string>& builds) {
+  if (builds.size() < 2) return "";
+  std::string list;
+  for (std::size_t i = 0; i < builds.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == builds.size() ? " and then " : ", then ") + builds[i];
+  return "resumed by another build: trained by " + list +
+         ", so no single commit is known to give its bits (only if the learners' arithmetic is "
+         "the same in all of them: the golden hashes in tests/learners/golden_hashes_test.cpp)";
+}
+
 void mark_determinism(nlohmann::json& record, bool kind_deterministic, bool run_deterministic,
-                      const std::string& commit) {
-  const std::string why = unrebuildable_reason(commit);
+                      const std::string& commit, const std::vector<std::string>& builds) {
+  std::string why = unrebuildable_reason(commit);
+  if (why.empty()) why = several_builds_reason(builds);
   if (why.empty()) {
     if (!kind_deterministic) record["deterministic"] = run_deterministic;
     return;

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace shoal::sweep {
 
@@ -28,8 +29,15 @@ std::string unrebuildable_reason(const std::string& commit);
 //   nothing for one that is (its records are deterministic by the kind's contract);
 // - otherwise: "deterministic": false, "run_deterministic": run_deterministic (redoing the run
 //   on this binary gives the same bits) and "unrebuildable": the reason.
+// `builds` are the builds that trained the run (sweep/build_ledger.h), the last being `commit`;
+// empty or just `commit` for a run that one build trained. A run resumed by another build is
+// treated as unrebuildable: no single commit is known to give its bits, unless the learner's
+// arithmetic was the same in every build, which the record cannot show.
 void mark_determinism(nlohmann::json& record, bool kind_deterministic, bool run_deterministic,
-                      const std::string& commit);
+                      const std::string& commit, const std::vector<std::string>& builds = {});
+
+// Why a run that `builds` trained in turn cannot be redone by one commit; "" when one build did.
+std::string several_builds_reason(const std::vector<std::string>& builds);
 
 // Whether a build at `commit` may redo the run of `record` (an expert whose checkpoint is absent,
 // sweep/a3c_runner.cpp) expecting the recorded bits. Yes for "deterministic": true from a clean

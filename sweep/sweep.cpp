@@ -12,6 +12,7 @@
 #include "io/text_file.h"
 #include "sweep/aggregate.h"
 #include "sweep/build_id.h"
+#include "sweep/build_ledger.h"
 #include "sweep/progress.h"
 #include "sweep/select.h"
 #include "sweep/store.h"
@@ -25,11 +26,20 @@ nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const
   RunOutput out;
   RunContext run_ctx = ctx;
   run_ctx.run_id = run.id;
+  // Inside a sweep the run's folder keeps the builds that started it until it finishes, so that
+  // a record of a run resumed by another build says so (sweep/build_ledger.h).
+  const bool in_sweep = !ctx.out_dir.empty();
+  const std::filesystem::path run_dir = std::filesystem::path(ctx.out_dir) / "artifacts" / run.id;
+  std::error_code ec;
+  const bool made_dir = in_sweep && !std::filesystem::exists(run_dir, ec);
+  std::vector<std::string> builds = {build_commit()};
   try {
+    if (in_sweep) builds = enter_build_ledger(run_dir, build_commit());
     out = runner.run(merge_config(config.runner, runner.defaults, run.params), run.seed, run_ctx);
   } catch (const std::exception& e) {
     return {{"id", run.id}, {"error", e.what()}};
   }
+  if (in_sweep) close_build_ledger(run_dir, made_dir);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json timing = out.timing;
   timing["wall_s"] = wall;
@@ -37,12 +47,14 @@ nlohmann::json execute_run(const SweepConfig& config, const SweepRun& run, const
   timing["rank"] = rank;
   // Every record names the source it was built from, whatever its kind.
   timing["commit"] = build_commit();
+  if (builds.size() > 1) timing["builds"] = builds;
   nlohmann::json record = {
       {"id", run.id},         {"config_id", run.config_id}, {"runner", config.runner},
       {"params", run.params}, {"seed", run.seed},           {"metrics", out.metrics},
       {"timing", timing}};
-  // A build that cannot be rebuilt elsewhere (a dirty tree) marks no record deterministic.
-  mark_determinism(record, runner.deterministic, out.deterministic, build_commit());
+  // A build that cannot be rebuilt elsewhere (a dirty tree), or a run that several builds
+  // trained, marks no record deterministic.
+  mark_determinism(record, runner.deterministic, out.deterministic, build_commit(), builds);
   return record;
 }
 

@@ -89,7 +89,7 @@ add_executable(shoal_tests
   learners/nn/checkpoint_test.cpp
   sweep/grid_test.cpp sweep/stats_test.cpp sweep/store_test.cpp sweep/aggregate_test.cpp
   sweep/sweep_test.cpp sweep/kill_test.cpp sweep/bench_sweep_test.cpp sweep/select_test.cpp
-  sweep/build_id_test.cpp
+  sweep/build_id_test.cpp sweep/build_ledger_test.cpp
   learners/world_model/rollout_test.cpp
   learners/world_model/model_test.cpp
   learners/world_model/encoder_test.cpp
