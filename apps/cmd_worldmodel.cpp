@@ -36,7 +36,7 @@ struct EvalArgs {
   std::string checkpoint, out;
   int64_t games = 500, depth = 5, nmi_sequences = 3200, nmi_steps = 20, restarts = 100,
           iterations = 300;
-  std::string norm = "geometric";
+  std::string norm = "geometric", images = "held-out";
   int threads = 2;
   uint64_t seed = 7;
 };
@@ -87,11 +87,13 @@ void run_eval(const EvalArgs& a) {
   const auto loaded = wm::load_world_model(a.checkpoint);
   const fs::path out = a.out.empty() ? fs::path(a.checkpoint).parent_path() : fs::path(a.out);
   fs::create_directories(out.empty() ? fs::path(".") : out);
-  // Evaluation draws from the images the model did not train on (those of its data split).
+  // Evaluation draws from the images the model did not train on (those of its data split),
+  // unless --images trained asks for the others.
   const wm::DataSplit split = wm::load_data_split(loaded.config.data_dir, loaded.config.split);
-  wm::GameSource source(loaded.config.ops, split.eval, loaded.config.max_game_steps, a.threads);
-  std::printf("split %s: evaluating on %d images (%s)\n", split.name.c_str(), split.eval->count,
-              split.eval->source.c_str());
+  const auto pool = wm::evaluation_pool(split, a.images);
+  wm::GameSource source(loaded.config.ops, pool, loaded.config.max_game_steps, a.threads);
+  std::printf("split %s: evaluating on %d %s images (%s)\n", split.name.c_str(), pool->count,
+              a.images.c_str(), pool->source.c_str());
   wm::ModelEvalOptions eo;
   eo.games = a.games;
   eo.depth = a.depth;
@@ -115,6 +117,7 @@ void run_eval(const EvalArgs& a) {
                  {"game", game_name(loaded.config.ops)},
                  {"h_max", loaded.config.h_max},
                  {"split", split.name},
+                 {"images", a.images},
                  {"train_images", split.train->count},
                  {"eval_images", split.eval->count},
                  {"samples", loaded.meta.value("samples", 0)},
@@ -224,6 +227,10 @@ void add_eval(CLI::App* cmd) {
       ->capture_default_str();
   e->add_option("--threads", ea->threads, "Threads")->capture_default_str();
   e->add_option("--seed", ea->seed, "Evaluation seed")->capture_default_str();
+  e->add_option("--images", ea->images,
+                "Games from the split's held-out images or from the trained-on ones: held-out | "
+                "trained")
+      ->capture_default_str();
   e->callback([ea] { run_eval(*ea); });
 }
 

@@ -88,15 +88,16 @@ void validate(const json& p) {
 // Rounds between a sweep run's resume files (10 rounds: 100,000 subsequences, about half a
 // minute on one core).
 constexpr std::int64_t kResumeEveryRounds = 10;
+constexpr const char* kModelFile = "model.ckpt";
 
 RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ctx) {
   validate(p);
   json config = learner_config(p, mix_seed(seed), ctx.threads);
   // Inside a sweep a run keeps a resume file in its artifacts, so that a run killed mid-way (a
   // session's end) continues where it was and ends with the same bits (Trainer::resume).
-  std::filesystem::path resume;
+  std::filesystem::path resume, dir;
   if (!ctx.out_dir.empty() && !ctx.run_id.empty()) {
-    const auto dir = std::filesystem::path(ctx.out_dir) / "artifacts" / ctx.run_id;
+    dir = std::filesystem::path(ctx.out_dir) / "artifacts" / ctx.run_id;
     std::filesystem::create_directories(dir);
     resume = dir / "resume.ckpt";
     config["resume"] = resume.string();
@@ -104,6 +105,10 @@ RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ct
   }
   wm::Trainer trainer(wm::parse_config(config));
   const double train_s = trainer.run();
+  // And the trained model, for evaluations the record does not have (`shoal worldmodel eval
+  // --checkpoint <out>/artifacts/<id>/model.ckpt`, e.g. --images trained). Written only at the
+  // end, so a model.ckpt there is always a finished run's.
+  if (!dir.empty()) trainer.save((dir / kModelFile).string());
 
   wm::ModelEvalOptions eo;
   eo.games = config_int(kKind, p, "eval_games", 1, 1 << 24);

@@ -12,6 +12,15 @@ bool is_split_name(const std::string& name) {
   return name == "auto" || name == "t10k" || name == "holdout" || name == "none";
 }
 
+std::shared_ptr<const MnistImagePool> evaluation_pool(const DataSplit& split,
+                                                      const std::string& images) {
+  if (images == "held-out") return split.eval;
+  if (images == "trained") return split.train;
+  throw InvalidArgument("images '" + images +
+                        "': expected held-out (the split's evaluation images) or trained (the "
+                        "images the model trained on)");
+}
+
 std::pair<MnistSet, MnistSet> holdout_split(const MnistSet& set) {
   std::pair<MnistSet, MnistSet> parts;
   auto& [train, held] = parts;

@@ -33,6 +33,13 @@ struct DataSplit {
   std::shared_ptr<const MnistImagePool> train, eval;
 };
 
+// The pool an evaluation draws its games from: "held-out" (split.eval, what every figure of
+// docs/world_model.md uses) or "trained" (split.train, the images the model trained on: the
+// test of how much of a gap the held-out digits explain). InvalidArgument naming `images`
+// otherwise. For the "none" split both are the same images.
+std::shared_ptr<const MnistImagePool> evaluation_pool(const DataSplit& split,
+                                                      const std::string& images);
+
 // The two pools of split `name` over the data set found for data_dir (find_mnist's search).
 // ConfigError for an unknown name; FileError when "t10k" is asked for and its files are not next
 // to the train files, or when a digit has fewer than kHoldoutEvery images for "holdout".

@@ -8,6 +8,9 @@
 #include <vector>
 
 #include "core/error.h"
+#include "learners/world_model/evaluate.h"
+#include "learners/world_model/split.h"
+#include "learners/world_model/trainer.h"
 #include "sweep/grid.h"
 #include "sweep/sweep.h"
 #include "sweep_test_util.h"
@@ -126,6 +129,30 @@ TEST(SweepWorldModel, TinySweepWritesTheTableFiles) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "success.svg"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "nmi_complex.svg"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "nmi_linear.svg"));
+  // Each run keeps its trained model (and no resume file): planning with it again gives the
+  // record's success.
+  std::ifstream results(dir / "out" / "results.jsonl");
+  int records = 0;
+  for (std::string line; std::getline(results, line); ++records) {
+    const json rec = json::parse(line);
+    const auto art = dir / "out" / "artifacts" / rec.at("id").get<std::string>();
+    EXPECT_FALSE(std::filesystem::exists(art / "resume.ckpt")) << art;
+    const wm::LoadedModel loaded = wm::load_world_model((art / "model.ckpt").string());
+    EXPECT_EQ(loaded.meta.at("samples"), rec.at("metrics").at("samples"));
+    const wm::DataSplit split = wm::load_data_split(loaded.config.data_dir, loaded.config.split);
+    wm::ModelEvalOptions eo;
+    eo.games = rec.at("params").at("eval_games").get<int>();
+    eo.depth = 5;
+    eo.seed = rec.at("seed").get<std::uint64_t>();
+    eo.nmi_sequences = 0;
+    wm::GameSource source(loaded.config.ops, wm::evaluation_pool(split, "held-out"),
+                          loaded.config.max_game_steps, 1);
+    EXPECT_EQ(
+        wm::evaluate_model(*loaded.model, loaded.params.data(), source, eo).planner.success_rate(),
+        rec.at("metrics").at("success").get<double>())
+        << rec.dump();
+  }
+  EXPECT_EQ(records, 4);
   // A rerun finds everything stored and rewrites the same table.
   const SweepReport again = run_sweep(config, o);
   EXPECT_EQ(again.skipped, 4);

@@ -78,6 +78,12 @@ TEST(DataSplit, AutoUsesTheTestFilesWhenTheyAreThere) {
   EXPECT_EQ(auto_holdout.name, "holdout");
   EXPECT_EQ(auto_holdout.train->count, 50);
   EXPECT_EQ(auto_holdout.eval->count, 10);
+  EXPECT_EQ(evaluation_pool(auto_holdout, "held-out"), auto_holdout.eval);
+  EXPECT_EQ(evaluation_pool(auto_holdout, "trained"), auto_holdout.train);
+  EXPECT_NE(testing::error_message<InvalidArgument>([&] {
+              evaluation_pool(auto_holdout, "test");
+            }).find("images 'test'"),
+            std::string::npos);
   const DataSplit none = load_data_split(dir, "none");
   EXPECT_EQ(none.train, none.eval);
   EXPECT_EQ(none.train->count, 60);
