@@ -31,8 +31,23 @@ def evaluate(shoal, ckpt, games, seed, images, threads):
         return json.load(open(os.path.join(out, "eval.json")))["success"]
 
 
+def in_table_order(rows):
+    return sorted(rows.values(), key=lambda x: (x["game"] != "complex", int(x["h_max"]),
+                                                int(x["seed"])))
+
+
+def write_csv(path, rows):
+    """Through a temporary file, so that a kill leaves the old CSV or the new one."""
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, path)
+
+
 def main():
-    args = [a for a in sys.argv[1:]]
+    args = sys.argv[1:]
     threads = 1
     if "--threads" in args:
         i = args.index("--threads")
@@ -61,19 +76,10 @@ def main():
                          "trained": trained, "difference": round(trained - held, 6)}
         print(f"{m['game']} h_max {m['h_max']} seed {r['seed']}: held-out {held:.3f}, "
               f"trained {trained:.3f}", file=sys.stderr)
-        ordered = sorted(rows.values(), key=lambda x: (x["game"] != "complex", int(x["h_max"]),
-                                                      int(x["seed"])))
-        tmp = path + ".tmp"
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, FIELDS)
-            w.writeheader()
-            w.writerows(ordered)
-        os.replace(tmp, path)
-    ordered = sorted(rows.values(), key=lambda x: (x["game"] != "complex", int(x["h_max"]),
-                                                  int(x["seed"])))
+        write_csv(path, in_table_order(rows))
     print("| game | h_max | seed | held-out digits (the record) | trained-on digits | difference |")
     print("|---|---|---|---|---|---|")
-    for x in ordered:
+    for x in in_table_order(rows):
         print(f"| {x['game']} | {x['h_max']} | {x['seed']} | {float(x['held_out']):.3f} | "
               f"{float(x['trained']):.3f} | {float(x['difference']):+.3f} |")
 
