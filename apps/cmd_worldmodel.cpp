@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "apps/commands.h"
 #include "core/error.h"
@@ -13,6 +14,7 @@
 #include "learners/world_model/report.h"
 #include "learners/world_model/split.h"
 #include "learners/world_model/trainer.h"
+#include "sweep/worldmodel_runner.h"
 
 namespace shoal::cli {
 namespace {
@@ -39,6 +41,7 @@ struct EvalArgs {
   std::string norm = "geometric", images = "held-out";
   int threads = 2;
   uint64_t seed = 7;
+  std::optional<uint64_t> nmi_seed;  // default: the sweep's, from seed
 };
 
 json train_config(const TrainArgs& a, const std::string& out) {
@@ -63,6 +66,10 @@ void write_json(const fs::path& path, const json& j) {
   if (!f) throw FileError(path.string() + ": cannot write");
 }
 
+uint64_t nmi_seed_of(const EvalArgs& a) {
+  return a.nmi_seed ? *a.nmi_seed : sweep::worldmodel_nmi_seed(a.seed);
+}
+
 // The evaluation's NMI per simulated step into result, nmi.csv and pca.png.
 void write_nmi(const EvalArgs& a, const wm::NmiEval& ne, const wm::DataSplit& split,
                const fs::path& out, json& result) {
@@ -78,6 +85,7 @@ void write_nmi(const EvalArgs& a, const wm::NmiEval& ne, const wm::DataSplit& sp
   result["nmi_sequences"] = a.nmi_sequences;
   result["kmeans_restarts"] = a.restarts;
   result["nmi_norm"] = a.norm;
+  result["nmi_seed"] = nmi_seed_of(a);
   wm::write_pca_png((out / "pca.png").string(), ne);
 }
 
@@ -104,7 +112,7 @@ void run_eval(const EvalArgs& a) {
   eo.kmeans.max_iterations = a.iterations;
   eo.kmeans.seed = a.seed;
   eo.norm = a.norm == "arithmetic" ? wm::NmiNorm::Arithmetic : wm::NmiNorm::Geometric;
-  eo.nmi_seed = a.seed;
+  eo.nmi_seed = nmi_seed_of(a);
   eo.parallel = {a.threads, 0};
   const wm::ModelEval ev = wm::evaluate_model(*loaded.model, loaded.params.data(), source, eo);
   const wm::PlannerEval& pe = ev.planner;
@@ -226,7 +234,12 @@ void add_eval(CLI::App* cmd) {
   e->add_option("--norm", ea->norm, "NMI normalisation: geometric | arithmetic")
       ->capture_default_str();
   e->add_option("--threads", ea->threads, "Threads")->capture_default_str();
-  e->add_option("--seed", ea->seed, "Evaluation seed")->capture_default_str();
+  e->add_option("--seed", ea->seed,
+                "Evaluation seed (a sweep record's seed plans the record's games again)")
+      ->capture_default_str();
+  e->add_option("--nmi-seed", ea->nmi_seed,
+                "Seed of the NMI's start images and action sequences (default: the one a sweep "
+                "run of --seed draws with, so a record's NMI comes out again)");
   e->add_option("--images", ea->images,
                 "Games from the split's held-out images or from the trained-on ones: held-out | "
                 "trained")

@@ -119,7 +119,7 @@ RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ct
   eo.kmeans.restarts = config_int(kKind, p, "kmeans_restarts", 1, 1 << 20);
   eo.kmeans.max_iterations = config_int(kKind, p, "kmeans_iterations", 1, 1 << 20);
   eo.kmeans.seed = seed;
-  eo.nmi_seed = mix_seed(seed) ^ 0x5eedull;
+  eo.nmi_seed = worldmodel_nmi_seed(seed);
   eo.parallel = {ctx.threads, 0};
   const wm::ModelEval ev =
       wm::evaluate_model(trainer.model(), trainer.params().data(), trainer.eval_source(), eo);
@@ -166,6 +166,8 @@ std::vector<std::string> report(const std::string& out_dir, const std::vector<js
 }
 
 }  // namespace
+
+std::uint64_t worldmodel_nmi_seed(std::uint64_t run_seed) { return mix_seed(run_seed) ^ 0x5eedull; }
 
 RunnerKind worldmodel_runner() {
   return {"the thesis' world model: train for a sample budget, evaluate on held-out digits",

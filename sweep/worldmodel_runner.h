@@ -18,4 +18,9 @@ namespace shoal::sweep {
 
 RunnerKind worldmodel_runner();
 
+// The seed of a run's NMI draw (its start images and action sequences) from the run's seed. The
+// planner games and k-means take the run's seed itself. `shoal worldmodel eval --seed S` uses the
+// same by default, so that it reproduces a record's NMI as well as its success.
+std::uint64_t worldmodel_nmi_seed(std::uint64_t run_seed);
+
 }  // namespace shoal::sweep

@@ -13,6 +13,7 @@
 #include "learners/world_model/trainer.h"
 #include "sweep/grid.h"
 #include "sweep/sweep.h"
+#include "sweep/worldmodel_runner.h"
 #include "sweep_test_util.h"
 #include "test_util.h"
 #include "worldmodel_sweep_util.h"
@@ -129,8 +130,9 @@ TEST(SweepWorldModel, TinySweepWritesTheTableFiles) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "success.svg"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "nmi_complex.svg"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "nmi_linear.svg"));
-  // Each run keeps its trained model (and no resume file): planning with it again gives the
-  // record's success.
+  // Each run keeps its trained model (and no resume file): evaluating it again with the record's
+  // seed (and the NMI seed the sweep derives from it, as `shoal worldmodel eval --seed` does)
+  // gives the record's success and NMI.
   std::ifstream results(dir / "out" / "results.jsonl");
   int records = 0;
   for (std::string line; std::getline(results, line); ++records) {
@@ -144,13 +146,25 @@ TEST(SweepWorldModel, TinySweepWritesTheTableFiles) {
     eo.games = rec.at("params").at("eval_games").get<int>();
     eo.depth = 5;
     eo.seed = rec.at("seed").get<std::uint64_t>();
-    eo.nmi_sequences = 0;
+    const json& p = rec.at("params");
+    eo.nmi_sequences = p.at("nmi_sequences").get<std::int64_t>();
+    eo.nmi_steps = p.at("nmi_steps").get<std::int64_t>();
+    eo.kmeans.restarts = p.at("kmeans_restarts").get<std::int64_t>();
+    eo.kmeans.max_iterations = p.at("kmeans_iterations").get<std::int64_t>();
+    eo.kmeans.seed = eo.seed;
+    eo.nmi_seed = worldmodel_nmi_seed(eo.seed);
     wm::GameSource source(loaded.config.ops, wm::evaluation_pool(split, "held-out"),
                           loaded.config.max_game_steps, 1);
-    EXPECT_EQ(
-        wm::evaluate_model(*loaded.model, loaded.params.data(), source, eo).planner.success_rate(),
-        rec.at("metrics").at("success").get<double>())
+    const wm::ModelEval ev = wm::evaluate_model(*loaded.model, loaded.params.data(), source, eo);
+    EXPECT_EQ(ev.planner.success_rate(), rec.at("metrics").at("success").get<double>())
         << rec.dump();
+    ASSERT_TRUE(ev.nmi.has_value());
+    EXPECT_EQ(json(ev.nmi->nmi), rec.at("metrics").at("nmi")) << rec.dump();
+    // Another NMI seed draws other sequences (the seed matters, so the check above means
+    // something).
+    eo.nmi_seed = eo.seed;
+    EXPECT_NE(json(wm::evaluate_model(*loaded.model, loaded.params.data(), source, eo).nmi->nmi),
+              rec.at("metrics").at("nmi"));
   }
   EXPECT_EQ(records, 4);
   // A rerun finds everything stored and rewrites the same table.
