@@ -174,18 +174,21 @@ void run_report(const std::string& runs, const std::string& out_dir) {
 
 void run_bench(const std::vector<int>& threads, int64_t batch, int64_t steps, int64_t games,
                double seconds, int reps) {
-  // frac: the kernel's GFLOP/s over the GEMM's in the same run (FLOPs counted from the shapes).
-  std::printf("%7s %10s %14s %9s %7s %9s %9s %7s %10s %9s %7s %10s %9s %7s\n", "threads",
-              "gemm GF/s", "transitions/s", "GF/s", "frac", "plans/s", "GF/s", "frac", "encodes/s",
-              "GF/s", "frac", "enc f+b/s", "GF/s", "frac");
+  // frac: the kernel's GFLOP/s over the GEMM's in the same run (FLOPs counted from the shapes);
+  // fma: the encoder's forward + backward over the FMA units' peak of the same run.
+  std::printf("%7s %10s %9s %14s %9s %7s %9s %9s %7s %10s %9s %7s %10s %9s %7s %7s\n", "threads",
+              "gemm GF/s", "fma GF/s", "transitions/s", "GF/s", "frac", "plans/s", "GF/s", "frac",
+              "encodes/s", "GF/s", "frac", "enc f+b/s", "GF/s", "frac", "fma");
   for (int t : threads) {
     const auto r = wm::bench_kernels(t, batch, steps, games, seconds, reps);
     const double g = r.gemm_gflops;
     std::printf(
-        "%7d %10.1f %14.4g %9.1f %7.3f %9.1f %9.1f %7.3f %10.4g %9.1f %7.3f %10.4g %9.1f %7.3f\n",
-        t, g, r.transitions_per_s, r.rollout_gflops, r.rollout_gflops / g, r.plans_per_s,
-        r.plan_gflops, r.plan_gflops / g, r.encodes_per_s, r.encode_gflops, r.encode_gflops / g,
-        r.encoder_train_per_s, r.encoder_train_gflops, r.encoder_train_gflops / g);
+        "%7d %10.1f %9.1f %14.4g %9.1f %7.3f %9.1f %9.1f %7.3f %10.4g %9.1f %7.3f %10.4g %9.1f "
+        "%7.3f %7.3f\n",
+        t, g, r.fma_gflops, r.transitions_per_s, r.rollout_gflops, r.rollout_gflops / g,
+        r.plans_per_s, r.plan_gflops, r.plan_gflops / g, r.encodes_per_s, r.encode_gflops,
+        r.encode_gflops / g, r.encoder_train_per_s, r.encoder_train_gflops,
+        r.encoder_train_gflops / g, r.encoder_train_gflops / r.fma_gflops);
     std::fflush(stdout);
   }
 }

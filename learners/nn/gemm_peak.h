@@ -1,6 +1,7 @@
 #pragma once
-// The machine's float GEMM throughput as this build's Eigen reaches it, measured in the same
-// process as a benchmark so that "fraction of GEMM peak" compares like with like on a noisy host.
+// The machine's float GEMM throughput as this build's Eigen reaches it, and the float FMA units'
+// own peak, measured in the same process as a benchmark so that "fraction of GEMM peak" and
+// "fraction of FMA peak" compare like with like on a noisy host.
 
 #include <cstdint>
 
@@ -10,5 +11,10 @@ namespace shoal::nn {
 // float matrices for about `seconds`; the median over 3 rounds.
 double measure_gemm_gflops(std::int64_t m, std::int64_t n, std::int64_t k, int threads,
                            double seconds = 0.3);
+
+// GFLOP/s (2 per multiply-add) of `threads` threads each running independent chains of float
+// fused multiply-adds on the widest vectors this build targets, with no loads or stores: the
+// ceiling any float kernel of the build can reach; the median over 3 rounds.
+double measure_fma_peak_gflops(int threads, double seconds = 0.3);
 
 }  // namespace shoal::nn

@@ -44,6 +44,7 @@ KernelBench bench_kernels(int threads, std::int64_t batch, std::int64_t steps, s
   // The GEMM yardstick on as many threads as the kernels below. Eigen's own threading is off
   // (EIGEN_DONT_PARALLELIZE), so each thread multiplies its own matrices.
   r.gemm_gflops = nn::measure_gemm_gflops(1024, 1024, 1024, threads, seconds);
+  r.fma_gflops = nn::measure_fma_peak_gflops(threads, seconds);
   const WorldModel model(ModelShape{});
   ParamVector params(model.num_params());
   model.init(params, 7);

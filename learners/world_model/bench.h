@@ -2,7 +2,8 @@
 // Throughput of the world model's kernels (docs/world_model.md): latent transitions/s of the
 // rollout kernel, depth-5 BFS plans/s, the encoder forward and forward + backward, and an Eigen
 // float GEMM timed in the same run as the machine's achievable peak, so each kernel's GFLOP/s
-// can be given as a fraction of it.
+// can be given as a fraction of it; also the FMA units' own peak (no memory traffic), the
+// ceiling no float kernel passes.
 
 #include <cstdint>
 
@@ -11,6 +12,7 @@ namespace shoal::wm {
 struct KernelBench {
   int threads = 1;
   double gemm_gflops = 0;        // Eigen 1024^3 float GEMM on `threads` threads
+  double fma_gflops = 0;         // independent fused multiply-adds in registers, `threads` threads
   double transitions_per_s = 0;  // rollout kernel, latent steps
   double rollout_gflops = 0;
   double plans_per_s = 0;  // depth-5 BFS plans

@@ -202,7 +202,10 @@ LossParts WorldModel::sequence_loss(const float* params, const std::uint8_t* pix
   for (std::int64_t b = begin; b < end; ++b)
     for (std::int64_t j = 0; j < hs; ++j)
       if (batch.weight[b * hs + j] > 0) h = std::max(h, j + 1);
-  if (n <= 0 || h == 0) return {};
+  if (n <= 0 || h == 0) {
+    ws.enc.n = 0;  // nothing encoded
+    return {};
+  }
 
   const LossChunk chunk{batch, begin, n, h};
   encode_chunk(params, pixels, chunk, ws);

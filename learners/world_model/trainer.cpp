@@ -75,6 +75,7 @@ BatchStats Trainer::loss_and_grad(const SequenceBatch& batch, ParamVector& grads
     for (std::size_t i = 0; i < grads.size(); ++i) grads[i] += g[i];
     stats.loss.goal_bce += chunk_loss_[c].goal_bce;
     stats.loss.consistency += chunk_loss_[c].consistency;
+    stats.images += workspaces_[c].enc.n;
   }
   return stats;
 }
@@ -187,7 +188,7 @@ double Trainer::run() {
   SequenceBatch batch;
   LossParts window;
   double window_norm = 0;
-  std::int64_t window_n = 0;
+  std::int64_t window_n = 0, window_images = 0, window_subsequences = 0;
   const std::int64_t samples_at_start = samples_;
   const auto out_of_time = [&] {
     return config_.time_budget_s > 0 && seconds_since(t0) >= config_.time_budget_s;
@@ -199,10 +200,16 @@ double Trainer::run() {
     window.goal_bce += s.loss.goal_bce;
     window.consistency += s.loss.consistency;
     window_norm += s.grad_norm;
+    window_images += s.images;
+    window_subsequences += batch.size;
     ++window_n;
     in_round_ += batch.size;
     if (batches_ % kLogEvery == 0) {
       const double el = seconds_since(t0);
+      // The encoder's share of the work: it takes this many images forward and backward per
+      // subsequence (the rest of the model runs once per step).
+      const double images_per_subsequence =
+          static_cast<double>(window_images) / static_cast<double>(window_subsequences);
       const nlohmann::json line = {{"event", "train"},
                                    {"batch", batches_},
                                    {"samples", samples_},
@@ -214,7 +221,8 @@ double Trainer::run() {
                                    {"grad_norm", window_norm / window_n},
                                    {"lr", adam_.config().lr},
                                    {"elapsed_s", el},
-                                   {"samples_per_s", (samples_ - samples_at_start) / el}};
+                                   {"samples_per_s", (samples_ - samples_at_start) / el},
+                                   {"images_per_subsequence", images_per_subsequence}};
       if (log) log << line.dump() << "\n" << std::flush;
       if (config_.progress)
         std::fprintf(
@@ -224,6 +232,8 @@ double Trainer::run() {
       window = {};
       window_norm = 0;
       window_n = 0;
+      window_images = 0;
+      window_subsequences = 0;
     }
     // End of a round: more games, and the periodic planner check and checkpoint.
     if (in_round_ >= config_.round_subsequences) {

@@ -24,6 +24,7 @@ namespace shoal::wm {
 struct BatchStats {
   LossParts loss;
   float grad_norm = 0;
+  std::int64_t images = 0;  // images the encoder took (forward and backward) for the batch
 };
 
 // The learning rate of the batch that starts after `samples_done` subsequences (the config's

@@ -2,6 +2,7 @@
 // data-parallel batch (bit-identical for 1 and 2 threads) and config validation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -171,9 +172,22 @@ TEST(WorldModelTrainer, CosineRunStepsWithTheScheduledRate) {
   EXPECT_LT(rates[3], 1e-7);
 }
 
+// Images the encoder takes for a batch, counted from the batch alone: in each chunk of `chunk`
+// sequences with a real step, every sequence's start, its real steps and its goal image.
+int64_t images_of(const SequenceBatch& batch, int64_t chunk) {
+  int64_t images = 0;
+  for (int64_t c0 = 0; c0 < batch.size; c0 += chunk) {
+    int64_t in_chunk = 0, real = 0;
+    for (int64_t b = c0; b < std::min(batch.size, c0 + chunk); ++b, in_chunk += 2)
+      for (int64_t j = 0; j < batch.steps; ++j) real += batch.weight[b * batch.steps + j] > 0;
+    if (real > 0) images += in_chunk + real;
+  }
+  return images;
+}
+
 // Batch gradients are summed over fixed chunks in chunk order: 1 and 2 threads give the same bits,
 // and so do the parameters after a few optimizer steps; with the encoder on im2col + GEMM (4
-// channels) and on the direct kernels (8).
+// channels) and on the direct kernels (8). Each batch reports the images it encoded.
 void expect_one_and_two_threads_bit_identical(int64_t channels) {
   const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
   const auto make = [&](int threads) {
@@ -193,6 +207,9 @@ void expect_one_and_two_threads_bit_identical(int64_t channels) {
     const auto s2 = t2->train_batch(batch);
     EXPECT_EQ(s1.loss.total(), s2.loss.total());
     EXPECT_EQ(s1.grad_norm, s2.grad_norm);
+    EXPECT_EQ(s1.images, images_of(batch, 4));
+    EXPECT_EQ(s2.images, s1.images);
+    EXPECT_GT(s1.images, 2 * batch.size);
   }
   ASSERT_EQ(t1->params().size(), t2->params().size());
   for (std::size_t i = 0; i < t1->params().size(); ++i)
