@@ -1,7 +1,5 @@
 #include "learners/nn/gemm_peak.h"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -9,6 +7,10 @@
 #include <vector>
 
 #include "learners/nn/tensor.h"
+
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#endif
 
 namespace shoal::nn {
 namespace {
@@ -42,23 +44,28 @@ double median_gflops(int threads, double seconds, const MakeWork& make_work) {
   return rounds[1];
 }
 
-// One register-wide float vector and its fused multiply-add: 16 lanes where the build targets
-// AVX-512, 8 with AVX2 + FMA, else a 4-lane multiply and add (no fused instruction to time).
+// One register-wide float vector, its fused multiply-add, and a barrier that keeps a value in a
+// register as it is (in memory for the plain one), so the compiler cannot hoist or fold the
+// chains: 16 lanes where the build targets AVX-512, 8 with AVX2 + FMA, else a 4-lane multiply
+// and add (no fused instruction).
 #if defined(__AVX512F__)
 using FloatVector = __m512;
 constexpr int kLanes = 16;
 FloatVector fmadd(FloatVector a, FloatVector b, FloatVector c) { return _mm512_fmadd_ps(a, b, c); }
 FloatVector splat(float x) { return _mm512_set1_ps(x); }
+void hold(FloatVector& v) { asm volatile("" : "+v"(v)); }
 #elif defined(__AVX2__) && defined(__FMA__)
 using FloatVector = __m256;
 constexpr int kLanes = 8;
 FloatVector fmadd(FloatVector a, FloatVector b, FloatVector c) { return _mm256_fmadd_ps(a, b, c); }
 FloatVector splat(float x) { return _mm256_set1_ps(x); }
+void hold(FloatVector& v) { asm volatile("" : "+x"(v)); }
 #else
 using FloatVector = float __attribute__((vector_size(16)));
 constexpr int kLanes = 4;
 FloatVector fmadd(FloatVector a, FloatVector b, FloatVector c) { return a * b + c; }
 FloatVector splat(float x) { return FloatVector{x, x, x, x}; }
+void hold(FloatVector& v) { asm volatile("" : "+m"(v)); }
 #endif
 
 // Ten independent accumulators: enough chains in flight to cover the FMA latency (4 cycles) on
@@ -74,11 +81,10 @@ double fma_chains() {
   for (std::int64_t r = 0; r < kFmaRounds; ++r) {
 #pragma GCC unroll 10
     for (int i = 0; i < kChains; ++i) acc[i] = fmadd(acc[i], a, b);
-    // Keeps the compiler from hoisting or folding the chains.
-    asm volatile("" : "+x"(a));
+    hold(a);
   }
   for (int i = 1; i < kChains; ++i) acc[0] = fmadd(acc[i], a, acc[0]);
-  asm volatile("" : : "x"(acc[0]));
+  hold(acc[0]);
   return 2.0 * kChains * kLanes * static_cast<double>(kFmaRounds);
 }
 
