@@ -121,6 +121,11 @@ void run_eval(const EvalArgs& a) {
       "%.0f plans/s\n",
       static_cast<long long>(pe.successes), static_cast<long long>(pe.games), pe.success_rate(),
       pe.mean_plan_length, pe.games / std::max(1e-9, pe.seconds_planning));
+  std::printf("by the start's distance to the goal:");
+  for (const auto& [d, games, successes] : wm::success_by_distance(pe))
+    std::printf(" %s%lld/%lld", d > 0 ? (std::to_string(d) + ": ").c_str() : "unreachable: ",
+                static_cast<long long>(successes), static_cast<long long>(games));
+  std::printf("\n");
   json result = {{"ops", loaded.config.ops},
                  {"game", game_name(loaded.config.ops)},
                  {"h_max", loaded.config.h_max},
@@ -133,6 +138,7 @@ void run_eval(const EvalArgs& a) {
                  {"games", pe.games},
                  {"success", pe.success_rate()},
                  {"mean_plan_length", pe.mean_plan_length},
+                 {"by_distance", wm::success_by_distance(pe)},
                  {"depth", a.depth}};
   if (ev.nmi) write_nmi(a, *ev.nmi, split, out, result);
   result["eval_seconds"] = ev.seconds;

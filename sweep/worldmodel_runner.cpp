@@ -136,6 +136,7 @@ RunOutput run_worldmodel(const json& p, std::uint64_t seed, const RunContext& ct
   m["successes"] = pe.successes;
   m["success"] = pe.success_rate();
   m["mean_plan_length"] = pe.mean_plan_length;
+  m["by_distance"] = wm::success_by_distance(pe);
   if (ev.nmi) m["nmi"] = ev.nmi->nmi;
   out.timing["train_seconds"] = train_s;
   out.timing["eval_seconds"] = ev.seconds;

@@ -9,7 +9,8 @@
 // nmi_sequences 3200 (0: no NMI), nmi_steps 20, kmeans_restarts 100, kmeans_iterations 300,
 // learner {} (any other key of the learner config, docs/world_model.md).
 // Metrics: game, h_max, split, train_images, eval_images, samples, games, successes, success,
-// mean_plan_length, nmi (per step). Timing: train_seconds, eval_seconds, samples_per_s.
+// mean_plan_length, by_distance ([distance, games, successes] by the start's shortest distance to
+// the goal; 0 = unreachable), nmi (per step). Timing: train_seconds, eval_seconds, samples_per_s.
 // After a sweep it writes success.csv, success.svg, nmi.csv and nmi.svg into the output folder.
 
 #include "sweep/runner.h"

@@ -23,7 +23,38 @@ std::vector<const std::uint8_t*> image_rows(const MnistImagePool& pool,
   return rows;
 }
 
+constexpr std::int32_t kDigits = 10;
+
 }  // namespace
+
+std::vector<std::array<std::int64_t, 3>> success_by_distance(const PlannerEval& e) {
+  std::vector<std::array<std::int64_t, 3>> rows;
+  for (std::size_t d = 1; d <= e.games_at_distance.size(); ++d) {
+    const std::size_t i = d % e.games_at_distance.size();  // unreachable (index 0) last
+    if (e.games_at_distance[i] > 0)
+      rows.push_back({static_cast<std::int64_t>(i), e.games_at_distance[i],
+                      e.successes_at_distance[i]});
+  }
+  return rows;
+}
+
+std::int32_t shortest_distance(const GameSource& source, std::int32_t from, std::int32_t to) {
+  std::vector<std::int32_t> dist(kDigits, -1);
+  std::vector<std::int32_t> frontier{from};
+  dist[from] = 0;
+  for (std::size_t i = 0; i < frontier.size(); ++i) {
+    const std::int32_t d = frontier[i];
+    if (d == to) return dist[d];
+    for (std::int32_t a = 0; a < source.num_actions(); ++a) {
+      const std::int32_t next = source.next_digit(d, a);
+      if (dist[next] < 0) {
+        dist[next] = dist[d] + 1;
+        frontier.push_back(next);
+      }
+    }
+  }
+  return 0;
+}
 
 PlannerEval evaluate_planner(const WorldModel& model, const float* params, GameSource& source,
                              std::int64_t games, std::uint64_t first_seed, std::int64_t depth,
@@ -32,6 +63,16 @@ PlannerEval evaluate_planner(const WorldModel& model, const float* params, GameS
   r.games = games;
   if (games <= 0) return r;
   auto env = source.make_batch(games, first_seed);
+  // Each game's start distance, for the success by distance.
+  std::vector<std::int32_t> distance(games);
+  {
+    const auto digit = env->info("digit"), goal_digit = env->info("goal_digit");
+    for (std::int64_t i = 0; i < games; ++i)
+      distance[i] = shortest_distance(source, digit[i], goal_digit[i]);
+  }
+  r.games_at_distance.assign(kDigits, 0);
+  r.successes_at_distance.assign(kDigits, 0);
+  for (const std::int32_t d : distance) ++r.games_at_distance[d];
   const std::int64_t lat = model.shape().latent;
   std::vector<float> z(lat * games), zg(lat * games);
   {
@@ -62,6 +103,7 @@ PlannerEval evaluate_planner(const WorldModel& model, const float* params, GameS
     for (std::int64_t i = 0; i < games; ++i)
       if (!done[i] && term[i]) {
         ++r.successes;
+        ++r.successes_at_distance[distance[i]];
         done[i] = 1;
       }
   }

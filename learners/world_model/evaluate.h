@@ -3,6 +3,7 @@
 // and the NMI between k-means clusters of simulated latents and the true digits at each simulated
 // step.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -20,7 +21,18 @@ struct PlannerEval {
   double success_rate() const { return games ? static_cast<double>(successes) / games : 0.0; }
   double mean_plan_length = 0;
   double seconds_planning = 0;  // wall time of the plan() call alone
+  // Games and successes by their start's shortest distance to the goal in the game's actions:
+  // index d for d steps (1-9), index 0 for a start that cannot reach the goal at all.
+  std::vector<std::int64_t> games_at_distance, successes_at_distance;
 };
+
+// (distance, games, successes) for every distance some game started at, nearest first: the rows
+// that records and eval.json keep as "by_distance".
+std::vector<std::array<std::int64_t, 3>> success_by_distance(const PlannerEval& e);
+
+// The fewest actions that take digit `from` to digit `to` in the game of `source` (a breadth-first
+// search over the ten digits), or 0 when no sequence of actions does.
+std::int32_t shortest_distance(const GameSource& source, std::int32_t from, std::int32_t to);
 
 // `games` fresh games (env seeds first_seed + i): encode o_0 and the goal image, plan once with
 // the depth-`depth` BFS planner, run the plan in the engine without replanning; a success is a

@@ -2,6 +2,7 @@
 // BFS planner must reach the goal far more often than random plans do.
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
 #include "learners/world_model/evaluate.h"
@@ -66,6 +67,34 @@ TEST(WorldModelTraining, LearnsTheGoalSignalOnAToyGame) {
   const double chance = random_plan_success(t.source(), 5);
   // Chance is about 0.13 for the complex game; a trained model should reach several times that.
   EXPECT_GT(eval.success_rate(), 3 * chance) << "chance " << chance;
+  // The games by start distance add up to the whole: the complex game's starts are 1-3 steps
+  // from the goal, and a success is never more than the games at its distance.
+  int64_t games = 0, successes = 0;
+  for (const auto& [d, n, ok] : success_by_distance(eval)) {
+    EXPECT_TRUE(d >= 1 && d <= 3) << d;
+    EXPECT_LE(ok, n);
+    games += n;
+    successes += ok;
+  }
+  EXPECT_EQ(games, 300);
+  EXPECT_EQ(successes, eval.successes);
+}
+
+// The start distances of the thesis' games (from each start 1-9 to the goal 0), worked by hand:
+// linear -1/+1 goes round the ring, complex (+0, +1, x2, x3) as listed; with +2 and x3 an odd
+// digit stays odd and never reaches 0 (distance 0), 8 is one +2 away, 6 two, 2 and 4 three.
+TEST(WorldModelEvaluation, ShortestDistancesOfTheGames) {
+  const auto dir = testing::write_fixture_dir(testing::make_glyph_set());
+  const auto distances = [&](const std::string& ops) {
+    const GameSource source(ops, dir, 100, 1);
+    std::vector<int32_t> d;
+    for (int32_t start = 1; start <= 9; ++start) d.push_back(shortest_distance(source, start, 0));
+    return d;
+  };
+  EXPECT_EQ(distances("linear"), (std::vector<int32_t>{1, 2, 3, 4, 5, 4, 3, 2, 1}));
+  EXPECT_EQ(distances("linear4"), distances("linear"));
+  EXPECT_EQ(distances("complex"), (std::vector<int32_t>{3, 3, 2, 2, 1, 3, 3, 2, 1}));
+  EXPECT_EQ(distances("+2,*3"), (std::vector<int32_t>{0, 3, 0, 3, 0, 2, 0, 1, 0}));
 }
 
 }  // namespace
