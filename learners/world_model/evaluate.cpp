@@ -32,8 +32,8 @@ std::vector<std::array<std::int64_t, 3>> success_by_distance(const PlannerEval& 
   for (std::size_t d = 1; d <= e.games_at_distance.size(); ++d) {
     const std::size_t i = d % e.games_at_distance.size();  // unreachable (index 0) last
     if (e.games_at_distance[i] > 0)
-      rows.push_back({static_cast<std::int64_t>(i), e.games_at_distance[i],
-                      e.successes_at_distance[i]});
+      rows.push_back(
+          {static_cast<std::int64_t>(i), e.games_at_distance[i], e.successes_at_distance[i]});
   }
   return rows;
 }
