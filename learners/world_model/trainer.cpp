@@ -188,7 +188,7 @@ double Trainer::run() {
   SequenceBatch batch;
   LossParts window;
   double window_norm = 0;
-  std::int64_t window_n = 0, window_images = 0, window_subsequences = 0;
+  std::int64_t window_n = 0, window_images = 0;
   const std::int64_t samples_at_start = samples_;
   const auto out_of_time = [&] {
     return config_.time_budget_s > 0 && seconds_since(t0) >= config_.time_budget_s;
@@ -201,7 +201,6 @@ double Trainer::run() {
     window.consistency += s.loss.consistency;
     window_norm += s.grad_norm;
     window_images += s.images;
-    window_subsequences += batch.size;
     ++window_n;
     in_round_ += batch.size;
     if (batches_ % kLogEvery == 0) {
@@ -209,7 +208,7 @@ double Trainer::run() {
       // The encoder's share of the work: it takes this many images forward and backward per
       // subsequence (the rest of the model runs once per step).
       const double images_per_subsequence =
-          static_cast<double>(window_images) / static_cast<double>(window_subsequences);
+          static_cast<double>(window_images) / static_cast<double>(window_n * config_.batch);
       const nlohmann::json line = {{"event", "train"},
                                    {"batch", batches_},
                                    {"samples", samples_},
@@ -233,7 +232,6 @@ double Trainer::run() {
       window_norm = 0;
       window_n = 0;
       window_images = 0;
-      window_subsequences = 0;
     }
     // End of a round: more games, and the periodic planner check and checkpoint.
     if (in_round_ >= config_.round_subsequences) {
